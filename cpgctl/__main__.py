@@ -1,0 +1,3 @@
+from cpgctl.cli import app
+
+app(prog_name="cpgctl")

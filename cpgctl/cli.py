@@ -1,0 +1,217 @@
+"""The command line: parses, validates, shows progress and calls the library (STYLE 14).
+
+A user mistake (bad config, missing run folder, existing result) prints one line and exits
+with status 2; an interrupted run exits with 130 after marking its log as interrupted.
+"""
+
+from __future__ import annotations
+
+import functools
+import signal
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+app = typer.Typer(
+    help="Train and evaluate the CPG-RBF sensory-motor phase controller on a MuJoCo hexapod "
+    "(Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+evaluate_app = typer.Typer(
+    help="Synchronisation experiments (Sec. V-C) on a trained run folder.", no_args_is_help=True
+)
+app.add_typer(evaluate_app, name="evaluate")
+
+
+def fail(message: str, code: int = 2) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _sigterm(signum, frame):
+    raise KeyboardInterrupt
+
+
+def user_errors(func):
+    """One line and a non-zero exit for every expected mistake; never a traceback."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        from cpgctl.config import ConfigError
+        from cpgctl.log import LogError
+        from cpgctl.train import RunExists
+
+        signal.signal(signal.SIGTERM, _sigterm)
+        try:
+            return func(*args, **kwargs)
+        except (ConfigError, LogError, RunExists) as err:
+            fail(str(err))
+        except KeyboardInterrupt:
+            fail("interrupted; the log written so far is kept and marked 'interrupted'", 130)
+
+    return wrapper
+
+
+class Progress:
+    """A progress bar over network steps (tqdm on stderr)."""
+
+    def __init__(self, total: int, desc: str):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total, desc=desc, unit="step", unit_scale=True, file=sys.stderr, mininterval=0.5)
+        self.done = 0
+
+    def __call__(self, t: int) -> None:
+        self.bar.update(t + 1 - self.done)
+        self.done = t + 1
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+# --------------------------------------------------------------------------- train
+@app.command()
+@user_errors
+def train(
+    gait: str = typer.Option("tripod", help="Gait: tripod, ripple, caterpillar, or a YAML file."),
+    architecture: str = typer.Option("proposed", help="Architecture: proposed, self-sense, circ-sense, or a YAML file."),
+    robot: str = typer.Option("phantomx", help="Robot config name or YAML file."),
+    network: str = typer.Option("paper", help="Network config name or YAML file."),
+    config: Optional[Path] = typer.Option(None, help="A run YAML naming or inlining gait, architecture, robot, network, training."),
+    seed: Optional[int] = typer.Option(None, help="Random seed (default 0)."),
+    duration: Optional[float] = typer.Option(None, help="Simulated seconds (default 400)."),
+    out: Optional[Path] = typer.Option(None, help="Run folder (default results/<gait>-<architecture>-seed<N>)."),
+    force: bool = typer.Option(False, "--force", help="Replace an existing train.h5."),
+) -> None:
+    """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
+    from cpgctl.config import load_run
+    from cpgctl.summary import format_train_summary
+    from cpgctl.train import default_folder, train as run_training
+
+    if duration is not None and duration <= 0:
+        fail(f"--duration: must be > 0 seconds, got {duration}")
+    if seed is not None and seed < 0:
+        fail(f"--seed: must be >= 0, got {seed}")
+    run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
+    folder = out or default_folder(run)
+    steps = int(round(run.training.duration / run.network.dt))
+    bar = Progress(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}")
+    try:
+        result = run_training(run, folder, force=force, progress=bar)
+    finally:
+        bar.close()
+    if result.status != "complete":
+        fail(f"run {result.status} after {result.steps} steps ({result.steps * run.network.dt:.1f} s); log kept at {result.path}", 1)
+    typer.echo(f"wrote {result.path} ({result.status}, {result.steps} steps)")
+    for line in format_train_summary(result.summary, run.gait.name):
+        typer.echo(line)
+
+
+# --------------------------------------------------------------------------- evaluate
+def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool) -> None:
+    from cpgctl.evaluate import evaluate, format_scenario_summary
+
+    result = evaluate(
+        run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration, force=force,
+        progress_factory=Progress,
+    )
+    typer.echo(f"wrote {result.path}")
+    for line in format_scenario_summary(result.summary):
+        typer.echo(line)
+
+
+_RUN = typer.Option(..., "--run", help="Run folder holding train.h5.")
+_SCEN = typer.Option(None, "--scenario", help="Scenario name or YAML file (default: the shipped one).")
+_DELTA = typer.Option(None, "--delta", help="Phase shift Delta, seconds (default T/4 = 0.5575).")
+_TSHIFT = typer.Option(None, "--t-shift", help="Time of the shift, seconds (default 44.6).")
+_DUR = typer.Option(None, "--duration", help="Run length, seconds (default 150).")
+_FORCE = typer.Option(False, "--force", help="Replace an existing scenario log.")
+
+
+@evaluate_app.command("phase-shift")
+@user_errors
+def phase_shift(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
+                t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE) -> None:
+    """Front legs replay the reference shifted by Delta from t_shift on; writes DIR/phase-shift.h5."""
+    _evaluate("phase-shift", run, scenario, delta, t_shift, duration, force)
+
+
+@evaluate_app.command("sensory-cut")
+@user_errors
+def sensory_cut(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
+                t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE) -> None:
+    """The phase shift, and leg 6's sensors read 0 from t_shift on; writes DIR/sensory-cut.h5."""
+    _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force)
+
+
+@evaluate_app.command("compare")
+@user_errors
+def compare(
+    runs: list[Path] = typer.Argument(..., help="Run folders with scenario logs."),
+    csv: Path = typer.Option(Path("results/compare.csv"), help="Where to save the table."),
+) -> None:
+    """Table of scenario x architecture: final error and recovery time (printed and saved as CSV)."""
+    from cpgctl.evaluate import compare_table
+
+    table = compare_table(runs)
+    csv.parent.mkdir(parents=True, exist_ok=True)
+    table.to_csv(csv, index=False)
+    typer.echo(table.to_string(index=False))
+    typer.echo(f"wrote {csv}")
+
+
+# --------------------------------------------------------------------------- plot, reproduce, bench
+@app.command()
+@user_errors
+def plot(
+    dirs: list[Path] = typer.Argument(..., help="Run folder(s); figures comparing runs take several."),
+    figure: list[str] = typer.Option([], "--figure", help="Figure(s) to draw: 1, 2, 3, ... 8 (default all)."),
+    fmt: str = typer.Option("png", "--format", help="png, pdf or svg."),
+    video: bool = typer.Option(False, "--video", help="Also write an MP4 of the walk."),
+) -> None:
+    """Draw the paper's figures from the logs in DIR (never simulates) into DIR/figures/."""
+    from cpgctl.figures import draw
+
+    if fmt not in ("png", "pdf", "svg"):
+        fail(f"--format: must be png, pdf or svg, got '{fmt}'")
+    for path in draw(dirs, figures=figure or None, fmt=fmt, video=video):
+        typer.echo(f"wrote {path}")
+
+
+@app.command()
+@user_errors
+def reproduce(
+    out: Path = typer.Option(Path("results/reproduce"), help="Folder for all runs, figures and report.md."),
+    seeds: int = typer.Option(1, help="Number of seeds (0..N-1)."),
+    duration: Optional[float] = typer.Option(None, help="Training seconds (default 400)."),
+    eval_duration: Optional[float] = typer.Option(None, help="Scenario seconds (default 150)."),
+    jobs: int = typer.Option(2, help="Parallel processes."),
+    force: bool = typer.Option(False, "--force", help="Redo work whose result is already there."),
+) -> None:
+    """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
+    from cpgctl.reproduce import reproduce as run_reproduce
+
+    if seeds < 1:
+        fail(f"--seeds: must be >= 1, got {seeds}")
+    report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force)
+    typer.echo(f"wrote {report}")
+
+
+@app.command()
+@user_errors
+def bench(
+    duration: float = typer.Option(20.0, help="Simulated seconds for each timing."),
+) -> None:
+    """Wall time of a training run against the bare physics of the same model and substeps."""
+    from cpgctl.bench import run_bench
+
+    for line in run_bench(duration):
+        typer.echo(line)
+
+
+if __name__ == "__main__":
+    app()

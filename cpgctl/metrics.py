@@ -1,0 +1,184 @@
+"""Pure metric functions shared by summaries, reports, plots and tests (arrays in, numbers out).
+
+Time runs along the first axis of every array; ``time`` is in seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+# --------------------------------------------------------------------------- overlap (Fig. 6)
+def target_windows(d: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges [start, end) of the runs where a 1-D target d is 1."""
+    on = np.concatenate([[0], (np.asarray(d) > 0.5).astype(np.int8), [0]])
+    edges = np.diff(on)
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
+
+
+def overlap(a: np.ndarray, d: np.ndarray, time: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Target-activation overlap (SPEC 6): for every neuron and every window where its target is 1,
+    the peak activation inside that window.
+
+    a, d: (T, n) activations and their targets (neuron n trained by target column n).
+    Returns (t, neuron, peak), each (W,): window start time (s), neuron index, peak activation.
+    """
+    a2 = np.asarray(a).reshape(len(a), -1)
+    d2 = np.asarray(d).reshape(len(d), -1)
+    ts, ns, ps = [], [], []
+    for n in range(a2.shape[1]):
+        for s, e in target_windows(d2[:, n]):
+            ts.append(time[s])
+            ns.append(n)
+            ps.append(a2[s:e, n].max())
+    return np.array(ts, float), np.array(ns, int), np.array(ps, float)
+
+
+def overlap_range(a: np.ndarray, d: np.ndarray, time: np.ndarray, last: float = 50.0) -> tuple[float, float]:
+    """(min, max) of the overlap peaks of the windows that start in the last ``last`` seconds."""
+    t, _, peak = overlap(a, d, time)
+    sel = t >= time[-1] - last
+    if not sel.any():
+        return float("nan"), float("nan")
+    return float(peak[sel].min()), float(peak[sel].max())
+
+
+# --------------------------------------------------------------------------- walking
+def tail(time: np.ndarray, last: float) -> np.ndarray:
+    """Boolean mask of the samples in the last ``last`` seconds."""
+    return time >= time[-1] - last
+
+
+def net_speed(base_pos: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
+    """Net horizontal displacement over the last ``last`` seconds divided by that time (m/s)."""
+    sel = tail(time, last)
+    xy = base_pos[sel, :2]
+    return float(np.linalg.norm(xy[-1] - xy[0]) / (time[sel][-1] - time[sel][0]))
+
+
+def forward_speed(base_pos: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
+    """Displacement along the world x axis (the robot's initial heading) per second (m/s)."""
+    sel = tail(time, last)
+    return float((base_pos[sel, 0][-1] - base_pos[sel, 0][0]) / (time[sel][-1] - time[sel][0]))
+
+
+def straightness(base_pos: np.ndarray, time: np.ndarray, period: float, last: float = 50.0) -> float:
+    """Net displacement / path length over the last ``last`` s, the path sampled once a gait
+    cycle (``period`` s) so that the body's sway inside a stride does not count as path."""
+    sel = tail(time, last)
+    t, xy = time[sel], base_pos[sel, :2]
+    idx = np.searchsorted(t, np.arange(t[0], t[-1] + 1e-9, period))
+    idx = np.unique(np.append(idx[idx < len(t)], len(t) - 1))
+    pts = xy[idx]
+    path = np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()
+    return float(np.linalg.norm(pts[-1] - pts[0]) / path) if path > 0 else float("nan")
+
+
+def heading_change(base_pos: np.ndarray, time: np.ndarray, period: float, last: float = 50.0) -> float:
+    """Total turn of the walking direction (degrees) over the last ``last`` s, cycle-sampled."""
+    sel = tail(time, last)
+    t, xy = time[sel], base_pos[sel, :2]
+    idx = np.searchsorted(t, np.arange(t[0], t[-1] + 1e-9, period))
+    idx = idx[idx < len(t)]
+    step = np.diff(xy[idx], axis=0)
+    ang = np.unwrap(np.arctan2(step[:, 1], step[:, 0]))
+    return float(np.degrees(ang[-1] - ang[0])) if len(ang) > 1 else float("nan")
+
+
+# --------------------------------------------------------------------------- foot contacts
+def touchdowns(contact: np.ndarray, time: np.ndarray) -> list[np.ndarray]:
+    """Touch-down times (contact 0 -> 1) of each leg; contact is (T, legs)."""
+    c = np.asarray(contact) > 0.5
+    return [time[1:][(~c[:-1, k]) & c[1:, k]] for k in range(c.shape[1])]
+
+
+def circ_mean_deg(angles: np.ndarray) -> float:
+    """Circular mean (degrees in [0, 360))."""
+    r = np.exp(1j * np.radians(angles)).mean()
+    return float(np.degrees(np.angle(r)) % 360.0)
+
+
+def circ_diff_deg(a: float, b: float) -> float:
+    """Smallest absolute angular difference (degrees, 0..180)."""
+    return float(abs((a - b + 180.0) % 360.0 - 180.0))
+
+
+def contact_phases(contact: np.ndarray, time: np.ndarray, ref_leg: int = 0, last: float = 50.0) -> np.ndarray:
+    """Touch-down phase of every leg relative to the reference leg's stride (degrees, (legs,)).
+
+    Each touch-down of leg k within a reference stride [t_n, t_{n+1}) of the reference leg
+    gives 360 (t - t_n) / (t_{n+1} - t_n); the circular mean over the last ``last`` s. NaN for
+    a leg with no touch-down there.
+    """
+    sel = tail(time, last)
+    downs = touchdowns(contact[sel], time[sel])
+    ref = downs[ref_leg]
+    out = np.full(len(downs), np.nan)
+    if len(ref) < 2:
+        return out
+    for k, tk in enumerate(downs):
+        n = np.searchsorted(ref, tk, side="right") - 1
+        ok = (n >= 0) & (n < len(ref) - 1)
+        if ok.any():
+            n = n[ok]
+            out[k] = circ_mean_deg(360.0 * (tk[ok] - ref[n]) / (ref[n + 1] - ref[n]))
+    return out
+
+
+def group_spread(phases: np.ndarray, group: list[int]) -> float:
+    """Largest pairwise circular difference (degrees) of the phases of the legs in ``group`` (0-based)."""
+    g = [phases[k] for k in group]
+    return max((circ_diff_deg(a, b) for a in g for b in g), default=0.0)
+
+
+def target_phases(swing_start: dict[int, float], ref_leg: int = 1) -> np.ndarray:
+    """Touch-down phase of legs 1..6 relative to ``ref_leg`` that a gait prescribes (degrees, (6,))."""
+    return np.array([((swing_start[k] - swing_start[ref_leg]) % 1.0) * 360.0 for k in range(1, 7)])
+
+
+def gait_phase_error(phases: np.ndarray, target: np.ndarray) -> float:
+    """Mean circular difference (degrees) between measured and prescribed leg phases."""
+    return float(np.mean([circ_diff_deg(a, b) for a, b in zip(phases, target)]))
+
+
+def duty_factor(contact: np.ndarray, time: np.ndarray, last: float = 50.0) -> np.ndarray:
+    """Fraction of time each foot is on the ground in the last ``last`` s, (legs,)."""
+    return np.asarray(contact)[tail(time, last)].mean(axis=0)
+
+
+# --------------------------------------------------------------------------- synchronisation (SPEC 7)
+def shift_steps(delta: float, dt: float) -> int:
+    """Delta in network steps."""
+    return int(round(delta / dt))
+
+
+def shifted_reference(p_ref: np.ndarray, time: np.ndarray, t_shift: float, delta: float, dt: float) -> np.ndarray:
+    """p^ref(t - Delta [t >= t_shift]) for every row t of p_ref (T, joints); before t = Delta the
+    reference is held at its first value."""
+    n = shift_steps(delta, dt)
+    idx = np.arange(len(time))
+    idx = np.where(time >= t_shift - 1e-9, np.maximum(idx - n, 0), idx)
+    return p_ref[idx]
+
+
+def pose_error(p: np.ndarray, p_target: np.ndarray, joints: list[int]) -> np.ndarray:
+    """e(t) = RMS over ``joints`` of p_j(t) - p^target_j(t) (degrees), (T,)."""
+    diff = p[:, joints] - p_target[:, joints]
+    return np.sqrt(np.mean(diff**2, axis=1))
+
+
+def recovery_time(error: np.ndarray, time: np.ndarray, t_shift: float, threshold: float) -> float:
+    """Seconds after t_shift from which the error stays below ``threshold`` to the end; NaN if never."""
+    after = time >= t_shift
+    above = after & (error >= threshold)
+    if not above.any():
+        return 0.0
+    last_above = np.flatnonzero(above)[-1]
+    if last_above == len(time) - 1:
+        return float("nan")
+    return float(time[last_above + 1] - t_shift)
+
+
+def mean_last(values: np.ndarray, time: np.ndarray, last: float = 20.0) -> float:
+    """Mean over the last ``last`` seconds."""
+    return float(np.mean(values[tail(time, last)]))

@@ -1,0 +1,68 @@
+"""Target phase control patterns d^e(t), d^f(t) of a gait (Fig. 1b, Fig. 3; SPEC 2).
+
+Each joint and direction has one event per cycle: a window [start, end) of cycle fractions
+(mod 1) in which its target is 1. Arrays follow the joint order coxa(1..6), femur(1..6).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cpgctl.config import LEGS, GaitConfig, joint_names
+
+
+@dataclass(frozen=True)
+class Events:
+    """Event windows as cycle fractions: start_e, end_e, start_f, end_f, each (12,); period in s."""
+
+    start_e: np.ndarray
+    end_e: np.ndarray
+    start_f: np.ndarray
+    end_f: np.ndarray
+    period: float
+
+
+def gait_events(gait: GaitConfig) -> Events:
+    """Events of SPEC 2 from the gait's swing windows, then the gait's own overrides."""
+    w = gait.swing_duration
+    start = {("e", j): 0.0 for j in range(12)} | {("f", j): 0.0 for j in range(12)}
+    end = dict(start)
+    for k in LEGS:
+        s = gait.swing_start[k]
+        coxa, femur = k - 1, 6 + k - 1
+        windows = {
+            ("f", femur): (s, s + w / 3),  # lift
+            ("f", coxa): (s + w / 3, s + 2 * w / 3),  # protract
+            ("e", femur): (s + 2 * w / 3, s + w),  # descend
+            ("e", coxa): (s + w + (1 - w) / 3, s + w + 2 * (1 - w) / 3),  # retract: power stroke
+        }
+        for key, (a, b) in windows.items():
+            start[key], end[key] = a % 1, b % 1
+    names = joint_names()
+    for ev in gait.events:
+        key = (ev.direction, names.index(ev.joint))
+        start[key], end[key] = ev.start % 1, ev.end % 1
+
+    def arr(table, direction):
+        return np.array([table[(direction, j)] for j in range(12)])
+
+    return Events(arr(start, "e"), arr(end, "e"), arr(start, "f"), arr(end, "f"), gait.period)
+
+
+def in_window(phase: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """1.0 where a cycle fraction lies in [start, end) mod 1, else 0.0 (broadcasting)."""
+    return (((phase - start) % 1.0) < ((end - start) % 1.0)).astype(float)
+
+
+def cycle_phase(t: np.ndarray | float, period: float) -> np.ndarray:
+    """Fraction of the gait cycle at time t (s)."""
+    return np.mod(np.asarray(t, dtype=float) / period, 1.0)
+
+
+def targets(events: Events, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """d^e(t), d^f(t): for scalar t each (12,); for t of shape (T,) each (T, 12)."""
+    phase = cycle_phase(t, events.period)[..., None]
+    return in_window(phase, events.start_e, events.end_e), in_window(phase, events.start_f, events.end_f)
+
