@@ -86,10 +86,25 @@ def heading_change(base_pos: np.ndarray, time: np.ndarray, period: float, last: 
 
 
 # --------------------------------------------------------------------------- foot contacts
-def touchdowns(contact: np.ndarray, time: np.ndarray) -> list[np.ndarray]:
-    """Touch-down times (contact 0 -> 1) of each leg; contact is (T, legs)."""
+def touchdowns(contact: np.ndarray, time: np.ndarray, min_swing: float = 0.1) -> list[np.ndarray]:
+    """Touch-down times of each leg (contact is (T, legs)): contact 0 -> 1 after the foot has
+    been off the ground for at least ``min_swing`` s, so that a foot chattering on the floor
+    during stance does not count as stepping."""
     c = np.asarray(contact) > 0.5
-    return [time[1:][(~c[:-1, k]) & c[1:, k]] for k in range(c.shape[1])]
+    dt = float(time[1] - time[0]) if len(time) > 1 else 1.0
+    need = max(1, int(round(min_swing / dt)))
+    out = []
+    for k in range(c.shape[1]):
+        off = (~c[:, k]).astype(np.int64)
+        run = np.zeros(len(off), np.int64)  # length of the current off-ground run ending at each sample
+        idx = np.flatnonzero(off)
+        if len(idx):
+            starts = np.r_[True, np.diff(idx) > 1]
+            first = np.maximum.accumulate(np.where(starts, idx, 0))
+            run[idx] = idx - first + 1
+        down = np.flatnonzero(c[1:, k] & (run[:-1] >= need)) + 1
+        out.append(time[down])
+    return out
 
 
 def circ_mean_deg(angles: np.ndarray) -> float:

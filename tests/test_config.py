@@ -1,0 +1,103 @@
+"""Every shipped config validates; bad files fail with one line naming the file and the field."""
+
+import pytest
+import yaml
+
+from cpgctl.config import ConfigError, load, load_run, shipped
+
+KINDS = ["gait", "architecture", "scenario", "robot", "network", "training"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_every_shipped_config_validates(kind):
+    names = shipped(kind)
+    assert names
+    for name in names:
+        load(kind, name)
+
+
+def test_shipped_names():
+    assert shipped("gait") == ["caterpillar", "ripple", "tripod"]
+    assert shipped("architecture") == ["circ-sense", "proposed", "self-sense"]
+    assert shipped("scenario") == ["phase-shift", "sensory-cut"]
+
+
+def test_paper_values():
+    run = load_run()
+    m = run.network.matsuoka
+    assert (m.tau, m.gamma, m.alpha, m.beta, m.lambda1, m.lambda2) == (0.5, 0.25, 2.5, 2.5, 0.5, 0.05)
+    assert (run.network.eps_sensory, run.network.eps_motor, run.network.dt) == (12.0, 4.0, 0.01)
+    assert run.training.duration == 400.0 and run.network.eta.kind == "constant" and run.network.eta.eta0 == 1.0
+    assert run.gait.period == 2.23
+    assert run.robot.sigma_e.coxa == 1.5 and run.robot.sigma_e.femur == 3.0
+    assert run.robot.theta1 == pytest.approx(1 / 150) and run.robot.theta2 == 0.008
+
+
+def write(tmp_path, data, name="bad.yaml"):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_unknown_key_is_rejected_with_field(tmp_path):
+    path = write(tmp_path, {"name": "x", "routing": "all", "colour": "red"})
+    with pytest.raises(ConfigError) as err:
+        load("architecture", path)
+    msg = str(err.value)
+    assert str(path) in msg and "colour" in msg and "unknown key" in msg
+    assert "\n" not in msg
+
+
+def test_out_of_range_value_is_rejected_with_field(tmp_path):
+    data = load("gait", "tripod").model_dump()
+    data["swing_duration"] = 1.5
+    path = write(tmp_path, data)
+    with pytest.raises(ConfigError) as err:
+        load("gait", path)
+    assert str(path) in str(err.value) and "swing_duration" in str(err.value) and "less than 1" in str(err.value)
+
+
+def test_nested_field_is_named(tmp_path):
+    path = write(tmp_path, {"matsuoka": {"tau": -1}})
+    with pytest.raises(ConfigError, match=r"matsuoka\.tau: Input should be greater than 0"):
+        load("network", path)
+
+
+def test_scenario_shift_must_be_inside_run(tmp_path):
+    path = write(tmp_path, {"name": "s", "kind": "phase-shift", "duration": 10, "t_shift": 20})
+    with pytest.raises(ConfigError, match="t_shift"):
+        load("scenario", path)
+
+
+def test_unknown_name_lists_the_shipped_ones():
+    with pytest.raises(ConfigError, match="tripod"):
+        load("gait", "trot")
+
+
+def test_not_yaml(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("name: [unclosed\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load("gait", path)
+
+
+def test_run_file_names_and_inlines_parts(tmp_path):
+    path = write(tmp_path, {"gait": "ripple", "architecture": {"name": "mine", "routing": "all"},
+                            "training": {"duration": 5.0, "seed": 3}}, "run.yaml")
+    run = load_run(config=path)
+    assert run.gait.name == "ripple" and run.architecture.name == "mine"
+    assert run.training.seed == 3 and run.training.duration == 5.0
+    assert load_run(config=path, seed=7).training.seed == 7
+
+
+def test_run_file_unknown_part(tmp_path):
+    path = write(tmp_path, {"gait": "tripod", "optimizer": "adam"}, "run.yaml")
+    with pytest.raises(ConfigError, match="optimizer: unknown key"):
+        load_run(config=path)
+
+
+def test_run_config_round_trips_json():
+    from cpgctl.config import RunConfig
+
+    run = load_run(gait="caterpillar", architecture="circ-sense")
+    assert RunConfig.from_json(run.to_json()) == run
