@@ -84,9 +84,9 @@ class PhaseController:
         s = self.state
         a_sens = phi(s.y_sens[:, None, :], s.m_sens, self.net.eps_sensory)
         c = np.einsum("ij,ij->j", self.w, a_sens)
-        a_e = phi(s.y_mot, s.m_e, self.net.eps_motor)
-        a_f = phi(s.y_mot, s.m_f, self.net.eps_motor)
-        return a_sens, c, a_e, a_f
+        # the 24 motor RBF neurons (extensor, flexor of each joint) as one (12, 2) population
+        a_mot = phi(s.y_mot[:, None, :], np.stack((s.m_e, s.m_f), axis=1), self.net.eps_motor)
+        return a_sens, c, a_mot[:, 0], a_mot[:, 1]
 
     def step(self, x: np.ndarray, d_e: np.ndarray, d_f: np.ndarray, eta: float) -> StepRecord:
         """Advance by one Euler step dt from sensors x (18,) and targets d^e, d^f (12,).
@@ -98,13 +98,15 @@ class PhaseController:
         a = phase_control(a_e, a_f, x[:6], self.modulation)
         nu = velocity(a, s.p, self.modulation)
         record = StepRecord(x, s.y_sens, a_sens, c, s.y_mot, a_e, a_f, a, nu, s.p)
-        y_sens = euler_step(s.y_sens, x, net.matsuoka, dt)
-        y_mot = euler_step(s.y_mot, c, net.matsuoka, dt)
+        # all 30 CPGs (18 sensory driven by x, 12 motor driven by c) advance as one array
+        y = euler_step(np.concatenate((s.y_sens, s.y_mot)), np.concatenate((x, c)), net.matsuoka, dt)
         if eta:
             s.m_sens = grossberg_step(s.m_sens, s.y_sens[:, None, :], d_e[None, :], eta, dt)
-            s.m_e = grossberg_step(s.m_e, s.y_mot, d_e, eta, dt)
-            s.m_f = grossberg_step(s.m_f, s.y_mot, d_f, eta, dt)
-        s.y_sens, s.y_mot = y_sens, y_mot
+            m_mot = grossberg_step(
+                np.stack((s.m_e, s.m_f), axis=1), s.y_mot[:, None, :], np.stack((d_e, d_f), axis=1), eta, dt
+            )
+            s.m_e, s.m_f = m_mot[:, 0], m_mot[:, 1]
+        s.y_sens, s.y_mot = y[:18], y[18:]
         s.p = advance(s.p, nu, self.modulation)
         return record
 

@@ -20,7 +20,7 @@ import numpy as np
 import cpgctl
 
 STATUSES = ("running", "complete", "interrupted", "diverged")
-COMPRESSION = dict(compression="gzip", compression_opts=4, shuffle=True)
+COMPRESSION = dict(compression="lzf", shuffle=True)  # lzf: several times faster than gzip at a similar ratio here
 
 
 class LogError(RuntimeError):
@@ -54,7 +54,8 @@ class Series:
 class LogWriter:
     """Writes one log file. ``series`` maps dataset names to (row shape, dtype)."""
 
-    def __init__(self, path: Path, kind: str, attrs: dict, series: dict[str, tuple], chunk: int = 500):
+    def __init__(self, path: Path, kind: str, attrs: dict, series: dict[str, tuple], chunk: int = 500,
+                 units: dict[str, str] | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.file = h5py.File(self.path, "w")
@@ -65,6 +66,9 @@ class LogWriter:
         for key, value in attrs.items():
             self.file.attrs[key] = value
         self.series = {name: Series(self.file, name, shape, dtype, chunk) for name, (shape, dtype) in series.items()}
+        for name, unit in (units or {}).items():
+            if name in self.series:
+                self.series[name].dataset.attrs["units"] = unit
         self.file.flush()
 
     def append(self, row: dict[str, np.ndarray]) -> None:

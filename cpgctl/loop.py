@@ -21,7 +21,7 @@ STEP_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
     "time": ((), F64),
     "sensors/x": ((18,), F32),
     "sensory_cpg/y": ((18, 4), F32),
-    "sensory_rbf/a": ((18, 12), F32),
+    "sensory_rbf/a": ((18, 12), np.float16),  # activations in [0, 1]: half precision keeps the log small
     "motor_cpg/c": ((12,), F32),
     "motor_cpg/y": ((12, 4), F32),
     "motor_rbf/a_e": ((12,), F32),
@@ -35,6 +35,9 @@ STEP_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
     "robot/contact": ((6,), F32),
     "robot/base_pos": ((3,), F32),
 }
+
+#: Units of the step datasets that carry physical units (an attribute ``units`` on each).
+UNITS = {"time": "s", "control/p": "deg", "control/nu": "deg/step / G", "robot/q": "rad", "robot/base_pos": "m"}
 
 #: Weights m[t] at the start of step t, every ``log_every`` steps and after the final update.
 WEIGHT_SERIES: dict[str, tuple[tuple[int, ...], type]] = {

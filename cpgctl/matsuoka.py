@@ -6,6 +6,8 @@ independent oscillators (18 sensory CPGs are one (18, 4) array).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from cpgctl.config import MatsuokaConfig
@@ -18,19 +20,38 @@ def relu(q):
     return np.maximum(q, 0.0)
 
 
-def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig) -> np.ndarray:
-    """dy/dt of eq. (7)-(10).
+@lru_cache(maxsize=8)
+def _coefficients(p: MatsuokaConfig) -> tuple[np.ndarray, np.ndarray, float]:
+    """Eq. (7)-(10) as dy/dt = [y, h(y)] @ K + b (+ the input term on u2).
 
-    y: (..., 4) states (u1, u2, v1, v2); c: (...) input c(t) entraining u2 (eq. 10).
-    Returns (..., 4).
+    Rows of K: the components of y (u1, u2, v1, v2), then of h(y) (only h(u1), h(u2) are used);
+    columns: the derivatives (du1, du2, dv1, dv2).
     """
-    u1, u2, v1, v2 = y[..., U1], y[..., U2], y[..., V1], y[..., V2]
-    h1, h2 = relu(u1), relu(u2)
-    dy = np.empty_like(y)
-    dy[..., U1] = (-u1 - p.alpha * h2 - p.beta * v1 + 1.0) / p.gamma
-    dy[..., U2] = (-u2 - p.alpha * h1 - p.beta * v2 + 1.0 + p.lambda2 * relu(np.asarray(c) - p.lambda1)) / p.gamma
-    dy[..., V1] = (h1 - v1) / p.tau
-    dy[..., V2] = (h2 - v2) / p.tau
+    g, t, a, b = p.gamma, p.tau, p.alpha, p.beta
+    k = np.zeros((8, 4))
+    k[U1, U1] = k[U2, U2] = -1 / g  # -u / gamma
+    k[V1, U1] = k[V2, U2] = -b / g  # -beta v / gamma (self-inhibition through adaptation)
+    k[V1, V1] = k[V2, V2] = -1 / t  # -v / tau
+    k[4 + U2, U1] = k[4 + U1, U2] = -a / g  # -alpha h(u_other) / gamma (mutual inhibition)
+    k[4 + U1, V1] = k[4 + U2, V2] = 1 / t  # h(u) / tau
+    bias = np.array([1 / g, 1 / g, 0.0, 0.0])  # tonic input 1 / gamma
+    return k, bias, p.lambda2 / g
+
+
+def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig) -> np.ndarray:
+    """dy/dt of eq. (7)-(10):
+
+        tau   dv1/dt = h(u1) - v1
+        tau   dv2/dt = h(u2) - v2
+        gamma du1/dt = -u1 - alpha h(u2) - beta v1 + 1
+        gamma du2/dt = -u2 - alpha h(u1) - beta v2 + 1 + lambda2 h(c - lambda1)
+
+    y: (..., 4) states (u1, u2, v1, v2); c: (...) input c(t) entraining u2. Returns (..., 4).
+    Evaluated as one matrix product (see ``_coefficients``) because it runs 30 times a step.
+    """
+    k, bias, gain = _coefficients(p)
+    dy = np.concatenate([y, relu(y)], axis=-1) @ k + bias
+    dy[..., U2] += gain * relu(np.asarray(c) - p.lambda1)
     return dy
 
 

@@ -17,7 +17,7 @@ from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.grossberg import eta_at
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogWriter, load_arrays, read_status
-from cpgctl.loop import STEP_SERIES, WEIGHT_SERIES, run_loop
+from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
 from cpgctl.summary import TRAIN_NAMES, train_summary
 from cpgctl.targets import gait_events, targets
 
@@ -96,7 +96,8 @@ def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[
     (folder / "config.yaml").write_text(yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
     (folder / "robot.xml").write_text(hexapod.mjcf_xml)
     writer = LogWriter(
-        path, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every}), {**STEP_SERIES, **WEIGHT_SERIES}
+        path, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every}), {**STEP_SERIES, **WEIGHT_SERIES},
+        units=UNITS,
     )
     write_state(writer, "initial_state", controller.state)
     status = "interrupted"

@@ -1,0 +1,155 @@
+"""Closed-loop training on the MuJoCo hexapod (SPEC 4, 6): the log, determinism, interruption."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from cpgctl.cli import app
+from cpgctl.config import load_run
+from cpgctl.log import read_status
+from cpgctl.loop import STEP_SERIES, WEIGHT_SERIES
+from cpgctl.train import RunExists, train
+
+DURATION = 3.0
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("run") / "tripod"
+    result = train(load_run(duration=DURATION, seed=1), folder)
+    return result
+
+
+def test_log_has_every_dataset_finite(short_run):
+    assert short_run.status == "complete"
+    steps = int(round(DURATION / 0.01))
+    with h5py.File(short_run.path) as f:
+        for name, (shape, _) in STEP_SERIES.items():
+            assert f[name].shape == (steps, *shape), name
+            assert np.isfinite(f[name][()]).all(), name
+        k = len(range(0, steps, 10)) + 1
+        for name, (shape, _) in WEIGHT_SERIES.items():
+            assert f[name].shape == (k, *shape), name
+            assert np.isfinite(f[name][()]).all(), name
+        assert f["weights/step"][-1] == steps and f["weights/step"][1] == 10
+        for key in ("kind", "status", "seed", "dt", "log_every", "config", "mjcf", "cpgctl_version",
+                    "mujoco_version", "created"):
+            assert key in f.attrs, key
+        assert f.attrs["kind"] == "train" and f.attrs["status"] == "complete"
+        assert f.attrs["seed"] == 1 and f.attrs["dt"] == 0.01 and f.attrs["log_every"] == 10
+        assert json.loads(f.attrs["config"])["gait"]["name"] == "tripod"
+        assert "<mujoco" in f.attrs["mjcf"]
+        assert f["control/p"].attrs["units"] == "deg" and f["robot/q"].attrs["units"] == "rad"
+        # time runs in network steps; the first row is the start state (p at the resting pose)
+        np.testing.assert_allclose(f["time"][:3], [0.0, 0.01, 0.02])
+        np.testing.assert_allclose(f["control/p"][0], f["initial_state/p"][()])
+        # weights row 0 is m[0], the initial weights
+        np.testing.assert_allclose(f["weights/sensory_m"][0], f["initial_state/m_sens"][()], atol=1e-6)
+        summary = json.loads(f.attrs["summary"])
+        assert "overlap_sensory_min" in summary and "net_speed" in summary
+    assert (short_run.path.parent / "config.yaml").is_file()
+    assert (short_run.path.parent / "robot.xml").is_file()
+
+
+def test_training_is_deterministic_for_a_seed(short_run, tmp_path):
+    again = train(load_run(duration=DURATION, seed=1), tmp_path / "again")
+    other = train(load_run(duration=DURATION, seed=2), tmp_path / "other")
+    with h5py.File(short_run.path) as a, h5py.File(again.path) as b, h5py.File(other.path) as c:
+        for name in ("control/p", "robot/base_pos", "weights/sensory_m", "sensors/x"):
+            np.testing.assert_array_equal(a[name][()], b[name][()], err_msg=name)
+        assert not np.array_equal(a["control/p"][()], c["control/p"][()])
+
+
+def test_existing_result_is_not_replaced(short_run):
+    before = short_run.path.stat().st_mtime_ns
+    with pytest.raises(RunExists, match="--force"):
+        train(load_run(duration=DURATION, seed=1), short_run.path.parent)
+    assert short_run.path.stat().st_mtime_ns == before
+
+
+def test_interrupted_run_leaves_readable_log(tmp_path):
+    def interrupt(t):
+        if t >= 200:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        train(load_run(duration=10.0), tmp_path / "run", progress=interrupt)
+    path = tmp_path / "run" / "train.h5"
+    assert read_status(path) == "interrupted"
+    with h5py.File(path) as f:
+        assert f.attrs["status"] == "interrupted"
+        n = f["time"].shape[0]
+        assert 200 <= n < 1000 and f.attrs["steps"] == n
+        assert np.isfinite(f["control/p"][()]).all()
+
+
+def test_diverged_run_is_marked(tmp_path):
+    robot = yaml.safe_load(open("configs/robot/phantomx.yaml"))
+    robot["flip_tilt"] = 1e-6  # any tilt counts as flipped
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(robot))
+    result = train(load_run(robot=path, duration=5.0), tmp_path / "run")
+    assert result.status == "diverged"
+    assert read_status(result.path) == "diverged"
+
+
+def test_cli_sigterm_marks_log_interrupted(tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cpgctl", "train", "--duration", "300", "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    deadline = time.time() + 60
+    while not (out / "train.h5").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "Traceback" not in err and "interrupted" in err
+    assert read_status(out / "train.h5") == "interrupted"
+
+
+runner = CliRunner()
+
+
+def test_cli_bad_config_is_one_line(tmp_path):
+    bad = tmp_path / "gait.yaml"
+    bad.write_text("name: g\nswing_duration: 2\nswing_start: {1: 0, 2: 0, 3: 0, 4: 0, 5: 0, 6: 0}\n")
+    result = runner.invoke(app, ["train", "--gait", str(bad), "--out", str(tmp_path / "x")])
+    assert result.exit_code == 2
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0] and "swing_duration" in lines[0]
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_unknown_gait_name(tmp_path):
+    result = runner.invoke(app, ["train", "--gait", "gallop", "--out", str(tmp_path / "x")])
+    assert result.exit_code == 2 and "gallop" in result.output and "tripod" in result.output
+
+
+def test_cli_existing_result_needs_force(short_run):
+    result = runner.invoke(app, ["train", "--duration", "1", "--seed", "1", "--out", str(short_run.path.parent)])
+    assert result.exit_code == 2 and "--force" in result.output and "Traceback" not in result.output
+
+
+def test_cli_impossible_value(tmp_path):
+    result = runner.invoke(app, ["train", "--duration", "-5", "--out", str(tmp_path / "x")])
+    assert result.exit_code == 2 and "--duration" in result.output
+
+
+def test_cli_help_lists_commands():
+    result = runner.invoke(app, ["--help"])
+    for cmd in ("train", "evaluate", "plot", "reproduce", "bench"):
+        assert cmd in result.output
+    result = runner.invoke(app, ["evaluate", "--help"])
+    assert "phase-shift" in result.output and "sensory-cut" in result.output
