@@ -197,3 +197,48 @@ def recovery_time(error: np.ndarray, time: np.ndarray, t_shift: float, threshold
 def mean_last(values: np.ndarray, time: np.ndarray, last: float = 20.0) -> float:
     """Mean over the last ``last`` seconds."""
     return float(np.mean(values[tail(time, last)]))
+
+
+# --------------------------------------------------------------------------- binding (Fig. 4, Sec. VI)
+def cycle_of(y: np.ndarray, period_steps: int) -> np.ndarray:
+    """The last ``period_steps`` states of a CPG trajectory y (T, 4): one sampled limit cycle."""
+    return np.asarray(y)[-period_steps:]
+
+
+def binding_phases(weights: np.ndarray, cycle: np.ndarray) -> np.ndarray:
+    """Cycle fraction of the limit-cycle point nearest to each weight: weights (n, 4), cycle (P, 4) -> (n,)."""
+    d = np.linalg.norm(weights[:, None, :] - cycle[None, :, :], axis=-1)
+    return np.argmin(d, axis=1) / len(cycle)
+
+
+def count_segments(phases: np.ndarray, tolerance: float = 1 / 18) -> int:
+    """Number of groups of cycle fractions (single linkage on the circle, gaps > ``tolerance`` split)."""
+    ph = np.sort(np.mod(phases, 1.0))
+    if len(ph) < 2:
+        return len(ph)
+    gaps = np.diff(np.r_[ph, ph[0] + 1.0])
+    return max(1, int((gaps > tolerance).sum()))
+
+
+def cosine_similarity(weights: np.ndarray) -> np.ndarray:
+    """Cosine similarity between weight vectors: (n, D) -> (n, n)."""
+    w = np.asarray(weights, float)
+    unit = w / np.linalg.norm(w, axis=1, keepdims=True)
+    return unit @ unit.T
+
+
+def group_similarity(sim: np.ndarray, groups: list[list[int]]) -> tuple[float, float]:
+    """Mean similarity within groups and between groups (0-based indices into sim)."""
+    label = {i: g for g, members in enumerate(groups) for i in members}
+    idx = sorted(label)
+    within = [sim[a, b] for a in idx for b in idx if a < b and label[a] == label[b]]
+    between = [sim[a, b] for a in idx for b in idx if a < b and label[a] != label[b]]
+    return float(np.mean(within)), float(np.mean(between))
+
+
+def cpg_periods(y: np.ndarray, dt: float) -> np.ndarray:
+    """Mean period (s) of each CPG in y (T, n, 4) from upward crossings of U = u2 - u1."""
+    from cpgctl.matsuoka import period, uv
+
+    u, _ = uv(np.asarray(y, float))
+    return np.array([period(u[:, i], dt) for i in range(u.shape[1])])

@@ -1,0 +1,294 @@
+"""The whole paper from one command: train, evaluate, draw, and report each claim (``cpgctl reproduce``).
+
+Runs go to ``OUT/<gait>-<architecture>-seed<N>/`` (independent runs in parallel processes); the
+figures of seed 0 and ``OUT/report.md`` are drawn from the logs alone. Work whose log is already
+complete is skipped unless ``force``.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import shutil
+import sys
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from cpgctl import metrics
+from cpgctl.config import load, load_run
+from cpgctl.log import load_arrays, read_status
+from cpgctl.matsuoka import period, simulate, uv
+from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS
+from cpgctl.train import RunExists
+
+TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
+             ("tripod", "self-sense"), ("tripod", "circ-sense")]
+ARCHITECTURES = ["proposed", "self-sense", "circ-sense"]
+SCENARIOS = ["phase-shift", "sensory-cut"]
+#: Fig. 4 / Sec. VI: the coxa weights of back(1) bind to this many limit-cycle segments.
+PAPER_SEGMENTS = {"tripod": 2, "caterpillar": 3, "ripple": 6}
+BACK1 = 12  # sensor index of back(1)
+
+
+def folder_of(out: Path, gait: str, arch: str, seed: int) -> Path:
+    return out / f"{gait}-{arch}-seed{seed}"
+
+
+# --------------------------------------------------------------------------- jobs (run in worker processes)
+def _check_duration(path: Path, key: str, wanted: float | None, default: float) -> None:
+    """Refuse to reuse a complete log made with another duration than the one asked for."""
+    with h5py.File(path) as f:
+        config = json.loads(f.attrs["config"])
+        made = config["training"]["duration"] if key == "training" else float(f["time"][-1] + f.attrs["dt"])
+    want = default if wanted is None else wanted
+    if abs(made - want) > 1e-6:
+        raise RunExists(f"{path} was made with duration {made:g} s, not {want:g} s; use --force or another --out")
+
+
+def train_job(gait: str, arch: str, seed: int, folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
+    """Train one run unless its complete (or deterministically diverged) log is there; (message, status)."""
+    from cpgctl.train import TRAIN_LOG, train
+
+    path = folder / TRAIN_LOG
+    status = read_status(path)
+    if not force and status in ("complete", "diverged"):
+        _check_duration(path, "training", duration, load("training", "paper").duration)
+        return f"{folder.name}: train.h5 {status}, kept", status
+    run = load_run(gait=gait, architecture=arch, seed=seed, duration=duration)
+    result = train(run, folder, force=True)
+    return f"{folder.name}: trained ({result.status})", result.status
+
+
+def short_t_shift(duration: float | None) -> float | None:
+    """The scenario's t_shift, or 30 % of a run too short for the default 44.6 s (reduced CI runs)."""
+    default = load("scenario", "phase-shift")
+    if duration is None or duration >= default.t_shift + 20.0:
+        return None
+    return round(0.3 * duration, 2)
+
+
+def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
+    """Both scenarios of one trained run, each unless its complete log is there; (message, status)."""
+    from cpgctl.evaluate import evaluate
+
+    done = []
+    for kind in SCENARIOS:
+        path = folder / f"{kind}.h5"
+        if not force and read_status(path) == "complete":
+            _check_duration(path, "scenario", duration, load("scenario", kind).duration)
+            done.append(f"{kind} kept")
+            continue
+        result = evaluate(folder, kind, duration=duration, t_shift=short_t_shift(duration), force=True)
+        done.append(f"{kind} final error {result.summary['final_error']:.1f} deg")
+    return f"{folder.name}: " + ", ".join(done), "complete"
+
+
+# --------------------------------------------------------------------------- claims (from logs only)
+def _summary(path: Path) -> dict:
+    with h5py.File(path) as f:
+        return json.loads(f.attrs["summary"])
+
+
+def training_claims(folder: Path, gait: str) -> list[dict]:
+    """Claims of Sec. V-A/B (and Fig. 4, 6) measured in one training log."""
+    s = _summary(folder / "train.h5")
+    rows = []
+    for kind, (lo, hi) in PAPER_OVERLAP.items():
+        if gait == "tripod":
+            value = s[f"overlap_{kind}_min"]
+            rows.append(dict(claim=f"{gait}: final {kind} overlap within the paper's bound (min >= {lo})",
+                             paper=f"[{lo}, {hi}]", measured=value, unit="", holds=value >= lo))
+    arrays, attrs = load_arrays(folder / "train.h5", ["time", "motor_cpg/y", "sensory_cpg/y", "weights/sensory_m"])
+    dt, period_s = float(attrs["dt"]), json.loads(attrs["config"])["gait"]["period"]
+    tail = metrics.tail(arrays["time"], 50.0)
+    periods = metrics.cpg_periods(arrays["motor_cpg/y"][tail], dt)
+    if gait == "tripod":
+        rows.append(dict(claim="tripod: motor CPGs lock to the gait period T = 2.23 s (max |T_j - T|)",
+                         paper="T0 ~ T = 2.23 s", measured=float(np.nanmax(np.abs(periods - period_s))), unit="s",
+                         holds=bool(np.nanmax(np.abs(periods - period_s)) < 0.01)))
+    # Fig. 4: the coxa weights of back(1) bind to as many segments as there are distinct coxa power strokes
+    steps = int(round(period_s / dt))
+    cycle = metrics.cycle_of(arrays["sensory_cpg/y"][:, BACK1], steps)
+    final = arrays["weights/sensory_m"][-1, BACK1]  # (12, 4)
+    n_seg = metrics.count_segments(metrics.binding_phases(final[:6], cycle))
+    rows.append(dict(claim=f"{gait}: coxa weights m_back(1),coxa(k) bind to {PAPER_SEGMENTS[gait]} segments (Fig. 4)",
+                     paper=str(PAPER_SEGMENTS[gait]), measured=n_seg, unit="", holds=n_seg == PAPER_SEGMENTS[gait]))
+    if gait == "tripod":
+        sim = metrics.cosine_similarity(final)
+        within, between = metrics.group_similarity(sim[:6, :6], list(TRIPOD_GROUPS))
+        rows.append(dict(claim="tripod: coxa weights similar within {1,6,3} / {2,5,4}, dissimilar across (Fig. 4b)",
+                         paper="within > across", measured=within - between, unit="(within - across)",
+                         holds=within > between))
+        walks = (s["net_speed"] >= 0.05 and s["straightness"] >= 0.8 and s["tripod_spread"] <= 30
+                 and s["tripod_antiphase"] >= 150)
+        rows.append(dict(claim="tripod: the robot walks the tripod gait at the end of training",
+                         paper="walks", measured=100 * s["net_speed"], unit="cm/s net", holds=bool(walks)))
+        rows.append(dict(claim="tripod: touch-down spread within a tripod group <= 30 deg",
+                         paper="in phase", measured=s["tripod_spread"], unit="deg", holds=s["tripod_spread"] <= 30))
+        rows.append(dict(claim="tripod: the two tripod groups >= 150 deg apart",
+                         paper="anti-phase", measured=s["tripod_antiphase"], unit="deg",
+                         holds=s["tripod_antiphase"] >= 150))
+    else:
+        rows.append(dict(claim=f"{gait}: walks poorly (slower than tripod; paper: unbalanced, inefficient)",
+                         paper="poor", measured=100 * s["net_speed"], unit="cm/s net", holds=None))
+    return rows
+
+
+def sync_claims(out: Path, seed: int) -> list[dict]:
+    """Fig. 8 claims from the three tripod architectures' scenario logs."""
+    final = {}
+    threshold = {}
+    for arch in ARCHITECTURES:
+        for kind in SCENARIOS:
+            s = _summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")
+            final[arch, kind] = s["final_error"]
+            threshold[kind] = load("scenario", kind).recovery_threshold
+    rows = []
+    for kind in SCENARIOS:
+        best = min(ARCHITECTURES, key=lambda a: final[a, kind])
+        rows.append(dict(claim=f"{kind}: proposed ends with the lowest pose error (Fig. 8d-e)", paper="proposed",
+                         measured=final["proposed", kind], unit=f"deg (lowest: {best})", holds=best == "proposed"))
+    th = threshold["phase-shift"]
+    rows.append(dict(claim=f"phase-shift: self-sense fails (final error >= {th:g} deg)", paper="fails",
+                     measured=final["self-sense", "phase-shift"], unit="deg",
+                     holds=final["self-sense", "phase-shift"] >= th))
+    rows.append(dict(claim=f"phase-shift: circ-sense recovers (final error < {th:g} deg)", paper="recovers",
+                     measured=final["circ-sense", "phase-shift"], unit="deg",
+                     holds=final["circ-sense", "phase-shift"] < th))
+    th = threshold["sensory-cut"]
+    rows.append(dict(claim=f"sensory-cut: circ-sense fails (final error >= {th:g} deg)", paper="fails",
+                     measured=final["circ-sense", "sensory-cut"], unit="deg",
+                     holds=final["circ-sense", "sensory-cut"] >= th))
+    for arch in ARCHITECTURES:
+        for kind in SCENARIOS:
+            s = _summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")
+            rows.append(dict(claim=f"{kind}: error just before t_shift ~ 0 ({arch})", paper="0",
+                             measured=s["pre_shift_error"], unit="deg", holds=s["pre_shift_error"] < 1e-6))
+    return rows
+
+
+def intrinsic_period_claim() -> dict:
+    y = simulate(np.array([0.1, 0.0, 0.0, 0.0]), np.zeros(20000), load("network", "paper").matsuoka, 0.01)
+    t0 = period(uv(y[5000:])[0], 0.01)
+    return dict(claim="Matsuoka CPG intrinsic period T0 at the paper's parameters (Euler, dt = 0.01)",
+                paper="T0 ~ 2.23 s", measured=t0, unit="s", holds=abs(t0 - 2.22) <= 0.01)
+
+
+def all_claims(out: Path, seed: int) -> list[dict]:
+    rows = [intrinsic_period_claim()]
+    for gait, arch in TRAININGS:
+        if arch == "proposed":
+            rows += training_claims(folder_of(out, gait, arch, seed), gait)
+    return rows + sync_claims(out, seed)
+
+
+def aggregate(per_seed: list[list[dict]]) -> list[dict]:
+    """One row per claim: rate over seeds, mean and spread of the measured value."""
+    rows = []
+    for i, first in enumerate(per_seed[0]):
+        values = np.array([float(rs[i]["measured"]) for rs in per_seed])
+        holds = [rs[i]["holds"] for rs in per_seed]
+        rows.append({**first, "mean": float(np.nanmean(values)), "std": float(np.nanstd(values)),
+                     "rate": None if holds[0] is None else f"{sum(bool(h) for h in holds)}/{len(holds)}"})
+    return rows
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.4g}" if isinstance(v, (int, float, np.floating)) and np.isfinite(v) else str(v)
+
+
+def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Path:
+    per_seed = [all_claims(out, s) for s in range(seeds)]
+    rows = aggregate(per_seed)
+    lines = ["# cpgctl reproduction report", "",
+             "Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots, reproduced on the MuJoCo "
+             "hexapod. Every number below is read from the logs in this folder.", "",
+             f"Seeds: {seeds} (0..{seeds - 1}). Wall time of this reproduction: {wall / 60:.1f} min.", ""]
+    if seeds == 1:
+        lines += ["| claim | paper | measured | holds |", "|---|---|---|---|"]
+        for r in rows:
+            holds = "n/a" if r["holds"] is None else ("yes" if r["holds"] else "**no**")
+            lines.append(f"| {r['claim']} | {r['paper']} | {_fmt(r['measured'])} {r['unit']} | {holds} |")
+    else:
+        lines += ["| claim | paper | measured (mean ± std) | holds (seeds) |", "|---|---|---|---|"]
+        for r in rows:
+            lines.append(f"| {r['claim']} | {r['paper']} | {_fmt(r['mean'])} ± {_fmt(r['std'])} {r['unit']} | "
+                         f"{r['rate'] or 'n/a'} |")
+    lines += ["", "## Synchronisation (seed 0)", ""]
+    from cpgctl.evaluate import compare_table
+
+    table = compare_table([folder_of(out, "tripod", a, s) for s in range(seeds) for a in ARCHITECTURES])
+    table.to_csv(out / "compare.csv", index=False)
+    lines += ["```", table.to_string(index=False), "```", "", "## Training summaries", ""]
+    for s in range(seeds):
+        for gait, arch in TRAININGS:
+            sm = _summary(folder_of(out, gait, arch, s) / "train.h5")
+            lines.append(f"- {gait}/{arch}, seed {s}: net {100 * sm['net_speed']:.1f} cm/s, straightness "
+                         f"{sm['straightness']:.2f}, torso {100 * sm['torso_height']:.1f} cm, overlap min "
+                         f"{sm['overlap_sensory_min']:.3f} / {sm['overlap_extensor_min']:.3f} / "
+                         f"{sm['overlap_flexor_min']:.3f}")
+    lines += ["", "## Figures (seed 0)", ""]
+    for fig in figures:
+        if fig.suffix in (".png", ".svg"):
+            caption = fig.with_suffix(".txt")
+            text = caption.read_text().strip() if caption.is_file() else fig.stem
+            lines += [f"![{fig.stem}]({fig.relative_to(out)})", "", f"*{text}*", ""]
+    (out / "claims.json").write_text(json.dumps(per_seed, indent=1, default=float))
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+# --------------------------------------------------------------------------- orchestration
+def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
+              jobs: int = 2, force: bool = False, echo=print) -> Path:
+    import time
+
+    from tqdm import tqdm
+
+    start = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    total = seeds * (len(TRAININGS) + len(ARCHITECTURES))
+    bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+        pending = {}
+        for seed in range(seeds):
+            for gait, arch in TRAININGS:
+                folder = folder_of(out, gait, arch, seed)
+                pending[pool.submit(train_job, gait, arch, seed, folder, duration, force)] = (gait, folder)
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                what, folder = pending.pop(fut)
+                message, status = fut.result()
+                bar.update(1)
+                bar.write(message, file=sys.stderr)
+                if what == "tripod":  # its scenarios follow its training
+                    if status == "complete":
+                        pending[pool.submit(eval_job, folder, eval_duration, force)] = ("scenarios", folder)
+                    else:
+                        bar.update(1)
+                        bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
+    bar.close()
+    from cpgctl.figures import draw
+
+    fig_dir = out / "figures"
+    fig_dir.mkdir(exist_ok=True)
+    dirs = [folder_of(out, g, a, 0) for g, a in TRAININGS]
+    figures = []
+    for path in draw(dirs):
+        path = Path(path)
+        target = fig_dir / path.name
+        if path.resolve() != target.resolve():
+            shutil.copy2(path, target)
+            caption = path.with_suffix(".txt")
+            if caption.is_file():
+                shutil.copy2(caption, target.with_suffix(".txt"))
+        figures.append(target)
+    report = write_report(out, seeds, sorted(figures), time.perf_counter() - start)
+    return report
