@@ -18,10 +18,11 @@ tibia_stance: 70.0       # degrees
 p_rest: {coxa: 0.0, femur: 20.0}     # degrees
 # Joint-unit scale of eq. 6: p[t+1] = p[t] + G * nu[t] degrees per network step (SPEC 5). With
 # theta2 = 0.03 the angle is a leaky integrator of sigma (a^e - a^f) with time constant
-# 1 / (G theta2) ~ 0.22 s, so it follows the learned activation bumps instead of integrating
-# them: coxa sweep about +-33 deg (retraction peaks at ~0.8 of the cycle, late stance), femur lift
-# to -32 deg at ~0.1 of the cycle (a visible foot lift), touch-down near 0.5.
-gain: {coxa: 1.5, femur: 1.5}
+# 1 / (G theta2) ~ 0.2-0.4 s, so it follows the learned activation bumps instead of integrating
+# them. Coxa 0.8: sweep +-29 deg (SPEC 5: +-20-30), most retracted at ~0.84 of the cycle (late
+# stance), ~8 cm/s; coxa 1.5 gave +-34 deg and ~12 cm/s (the sweep saturates near sigma/theta2).
+# Femur 1.5: lift to -33 deg at ~0.1 of the cycle (a visible foot lift), touch-down near 0.5.
+gain: {coxa: 0.8, femur: 1.5}
 sigma_e: {coxa: 1.5, femur: 3.0}     # paper's extensor gains (unchanged)
 sigma_f: {coxa: -1.5, femur: -3.0}   # sigma_f = -sigma_e (SPEC 1, unchanged)
 theta1: 0.006666666666666667         # 1/150, paper's value (unchanged)
