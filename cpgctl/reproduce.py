@@ -281,14 +281,16 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
     fig_dir.mkdir(exist_ok=True)
     dirs = [folder_of(out, g, a, 0) for g, a in TRAININGS]
     figures = []
-    for path in draw(dirs):
-        path = Path(path)
-        target = fig_dir / path.name
+    for path in map(Path, draw(dirs)):
+        run = path.parent.parent.name  # per-run figures (2, 5, 6) are drawn into each run's figures/
+        name = path.name if path.parent.resolve() == fig_dir.resolve() or run not in [d.name for d in dirs] \
+            else f"{path.stem}-{run}{path.suffix}"
+        target = fig_dir / name
         if path.resolve() != target.resolve():
             shutil.copy2(path, target)
-            caption = path.with_suffix(".txt")
-            if caption.is_file():
-                shutil.copy2(caption, target.with_suffix(".txt"))
-        figures.append(target)
+            if path.with_suffix(".txt").is_file():
+                shutil.copy2(path.with_suffix(".txt"), target.with_suffix(".txt"))
+        if "-" not in target.stem or target.stem.endswith("tripod-proposed-seed0"):
+            figures.append(target)
     report = write_report(out, seeds, sorted(figures), time.perf_counter() - start)
     return report
