@@ -10,10 +10,14 @@ import numpy as np
 
 # --------------------------------------------------------------------------- overlap (Fig. 6)
 def target_windows(d: np.ndarray) -> list[tuple[int, int]]:
-    """Index ranges [start, end) of the runs where a 1-D target d is 1."""
+    """Index ranges [start, end) of the complete runs where a 1-D target d is 1.
+
+    A window cut by the start or the end of the record is left out: its peak may lie outside it.
+    """
     on = np.concatenate([[0], (np.asarray(d) > 0.5).astype(np.int8), [0]])
     edges = np.diff(on)
-    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
+    n = len(d)
+    return [(s, e) for s, e in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)) if s > 0 and e < n]
 
 
 def overlap(a: np.ndarray, d: np.ndarray, time: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -56,10 +60,19 @@ def net_speed(base_pos: np.ndarray, time: np.ndarray, last: float = 50.0) -> flo
     return float(np.linalg.norm(xy[-1] - xy[0]) / (time[sel][-1] - time[sel][0]))
 
 
-def forward_speed(base_pos: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
-    """Displacement along the world x axis (the robot's initial heading) per second (m/s)."""
+def forward_speed(base_pos: np.ndarray, yaw: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
+    """Displacement along the robot's own heading (the circular mean of the torso yaw, degrees, over
+    the last ``last`` s) per second (m/s); negative when it walks backward."""
     sel = tail(time, last)
-    return float((base_pos[sel, 0][-1] - base_pos[sel, 0][0]) / (time[sel][-1] - time[sel][0]))
+    heading = np.radians(circ_mean_deg(yaw[sel]))
+    step = base_pos[sel, :2][-1] - base_pos[sel, :2][0]
+    return float((step[0] * np.cos(heading) + step[1] * np.sin(heading)) / (time[sel][-1] - time[sel][0]))
+
+
+def turn(yaw: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
+    """Change of the torso heading (degrees, unwrapped) over the last ``last`` s."""
+    y = np.degrees(np.unwrap(np.radians(yaw[tail(time, last)])))
+    return float(y[-1] - y[0])
 
 
 def straightness(base_pos: np.ndarray, time: np.ndarray, period: float, last: float = 50.0) -> float:
@@ -72,17 +85,6 @@ def straightness(base_pos: np.ndarray, time: np.ndarray, period: float, last: fl
     pts = xy[idx]
     path = np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()
     return float(np.linalg.norm(pts[-1] - pts[0]) / path) if path > 0 else float("nan")
-
-
-def heading_change(base_pos: np.ndarray, time: np.ndarray, period: float, last: float = 50.0) -> float:
-    """Total turn of the walking direction (degrees) over the last ``last`` s, cycle-sampled."""
-    sel = tail(time, last)
-    t, xy = time[sel], base_pos[sel, :2]
-    idx = np.searchsorted(t, np.arange(t[0], t[-1] + 1e-9, period))
-    idx = idx[idx < len(t)]
-    step = np.diff(xy[idx], axis=0)
-    ang = np.unwrap(np.arctan2(step[:, 1], step[:, 0]))
-    return float(np.degrees(ang[-1] - ang[0])) if len(ang) > 1 else float("nan")
 
 
 # --------------------------------------------------------------------------- foot contacts

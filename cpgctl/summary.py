@@ -12,7 +12,7 @@ TRIPOD_GROUPS = ([0, 5, 2], [1, 4, 3])  # legs {1,6,3} and {2,5,4}, 0-based
 
 TRAIN_NAMES = [
     "time", "sensory_rbf/a", "motor_rbf/a_e", "motor_rbf/a_f", "targets/d_e", "targets/d_f",
-    "robot/contact", "robot/base_pos",
+    "robot/contact", "robot/base_pos", "robot/yaw",
 ]
 
 
@@ -35,9 +35,11 @@ def train_summary(arrays: dict, config: dict, last: float = 50.0) -> dict:
         out[f"overlap_{kind}_min"], out[f"overlap_{kind}_max"] = metrics.overlap_range(a, d, time, last)
     base = arrays["robot/base_pos"].astype(float)
     out["net_speed"] = metrics.net_speed(base, time, last)
-    out["forward_speed"] = metrics.forward_speed(base, time, last)
+    yaw = arrays["robot/yaw"].astype(float)
+    out["forward_speed"] = metrics.forward_speed(base, yaw, time, last)
     out["straightness"] = metrics.straightness(base, time, period, last)
-    out["heading_change"] = metrics.heading_change(base, time, period, last)
+    out["heading_change"] = metrics.turn(yaw, time, last)
+    out["final_heading"] = float(yaw[-1])
     out["torso_height"] = float(base[metrics.tail(time, last), 2].mean())
     contact = arrays["robot/contact"]
     phases = metrics.contact_phases(contact, time, 0, last)
@@ -61,7 +63,7 @@ def format_train_summary(s: dict, gait: str) -> list[str]:
             f"   paper [{lo:.3f}, {hi:.3f}]"
         )
     lines.append(
-        f"walking (last 50 s): net {100 * s['net_speed']:.1f} cm/s, forward {100 * s['forward_speed']:.1f} cm/s, "
+        f"walking (last 50 s): net {100 * s['net_speed']:.1f} cm/s, along its heading {100 * s['forward_speed']:.1f} cm/s, "
         f"straightness {s['straightness']:.2f}, turn {s['heading_change']:.0f} deg, torso {100 * s['torso_height']:.1f} cm"
     )
     ph = ", ".join("nan" if np.isnan(p) else f"{p:.0f}" for p in s["contact_phases"])
