@@ -1,0 +1,105 @@
+"""The paper's figures, drawn from run logs alone (STYLE 10: nothing here simulates).
+
+One module per figure; each has ``plot_*(ax, arrays...)`` functions that draw on an Axes and a
+``figure_N(dirs) -> Figure`` builder that reads the logs it needs (only the datasets and row
+ranges it needs) and attaches the caption. :func:`draw` is what ``cpgctl plot`` calls.
+
+Where the files go (each ``figN.<fmt>`` with its caption beside it as ``figN.txt`` and in the file's
+metadata):
+
+* figures of one training run — 2 (the model and a rendered frame), 5 (motor binding), 6 (overlap) —
+  into ``DIR/figures/`` of every run folder DIR holding a ``train.h5``; ``--video`` writes
+  ``DIR/figures/walk.mp4`` beside them;
+* figures of several runs — 4 (one row per gait found), 8 (one curve per architecture found) — and the
+  figures that need no log — 1, 3, 7 — into ``figures/`` of the deepest folder that holds all the given
+  run folders (``results/figures/`` for ``cpgctl plot results/*``), or of the run folder itself when
+  one is given. Figure 2 without any training log (panels a, b of the shipped model) goes there too.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cpgctl.config import ConfigError
+from cpgctl.figures.common import Run, find_runs, output_folder, save, with_log
+from cpgctl.log import LogError
+
+FIGURES = ("1", "2", "3", "4", "5", "6", "7", "8")
+_NEEDS = {
+    "4": "a training log (train.h5)",
+    "5": "a training log (train.h5)",
+    "6": "a training log (train.h5)",
+    "8": "scenario logs (phase-shift.h5 or sensory-cut.h5)",
+}
+
+
+def _builder(n: str):
+    """The figure_N function of figure n (modules imported on demand: rendering loads MuJoCo's GL)."""
+    from importlib import import_module
+
+    module = {
+        "1": "fig1_architecture", "2": "fig2_robot", "3": "fig3_gaits", "4": "fig4_sensory_binding",
+        "5": "fig5_motor_binding", "6": "fig6_overlap", "7": "fig7_connectivity", "8": "fig8_synchronisation",
+    }[n]
+    return getattr(import_module(f"cpgctl.figures.{module}"), f"figure_{n}")
+
+
+def _normalise(figures) -> list[str]:
+    if figures is None:
+        return list(FIGURES)
+    out = []
+    for f in figures:
+        name = str(f).strip().lower().removeprefix("fig").removeprefix("ure").strip()
+        if name not in FIGURES:
+            raise ConfigError(f"--figure: unknown figure '{f}' (one of {', '.join(FIGURES)})")
+        if name not in out:
+            out.append(name)
+    return out
+
+
+def available(runs: list[Run], n: str) -> bool:
+    """Whether the logs figure n needs are among the runs."""
+    if n in ("4", "5", "6"):
+        return bool(with_log(runs, "train"))
+    if n == "8":
+        return bool(with_log(runs, "phase-shift") or with_log(runs, "sensory-cut"))
+    return True
+
+
+def draw(dirs, figures=None, fmt: str = "png", video: bool = False) -> list[Path]:
+    """Draw the figures (all whose logs are present, or those named in ``figures``) from run folders.
+
+    Returns the paths written (figure files and the video). A figure named in ``figures`` whose logs
+    are missing raises LogError; a run folder that does not exist raises LogError; an unknown figure
+    name or format raises ConfigError.
+    """
+    if fmt not in ("png", "pdf", "svg"):
+        raise ConfigError(f"--format: must be png, pdf or svg, got '{fmt}'")
+    runs = find_runs(dirs)
+    if not runs:
+        raise LogError("no run folders given")
+    wanted = _normalise(figures)
+    explicit = figures is not None
+    common = output_folder(runs)
+    trained = with_log(runs, "train")
+    written: list[Path] = []
+    for n in wanted:
+        if not available(runs, n):
+            if explicit:
+                where = ", ".join(str(r.folder) for r in runs)
+                raise LogError(f"figure {n} needs {_NEEDS[n]}; none in {where}")
+            continue
+        build = _builder(n)
+        if n in ("2", "5", "6") and trained:
+            for run in trained:
+                written.append(save(build([run]), run.folder / "figures", f"fig{n}", fmt))
+        else:
+            written.append(save(build(runs), common, f"fig{n}", fmt))
+    if video:
+        if not trained:
+            raise LogError(f"--video needs a training log (train.h5); none in {', '.join(str(r.folder) for r in runs)}")
+        from cpgctl.figures.fig2_robot import write_walk_video
+
+        for run in trained:
+            written.append(write_walk_video(run, run.folder / "figures" / "walk.mp4"))
+    return written

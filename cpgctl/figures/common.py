@@ -1,0 +1,209 @@
+"""What every figure module shares: finding the logs in run folders, reading slices of them,
+the paper's colours, panel letters, and saving a figure with its caption.
+
+Figures come from logs alone (STYLE 10): nothing here simulates. A 400 s training log holds
+40 000 rows per series, so readers take only the datasets and row ranges a figure needs.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+
+from cpgctl.log import LogError, open_log
+
+#: Log file of each kind inside a run folder.
+LOG_FILES = {
+    "train": "train.h5",
+    "reference": "reference.h5",
+    "phase-shift": "phase-shift.h5",
+    "sensory-cut": "sensory-cut.h5",
+}
+
+#: The paper's colours: extensor blue, flexor green (Fig. 3, Fig. 5).
+EXT = "tab:blue"
+FLEX = "tab:green"
+#: One colour per leg 1..6 (Fig. 4 weight trajectories).
+LEG_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink")
+#: One colour per architecture (Fig. 8).
+ARCH_COLOURS = {"self-sense": "tab:orange", "circ-sense": "tab:purple", "proposed": "tab:blue"}
+#: The paper's order of the architectures (Fig. 7, Fig. 8).
+ARCHITECTURES = ("self-sense", "circ-sense", "proposed")
+#: The paper's order of the gaits (Fig. 3, Fig. 4).
+GAITS = ("tripod", "caterpillar", "ripple")
+
+STYLE = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "savefig.dpi": 150,
+}
+
+
+# --------------------------------------------------------------------------- run folders
+@dataclass
+class Run:
+    """One run folder and the logs found in it (kind -> path)."""
+
+    folder: Path
+    logs: dict[str, Path] = field(default_factory=dict)
+
+    def has(self, kind: str) -> bool:
+        return kind in self.logs
+
+    def attrs(self, kind: str) -> dict:
+        """The attributes of one of its logs (strings decoded)."""
+        with open_log(self.logs[kind], kind) as f:
+            return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+
+
+def find_runs(dirs) -> list[Run]:
+    """The run folders with the logs each holds; LogError (one line) for a folder that is not there."""
+    runs = []
+    for d in dirs:
+        folder = Path(d)
+        if not folder.is_dir():
+            raise LogError(f"{folder}: no such run folder")
+        logs = {kind: folder / name for kind, name in LOG_FILES.items() if (folder / name).is_file()}
+        runs.append(Run(folder, logs))
+    return runs
+
+
+def as_runs(dirs) -> list[Run]:
+    """Run folders given as paths or as :class:`Run` (what :func:`find_runs` returns)."""
+    return [d if isinstance(d, Run) else find_runs([d])[0] for d in dirs]
+
+
+def with_log(runs: list[Run], kind: str) -> list[Run]:
+    return [r for r in runs if r.has(kind)]
+
+
+def read(path: Path, names: list[str], rows: slice | np.ndarray | None = None, kind: str | None = None) -> dict:
+    """Datasets ``names`` of a log, only ``rows`` (along axis 0) of the time series; attrs under 'attrs'.
+
+    A missing dataset raises LogError naming the file and the dataset.
+    """
+    out: dict = {}
+    with open_log(path, kind) as f:
+        for name in names:
+            if name not in f:
+                raise LogError(f"{path}: has no dataset '{name}'")
+            ds = f[name]
+            out[name] = ds[()] if (rows is None or ds.ndim == 0) else ds[rows]
+        out["attrs"] = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+    return out
+
+
+def has_dataset(path: Path, name: str) -> bool:
+    with open_log(path) as f:
+        return name in f
+
+
+def n_rows(path: Path, name: str = "time") -> int:
+    with open_log(path) as f:
+        if name not in f:
+            raise LogError(f"{path}: has no dataset '{name}'")
+        return int(f[name].shape[0])
+
+
+def run_config(attrs: dict) -> dict:
+    """The resolved RunConfig stored in a log (JSON attribute 'config')."""
+    if "config" not in attrs:
+        raise LogError("log has no 'config' attribute")
+    return json.loads(attrs["config"])
+
+
+def dt_of(attrs: dict) -> float:
+    return float(attrs.get("dt", 0.01))
+
+
+def rows_between(t0: float, t1: float, dt: float, total: int) -> slice:
+    """Row range of times [t0, t1) (seconds) clipped to the log."""
+    a = int(np.clip(np.floor(t0 / dt + 1e-9), 0, total))
+    b = int(np.clip(np.ceil(t1 / dt - 1e-9), a, total))
+    return slice(a, b)
+
+
+# --------------------------------------------------------------------------- output
+def output_folder(runs: list[Run]) -> Path:
+    """Where a figure from several run folders (or from none) goes: ``<parent>/figures`` for the
+    deepest folder that holds all the run folders, or the only run folder's ``figures``; the first
+    run folder's ``figures`` when the folders share no parent but the file-system root."""
+    folders = [r.folder.resolve() for r in runs]
+    if len(folders) == 1:
+        return runs[0].folder / "figures"
+    common = Path(os.path.commonpath(folders))
+    if common == Path(common.anchor):
+        return runs[0].folder / "figures"
+    return common / "figures"
+
+
+def set_caption(fig: Figure, caption: str) -> Figure:
+    """Attach the figure's caption (one paragraph); :func:`save` writes it beside the file."""
+    fig.cpgctl_caption = " ".join(caption.split())
+    return fig
+
+
+def caption_of(fig: Figure) -> str:
+    return getattr(fig, "cpgctl_caption", "")
+
+
+def save(fig: Figure, folder: Path, name: str, fmt: str) -> Path:
+    """Write ``folder/name.fmt`` with the caption in its metadata, and the caption as ``name.txt``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    caption = caption_of(fig)
+    path = folder / f"{name}.{fmt}"
+    title = f"cpgctl {name}"
+    metadata = {
+        "png": {"Title": title, "Description": caption, "Software": "cpgctl (matplotlib)"},
+        "pdf": {"Title": title, "Subject": caption},
+        "svg": {"Title": title, "Description": caption},
+    }[fmt]
+    with matplotlib.rc_context(STYLE):
+        fig.savefig(path, format=fmt, metadata=metadata, bbox_inches="tight")
+    (folder / f"{name}.txt").write_text(caption + "\n")
+    return path
+
+
+def new_figure(width: float, height: float) -> Figure:
+    """A Figure not registered with pyplot (no global state); call inside :func:`styled` builders."""
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def styled(builder):
+    """Run a figure builder under the project's rc style (artists read rcParams when created)."""
+
+    @functools.wraps(builder)
+    def wrapper(*args, **kwargs):
+        with matplotlib.rc_context(STYLE):
+            return builder(*args, **kwargs)
+
+    return wrapper
+
+
+def panel(ax, letter: str, title: str | None = None, x: float = -0.02, y: float = 1.02, **title_kw) -> None:
+    """The paper's panel letter '(a)': with ``title``, as the start of a left-aligned title; without,
+    at the top left of the Axes."""
+    if title is not None:
+        ax.set_title(f"$\\bf{{({letter})}}$ {title}", loc="left", **title_kw)
+        return
+    ax.text(x, y, f"({letter})", transform=ax.transAxes, fontweight="bold", va="bottom", ha="right")
+
+
+def status_note(attrs: dict) -> str:
+    """' (log status: diverged)' for a log that did not complete, else ''."""
+    status = attrs.get("status", "complete")
+    status = "interrupted" if status == "running" else status
+    return "" if status == "complete" else f" (log status: {status})"

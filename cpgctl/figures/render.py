@@ -1,0 +1,177 @@
+"""MuJoCo offscreen rendering of the hexapod from a log (Fig. 2c, ``--video``).
+
+The logs do not hold the full qpos, so a pose is rebuilt from what they do hold: the torso
+position ``robot/base_pos`` (m), the measured coxa and femur angles ``robot/q`` (rad), the tibia
+at the robot config's stance angle, and the torso heading ``robot/yaw`` where the log has it.
+Roll and pitch are not logged: the torso is drawn upright. A log without yaw gets its heading
+from the direction of travel of the torso over one gait cycle around the frame (``headings``,
+held while the torso barely moves). Rendering uses
+the headless backend that ``cpgctl/__init__.py`` selects (MUJOCO_GL=egl) before mujoco loads.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from cpgctl.config import LEGS
+
+#: Frames per second of ``walk.mp4``; log rows are sampled every 1 / (fps * dt) steps.
+VIDEO_FPS = 25
+TRAIL_SECONDS = 20.0
+"""Length of the torso path drawn on the floor behind the robot, seconds."""
+TRAIL_SEGMENTS = 80
+"""At most this many capsules draw the path (each costs render time)."""
+MIN_TRAVEL = 0.005
+"""m: below this travel over one cycle the heading is held (the direction of a standing robot is noise)."""
+
+
+def model_from_attrs(attrs: dict) -> mujoco.MjModel:
+    """The exact model a log was made with (its ``mjcf`` attribute), else the shipped robot."""
+    xml = attrs.get("mjcf")
+    if xml:
+        return mujoco.MjModel.from_xml_string(xml)
+    from cpgctl.config import load
+    from cpgctl.hexapod import Hexapod
+
+    return Hexapod(load("robot", "phantomx")).model
+
+
+class Poser:
+    """Writes a logged pose into qpos; joint and body names resolved once (STYLE 6)."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        j = lambda name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)  # noqa: E731
+        names = [f"{kind}{k}" for kind in ("coxa", "femur") for k in LEGS]
+        ids = np.array([j(n) for n in names] + [j(f"tibia{k}") for k in LEGS])
+        if (ids < 0).any():
+            raise ValueError("model lacks the coxaK / femurK / tibiaK joints")
+        self._q_adr = model.jnt_qposadr[ids[:12]]
+        self._tibia_adr = model.jnt_qposadr[ids[12:]]
+        torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        self._root = int(model.jnt_qposadr[model.body_jntadr[torso]])
+
+    def qpos(self, base_pos: np.ndarray, yaw: float, q: np.ndarray, tibia: float) -> np.ndarray:
+        """qpos for torso at ``base_pos`` (3,) m, upright with heading ``yaw`` rad, joints ``q`` (12,)
+        rad in the order coxa(1..6), femur(1..6), every tibia at ``tibia`` rad."""
+        qpos = self.model.qpos0.copy()
+        r = self._root
+        qpos[r : r + 3] = base_pos
+        qpos[r + 3 : r + 7] = (np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2))
+        qpos[self._q_adr] = q
+        qpos[self._tibia_adr] = tibia
+        return qpos
+
+
+def headings(base_pos: np.ndarray, dt: float, window: float, start_yaw: float = 0.0) -> np.ndarray:
+    """Heading (rad, (T,)) from the direction of travel of the torso over ``window`` s around each row.
+
+    base_pos: (T, 3) m. Where the torso travels less than MIN_TRAVEL over the window the last
+    heading is held (``start_yaw`` before any travel: the torso starts facing +x).
+    """
+    xy = np.asarray(base_pos, float)[:, :2]
+    n = len(xy)
+    h = max(1, int(round(window / dt / 2)))
+    lo, hi = np.clip(np.arange(n) - h, 0, n - 1), np.clip(np.arange(n) + h, 0, n - 1)
+    step = xy[hi] - xy[lo]
+    moving = np.linalg.norm(step, axis=1) >= MIN_TRAVEL
+    yaw = np.full(n, np.nan)
+    yaw[moving] = np.arctan2(step[moving, 1], step[moving, 0])
+    out = np.empty(n)
+    last = start_yaw
+    for i in range(n):  # forward fill of the held heading
+        last = yaw[i] if moving[i] else last
+        out[i] = last
+    return np.unwrap(out)
+
+
+class FrameRenderer:
+    """Offscreen frames of the hexapod: an oblique camera that follows the torso, with the torso's
+    recent path drawn on the floor."""
+
+    def __init__(self, model: mujoco.MjModel, width: int = 800, height: int = 600, shadows: bool = True):
+        width = min(width, model.vis.global_.offwidth)
+        height = min(height, model.vis.global_.offheight)
+        model = copy.copy(model)  # brighter headlight for offscreen frames, the caller's model untouched
+        model.vis.headlight.ambient[:] = 0.35
+        model.vis.headlight.diffuse[:] = 0.7
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.renderer = mujoco.Renderer(model, height, width)
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self.camera.distance = 0.85
+        self.camera.elevation = -28.0
+        self.shadows = shadows
+        """Shadows triple the time of a software-rendered frame; videos go without."""
+
+    def render(self, qpos: np.ndarray, lookat: np.ndarray, azimuth: float, trail: np.ndarray | None = None) -> np.ndarray:
+        """One RGB frame (H, W, 3) uint8 of pose ``qpos``, the camera aimed at ``lookat`` (3,) m from
+        ``azimuth`` degrees. trail: (n, 3) torso positions (m) drawn as a line on the floor.
+        """
+        d = self.data
+        d.qpos[:] = qpos
+        mujoco.mj_forward(self.model, d)
+        self.camera.lookat[:] = (lookat[0], lookat[1], 0.6 * lookat[2])
+        self.camera.azimuth = azimuth
+        self.renderer.update_scene(d, camera=self.camera)
+        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.shadows
+        if trail is not None and len(trail) > 1:
+            self._add_trail(np.asarray(trail, float))
+        return self.renderer.render().copy()
+
+    def _add_trail(self, trail: np.ndarray) -> None:
+        scene = self.renderer.scene
+        pts = trail[:: max(1, len(trail) // TRAIL_SEGMENTS)].copy()
+        pts[:, 2] = 0.002
+        rgba = np.array([0.85, 0.15, 0.1, 0.9], np.float32)
+        for a, b in zip(pts[:-1], pts[1:]):
+            if scene.ngeom >= scene.maxgeom or np.allclose(a, b):
+                continue
+            g = scene.geoms[scene.ngeom]
+            mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
+            mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, 3.0, a, b)
+            scene.ngeom += 1
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+def render_log_frames(model: mujoco.MjModel, base_pos: np.ndarray, q: np.ndarray, tibia: float, yaw: np.ndarray,
+                      rows: np.ndarray, dt: float, width: int = 800, height: int = 600,
+                      azimuth: float | None = None, trail_seconds: float = TRAIL_SECONDS,
+                      shadows: bool = True) -> list[np.ndarray]:
+    """Frames of the logged rows ``rows`` (indices into base_pos (T, 3), q (T, 12), yaw (T,)).
+
+    ``azimuth`` None: the camera looks at the robot's front-left side (heading of the first frame
+    + 210 deg) and keeps that direction, so that turning shows.
+    """
+    poser = Poser(model)
+    fr = FrameRenderer(model, width, height, shadows)
+    try:
+        az = np.degrees(yaw[rows[0]]) + 210.0 if azimuth is None else azimuth
+        n_trail = int(round(trail_seconds / dt))
+        frames = []
+        for r in rows:
+            qpos = poser.qpos(base_pos[r], yaw[r], q[r], tibia)
+            trail = base_pos[max(0, r - n_trail) : r + 1]
+            frames.append(fr.render(qpos, base_pos[r], az, trail))
+        return frames
+    finally:
+        fr.close()
+
+
+def write_video(path: Path, frames: list[np.ndarray], fps: int = VIDEO_FPS) -> Path:
+    """An H.264 MP4 of the frames (imageio with imageio-ffmpeg)."""
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with imageio.get_writer(path, fps=fps, codec="libx264", quality=7, macro_block_size=8) as w:
+        for f in frames:
+            w.append_data(f)
+    return path
