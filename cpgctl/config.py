@@ -182,16 +182,17 @@ class RobotConfig(_Model):
     servo_kp: Positive = 15.0
     servo_kv: Annotated[float, Field(ge=0)] = 0.3
     servo_force: Positive = 1.5
-    tibia_stance: float = 0.0
-    """Tibia angle held by its own servo, degrees."""
-    p_rest: PerJoint = PerJoint(coxa=0.0, femur=40.0)
+    tibia_stance: float = 70.0
+    """Tibia angle held by its own servo, degrees (70: perpendicular to the femur)."""
+    p_rest: PerJoint = PerJoint(coxa=0.0, femur=20.0)
     """Resting position of eq. (6) in degrees: the standing pose (femur down), SPEC 5 / 9."""
-    gain: PerJoint = PerJoint(coxa=0.75, femur=0.25)
+    gain: PerJoint = PerJoint(coxa=0.8, femur=1.5)
     """G: p advances by G * nu degrees per network step."""
     sigma_e: PerJoint = PerJoint(coxa=1.5, femur=3.0)
     sigma_f: PerJoint = PerJoint(coxa=-1.5, femur=-3.0)
     theta1: Annotated[float, Field(ge=0)] = 1 / 150
-    theta2: Annotated[float, Field(ge=0)] = 0.008
+    theta2: Annotated[float, Field(ge=0)] = 0.03
+    """The paper's 0.008 is recalibrated for the MuJoCo model (configs/robot/phantomx.yaml)."""
     flip_tilt: Annotated[float, Field(gt=0, le=180)] = 80.0
     """A run diverges when the torso tilts more than this many degrees."""
 

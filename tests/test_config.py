@@ -30,7 +30,16 @@ def test_paper_values():
     assert run.training.duration == 400.0 and run.network.eta.kind == "constant" and run.network.eta.eta0 == 1.0
     assert run.gait.period == 2.23
     assert run.robot.sigma_e.coxa == 1.5 and run.robot.sigma_e.femur == 3.0
-    assert run.robot.theta1 == pytest.approx(1 / 150) and run.robot.theta2 == 0.008
+    assert run.robot.theta1 == pytest.approx(1 / 150)
+    assert run.robot.sigma_f.coxa == -1.5 and run.robot.sigma_f.femur == -3.0  # sigma_f = -sigma_e (SPEC 1)
+
+
+def test_robot_defaults_are_the_shipped_calibration():
+    """The model's defaults and configs/robot/phantomx.yaml agree (the calibration of SPEC 5)."""
+    from cpgctl.config import RobotConfig
+
+    assert load("robot", "phantomx") == RobotConfig()
+    assert RobotConfig().theta2 == 0.03  # recalibrated from the paper's 0.008 (README: departures)
 
 
 def write(tmp_path, data, name="bad.yaml"):
