@@ -15,7 +15,8 @@ from cpgctl.figures import common, render
 from cpgctl.figures.fig1_architecture import plot_architecture, plot_target_pattern
 from cpgctl.figures.fig2_robot import model_geometry, plot_frame, plot_leg, plot_top_view
 from cpgctl.figures.fig3_gaits import event_spans, plot_gait_pattern
-from cpgctl.figures.fig4_sensory_binding import cosine_similarity, plot_similarity, plot_uv_binding
+from cpgctl.figures.fig4_sensory_binding import plot_similarity, plot_uv_binding
+from cpgctl.metrics import cosine_similarity
 from cpgctl.figures.fig5_motor_binding import plot_activations
 from cpgctl.figures.fig6_overlap import plot_overlap
 from cpgctl.figures.fig7_connectivity import leg_edges, plot_connectivity
@@ -157,11 +158,7 @@ def test_model_geometry_follows_the_leg_numbering(mjcf):
     assert abs(x[4]) < 0.05 < y[4] and abs(x[5]) < 0.05 < -y[5]
 
 
-def test_cosine_similarity_and_helpers():
-    w = np.array([[1.0, 0, 0, 0], [2.0, 0, 0, 0], [-1.0, 0, 0, 0], [0, 1.0, 0, 0]])
-    s = cosine_similarity(w)
-    assert np.allclose(np.diag(s), 1) and s[0, 1] == pytest.approx(1) and s[0, 2] == pytest.approx(-1)
-    assert s[0, 3] == pytest.approx(0)
+def test_helpers():
     assert event_spans(0.9, 0.1) == [(0.9, 1.0), (0.0, pytest.approx(0.1))]
     assert event_spans(0.2, 0.4) == [(0.2, 0.4)]
     e = np.r_[np.zeros(10), np.full(10, 3.0)]
@@ -277,6 +274,19 @@ def test_broken_log_is_one_line(tmp_path, mjcf):
         del f["weights/motor_m_e"]
     with pytest.raises(LogError, match="motor_m_e"):
         draw([d], figures=["5"])
+
+
+def test_diverged_log_still_draws(tmp_path, mjcf):
+    d = tmp_path / "diverged"
+    d.mkdir()
+    write_train_log(d / "train.h5", "tripod", "proposed", mjcf)
+    with h5py.File(d / "train.h5", "a") as f:
+        f.attrs["status"] = "diverged"
+        for name in ("robot/base_pos", "robot/q", "sensory_rbf/a", "motor_rbf/a_e"):
+            f[name][-20:] = np.nan
+    paths = draw([d], figures=["2", "5", "6"])
+    assert len(paths) == 3
+    assert "(log status: diverged)" in (d / "figures" / "fig6.txt").read_text()
 
 
 # --------------------------------------------------------------------------- a real run

@@ -156,8 +156,8 @@ def figure_1(dirs=None, architecture: str = "proposed", gait: str = "tripod"):
         f"full M = {m_full}, N = {n_full} network; the sensory-RBF-to-motor-CPG lines are the non-zero entries "
         f"of the '{arch.name}' routing matrix W (eq. 2). Dashed lines: scalar connections; full lines: "
         f"D = {D} dimensional vector connections (the Matsuoka state u1, u2, v1, v2). Sensory RBF neuron (i, j) "
-        f"is trained by d^e_j, motor RBF neurons by d^e_j and d^f_j (eq. 1). The highlighted part (blue) is "
-        f"the joint whose targets are shown in (b). (b) The target pattern of {joints[0]} and {joints[1]} over "
+        f"is trained by d^e_j, motor RBF neurons by d^e_j and d^f_j (eq. 1). The highlighted part (blue), the "
+        f"motor CPG and motor RBF neurons of {joints[0]}, is trained by the targets in the top row of (b). (b) The target pattern of {joints[0]} and {joints[1]} over "
         f"one {g.period} s cycle of the {g.name} gait (SPEC 2 events): extensor d^e (blue) and flexor d^f "
         f"(green) pulses; grey: the swing window of leg 1."
     ))

@@ -16,6 +16,7 @@ from matplotlib.patches import FancyArrowPatch, Polygon
 
 from cpgctl.config import LEGS, load
 from cpgctl.figures import render
+from cpgctl.log import LogError
 from cpgctl.figures.common import (
     Run, as_runs, has_dataset, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
 )
@@ -148,12 +149,19 @@ def trajectory(run: Run, kind: str = "train") -> dict:
             "tibia": np.radians(cfg["robot"]["tibia_stance"])}
 
 
+def _finite_rows(tr: dict) -> np.ndarray:
+    """(T,) rows whose torso position, joint angles and heading are finite (a diverged log ends in NaN)."""
+    return np.isfinite(tr["base_pos"]).all(axis=1) & np.isfinite(tr["q"]).all(axis=1) & np.isfinite(tr["yaw"])
+
+
 def frame_image(run: Run, kind: str = "train", row: int = -1, width: int = 800,
                 height: int = 600) -> tuple[np.ndarray, float, str]:
     """Rendered frame of one logged row (default the last), its time (s) and where its heading came from."""
     tr = trajectory(run, kind)
-    n = len(tr["time"])
-    row = row % n
+    ok = np.flatnonzero(_finite_rows(tr))
+    if not len(ok):
+        raise LogError(f"{run.logs[kind]}: no finite robot pose to render")
+    row = int(ok[ok <= row % len(tr["time"])][-1]) if (ok <= row % len(tr["time"])).any() else int(ok[0])
     model = render.model_from_attrs(tr["attrs"])
     img = render.render_log_frames(model, tr["base_pos"], tr["q"], tr["tibia"], tr["yaw"], np.array([row]),
                                    tr["dt"], width, height)[0]
@@ -168,6 +176,9 @@ def write_walk_video(run: Run, path: Path, seconds: float = 8.0, width: int = 64
     every = max(1, int(round(1.0 / (render.VIDEO_FPS * tr["dt"]))))
     first = max(0, n - int(round(seconds / tr["dt"])))
     rows = np.arange(first, n, every)
+    rows = rows[_finite_rows(tr)[rows]]
+    if not len(rows):
+        raise LogError(f"{run.logs['train']}: no finite robot pose to render")
     model = render.model_from_attrs(tr["attrs"])
     frames = render.render_log_frames(model, tr["base_pos"], tr["q"], tr["tibia"], tr["yaw"], rows, tr["dt"],
                                       width, height, shadows=False)

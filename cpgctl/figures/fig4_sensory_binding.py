@@ -4,36 +4,34 @@ Left: the weights m^sens_{back(1), coxa(k)}, k = 1..6, over the training, projec
 space (U = u2 - u1, V = v2 - v1, ``matsuoka.uv``), on the limit cycle of the back(1) sensory CPG
 over the last cycles of the log (grey line) and the limit-cycle segments selected by each
 neuron's target d^e_coxa(k) (black points); red crosses: the final weights. Right: cosine
-similarity of the final weights m^sens_{back(2), j} between all 12 joints (the sensor of the
-paper's Sec. VI; SIMILARITY_SENSOR below).
+similarity of the final weights m^sens_{back(1), j} between all 12 joints (``metrics.cosine_similarity``;
+SIMILARITY_SENSOR below). The panel title gives the number of limit-cycle segments the final coxa
+weights bind to (``metrics.binding_phases``, ``count_segments``) against the number of distinct
+coxa power strokes of the gait (the paper's 2, 3, 6 for tripod, caterpillar, ripple).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from cpgctl.config import joint_names, sensor_names
+from cpgctl import metrics
+from cpgctl.config import GaitConfig, joint_names, sensor_names
 from cpgctl.figures.common import (
     GAITS, LEG_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
 )
 from cpgctl.log import LogError, open_log
 from cpgctl.matsuoka import uv
 from cpgctl.routing import sensor_index
+from cpgctl.targets import gait_events
 
 BINDING_SENSOR = sensor_index("back", 1)
 """Sensory CPG of the UV panels: back(1) (the paper's Fig. 4 caption)."""
-SIMILARITY_SENSOR = sensor_index("back", 2)
-"""Sensor i of the similarity matrices: back(2) (the paper's Sec. VI text; its Fig. 4 caption says back(1))."""
+SIMILARITY_SENSOR = sensor_index("back", 1)
+"""Sensor i of the similarity matrices: back(1), as the UV panels and the report's Fig. 4 claims (the
+paper's Fig. 4 caption says back(1), its Sec. VI text back(2))."""
 BOUND_JOINTS = list(range(6))
 """Joints of the UV panels: coxa(1..6)."""
 LAST_CYCLES = 3
-
-
-def cosine_similarity(w: np.ndarray) -> np.ndarray:
-    """(n, n) cosine similarity between the rows of w (n, D) (raw weight vectors, not centred)."""
-    w = np.asarray(w, float)
-    unit = w / np.maximum(np.linalg.norm(w, axis=1, keepdims=True), 1e-12)
-    return unit @ unit.T
 
 
 def _segment_groups(masks: np.ndarray) -> list[list[int]]:
@@ -121,10 +119,15 @@ def binding_data(run: Run) -> dict:
         traj = f["weights/sensory_m"][:, BINDING_SENSOR, BOUND_JOINTS, :]
         final = f["weights/sensory_m"][-1, SIMILARITY_SENSOR, :, :]
         steps = f["weights/step"][()]
+    cycle = with_rows["sensory_cpg/y"][:, BINDING_SENSOR, :]
+    one_cycle = metrics.cycle_of(cycle, max(1, int(round(cfg_period / dt))))
+    segments = metrics.count_segments(metrics.binding_phases(traj[-1].astype(float), one_cycle))
+    gait = GaitConfig.model_validate(run_config(attrs)["gait"])
+    strokes = len(np.unique(np.round(gait_events(gait).start_e[BOUND_JOINTS], 6)))
     return {
-        "cycle": with_rows["sensory_cpg/y"][:, BINDING_SENSOR, :],
-        "masks": with_rows["targets/d_e"][:, BOUND_JOINTS] > 0.5,
+        "cycle": cycle, "masks": with_rows["targets/d_e"][:, BOUND_JOINTS] > 0.5,
         "weights": traj, "final": final, "time": steps * dt, "attrs": attrs,
+        "segments": segments, "strokes": strokes,
     }
 
 
@@ -161,14 +164,17 @@ def figure_4(dirs):
         a, b = next(letters), next(letters)
         ax = axes[row, 0]
         plot_uv_binding(ax, data["cycle"], data["masks"], data["weights"], labels, group_label=_coxa_group(labels))
-        panel(ax, a, f"{gait}: $m^{{sens}}_{{back(1),\\,coxa(k)}}$ over {data['time'][-1]:.0f} s of training")
+        panel(ax, a, f"{gait}: $m^{{sens}}_{{back(1),\\,coxa(k)}}$, {data['time'][-1]:.0f} s of training")
+        ax.text(0.02, 0.97, f"final weights on {data['segments']} segment(s)\n{data['strokes']} coxa power strokes "
+                f"per cycle", transform=ax.transAxes, va="top", fontsize=6.5, color="0.25")
         if row == 0:
             handles, texts = ax.get_legend_handles_labels()
-        im = plot_similarity(axes[row, 1], cosine_similarity(data["final"]), names)
-        panel(axes[row, 1], b, f"{gait}: similarity of $m^{{sens}}_{{back(2),\\,j}}$")
+        im = plot_similarity(axes[row, 1], metrics.cosine_similarity(data["final"]), names)
+        panel(axes[row, 1], b, f"{gait}: similarity of $m^{{sens}}_{{back(1),\\,j}}$")
         fig.colorbar(im, ax=axes[row, 1], shrink=0.85, label="cosine similarity")
         parts.append(f"({a}, {b}) {gait} ({run.logs['train']}, architecture {data['attrs'].get('architecture', '?')}"
-                     f"{status_note(data['attrs'])})")
+                     f"{status_note(data['attrs'])}; the final coxa weights lie on {data['segments']} limit-cycle "
+                     f"segment(s), the gait has {data['strokes']} distinct coxa power strokes)")
     fig.legend(handles, texts, loc="outside lower center", ncol=5, frameon=False)
     return set_caption(fig, (
         f"Fig. 4. Sensory RBF neurons binding to the sensory CPG that models the phase of x_back(1), for each "
@@ -176,8 +182,9 @@ def figure_4(dirs):
         f"(coloured, a dot at the random start), logged every few steps during training and projected into UV "
         f"space, U = u2 - u1, V = v2 - v1; grey: the back(1) sensory CPG limit cycle over the last "
         f"{LAST_CYCLES} cycles of the log; black points: its segments where the neurons' targets d^e_coxa(k) "
-        f"are 1 (labelled by the joints that share them); red crosses: the final weights. Right: the cosine "
-        f"similarity of the final raw weight vectors m^sens_{{{sensor_names()[SIMILARITY_SENSOR]}, j}} between "
-        f"the 12 joints (the paper's Sec. VI uses back(2) here, its Fig. 4 caption back(1)): joints whose "
-        f"extension events are concurrent have similar weights."
+        f"are 1 (labelled by the joints that share them); red crosses: the final weights; segments counted by "
+        f"clustering the cycle phases of the final weights' nearest limit-cycle points (gaps > 1/18 cycle). "
+        f"Right: the cosine similarity of the final raw weight vectors m^sens_{{{sensor_names()[SIMILARITY_SENSOR]}, "
+        f"j}} between the 12 joints (the same sensory CPG as on the left, as the paper's Fig. 4 caption; its Sec. VI "
+        f"text names back(2)): joints whose extension events are concurrent have similar weights."
     ))

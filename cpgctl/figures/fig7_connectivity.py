@@ -44,7 +44,6 @@ def plot_connectivity(ax, w: np.ndarray, title: str = "", cut_leg: int | None = 
     unbound = set()
     if cut_leg is not None:
         unbound = {j % 6 + 1 for j in unbound_joints(w, leg_sensors(cut_leg))}
-    ax.add_patch(Circle((0, 0), 0.0))
     body = np.array([[-0.55, 1.25], [0.55, 1.25], [0.55, -1.25], [-0.55, -1.25]])
     ax.fill(body[:, 0], body[:, 1], color="0.93", zorder=0)
     ax.annotate("", (0, 0.9), (0, 0.3), arrowprops=dict(arrowstyle="-|>", color="0.6", lw=1.0))
