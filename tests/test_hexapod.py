@@ -12,7 +12,14 @@ LEGS = range(6)  # index k-1 of leg k
 
 @pytest.fixture(scope="module")
 def hexapod():
+    """The shipped robot (configs/robot/phantomx.yaml calibration)."""
     return Hexapod(RobotConfig())
+
+
+@pytest.fixture(scope="module")
+def model_pose():
+    """The model's own reference pose (tibia 0, femur +40), for its kinematic conventions."""
+    return Hexapod(RobotConfig(tibia_stance=0.0, p_rest={"coxa": 0.0, "femur": 40.0}))
 
 
 def hold(h: Hexapod, p: np.ndarray, seconds: float) -> None:
@@ -139,8 +146,8 @@ def test_back(hexapod):
         np.testing.assert_allclose(h.joint_angles()[:6], np.radians(deg), atol=np.radians(4))
 
 
-def test_sign_convention_kinematics(hexapod):
-    h = hexapod
+def test_sign_convention_kinematics(model_pose):
+    h = model_pose
     rest = foot_xyz(h)
     retracted = foot_xyz(h, coxa_deg=20.0)
     descended = foot_xyz(h, femur_deg=50.0)
@@ -154,9 +161,9 @@ def test_sign_convention_kinematics(hexapod):
     assert rest[0, 0] > rest[4, 0] > rest[2, 0] and rest[1, 0] > rest[5, 0] > rest[3, 0]
 
 
-def test_retraction_pushes_body_forward(hexapod):
+def test_retraction_pushes_body_forward(model_pose):
     """A crude open-loop tripod (retract in stance, lift and protract in swing) walks towards +x."""
-    h = hexapod
+    h = model_pose
     h.reset()
     group_a = np.array([1, 0, 1, 0, 0, 1], bool)  # legs 1, 3, 6
     period, dt = 2.23, h.model.opt.timestep * h.n_substeps
