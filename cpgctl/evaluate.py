@@ -340,11 +340,12 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
 def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
              t_shift: float | None = None, duration: float | None = None, force: bool = False,
              progress_factory: ProgressFactory | None = None) -> ScenarioResult:
-    """Run one synchronisation scenario on a trained run folder; writes ``DIR/<kind>.h5``."""
+    """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
+    (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones)."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
     trained = load_trained(run_dir)
     run = trained.run
-    path = trained.folder / f"{kind}.h5"
+    path = trained.folder / f"{sc.name}.h5"
     check_free(path, force)
     dt = run.network.dt
     n_steps = int(round(sc.duration / dt))
@@ -424,7 +425,22 @@ def format_scenario_summary(s: dict) -> list[str]:
     return [head, err, rec_line]
 
 
-COMPARE_COLUMNS = ["scenario", "architecture", "gait", "seed", "final_error", "recovery_time", "pre_shift_error"]
+COMPARE_COLUMNS = ["scenario", "scenario_name", "architecture", "gait", "seed", "delta", "duration",
+                   "final_error", "recovery_time", "pre_shift_error"]
+
+
+def scenario_logs(folder: Path) -> list[Path]:
+    """The scenario logs of a run folder (any scenario name), shipped kinds' order first."""
+    found = []
+    for path in sorted(Path(folder).glob("*.h5")):
+        try:
+            with open_log(path) as f:
+                kind = f.attrs.get("kind")
+        except LogError:
+            continue
+        if kind in SCENARIOS:
+            found.append((SCENARIOS.index(kind), path.stem != kind, path.stem, path))
+    return [p for *_, p in sorted(found)]
 
 
 def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
@@ -433,12 +449,9 @@ def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
     for run_dir in run_dirs:
         folder = Path(run_dir)
         found = False
-        for kind in SCENARIOS:
-            path = folder / f"{kind}.h5"
-            if not path.exists():
-                continue
+        for path in scenario_logs(folder):
             found = True
-            with open_log(path, kind=kind) as f:
+            with open_log(path) as f:
                 text = f.attrs.get("summary")
                 status = read_status(path)
             if text is None:
@@ -453,7 +466,7 @@ def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
     order = {name: i for i, name in enumerate(ARCHITECTURE_ORDER)}
     table["_s"] = table["scenario"].map({k: i for i, k in enumerate(SCENARIOS)})
     table["_a"] = table["architecture"].map(lambda a: order.get(a, len(order)))
-    table = table.sort_values(["_s", "_a", "architecture", "gait", "seed"]).drop(columns=["_s", "_a"])
-    for col in ("final_error", "recovery_time", "pre_shift_error"):
+    table = table.sort_values(["_s", "scenario_name", "_a", "architecture", "gait", "seed"]).drop(columns=["_s", "_a"])
+    for col in ("delta", "duration", "final_error", "recovery_time", "pre_shift_error"):
         table[col] = table[col].astype(float)
     return table.reset_index(drop=True)

@@ -27,7 +27,10 @@ from cpgctl.train import RunExists
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
 ARCHITECTURES = ["proposed", "self-sense", "circ-sense"]
-SCENARIOS = ["phase-shift", "sensory-cut"]
+SCENARIOS = ["phase-shift", "sensory-cut"]  # the paper's protocol (SPEC 7), 150 s
+#: Beyond the paper: the same scenarios over 400 s, with the front legs lagging (-long) or leading (-lead).
+EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
+ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all
 #: Fig. 4 / Sec. VI: the coxa weights of back(1) bind to this many limit-cycle segments.
 PAPER_SEGMENTS = {"tripod": 2, "caterpillar": 3, "ripple": 6}
 BACK1 = 12  # sensor index of back(1)
@@ -75,14 +78,16 @@ def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, st
     from cpgctl.evaluate import evaluate
 
     done = []
-    for kind in SCENARIOS:
-        path = folder / f"{kind}.h5"
+    for name in ALL_SCENARIOS:
+        scenario = load("scenario", name)
+        path = folder / f"{name}.h5"
         if not force and read_status(path) == "complete":
-            _check_duration(path, "scenario", duration, load("scenario", kind).duration)
-            done.append(f"{kind} kept")
+            _check_duration(path, "scenario", duration, scenario.duration)
+            done.append(f"{name} kept")
             continue
-        result = evaluate(folder, kind, duration=duration, t_shift=short_t_shift(duration), force=True)
-        done.append(f"{kind} final error {result.summary['final_error']:.1f} deg")
+        result = evaluate(folder, scenario.kind, scenario=name, duration=duration, t_shift=short_t_shift(duration),
+                          force=True)
+        done.append(f"{name} {result.summary['final_error']:.1f} deg")
     return f"{folder.name}: " + ", ".join(done), "complete"
 
 
@@ -137,15 +142,17 @@ def training_claims(folder: Path, gait: str) -> list[dict]:
     return rows
 
 
-def sync_claims(out: Path, seed: int) -> list[dict]:
-    """Fig. 8 claims from the three tripod architectures' scenario logs."""
+def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: bool = True) -> list[dict]:
+    """Fig. 8 claims from the three tripod architectures' logs of the scenarios ``names``
+    (a phase-shift and a sensory-cut scenario, in that order)."""
     final = {}
     threshold = {}
+    label = dict(zip(SCENARIOS, names))
     for arch in ARCHITECTURES:
-        for kind in SCENARIOS:
-            s = _summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")
+        for kind, name in label.items():
+            s = _summary(folder_of(out, "tripod", arch, seed) / f"{name}.h5")
             final[arch, kind] = s["final_error"]
-            threshold[kind] = load("scenario", kind).recovery_threshold
+            threshold[kind] = load("scenario", name).recovery_threshold
     rows = []
     for kind in SCENARIOS:
         best = min(ARCHITECTURES, key=lambda a: final[a, kind])
@@ -163,10 +170,14 @@ def sync_claims(out: Path, seed: int) -> list[dict]:
                      measured=final["circ-sense", "sensory-cut"], unit="deg",
                      holds=final["circ-sense", "sensory-cut"] >= th))
     for arch in ARCHITECTURES:
-        for kind in SCENARIOS:
+        for kind in SCENARIOS if pre_shift else []:
             s = _summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")
             rows.append(dict(claim=f"{kind}: error just before t_shift ~ 0 ({arch})", paper="0",
                              measured=s["pre_shift_error"], unit="deg", holds=s["pre_shift_error"] < 1e-6))
+    if names != SCENARIOS:
+        for row in rows:
+            for kind, name in label.items():
+                row["claim"] = row["claim"].replace(f"{kind}:", f"{name}:", 1)
     return rows
 
 
@@ -200,29 +211,51 @@ def _fmt(v: float) -> str:
     return f"{v:.4g}" if isinstance(v, (int, float, np.floating)) and np.isfinite(v) else str(v)
 
 
-def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Path:
-    per_seed = [all_claims(out, s) for s in range(seeds)]
-    rows = aggregate(per_seed)
-    lines = ["# cpgctl reproduction report", "",
-             "Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots, reproduced on the MuJoCo "
-             "hexapod. Every number below is read from the logs in this folder.", "",
-             f"Seeds: {seeds} (0..{seeds - 1}). Wall time of this reproduction: {wall / 60:.1f} min.", ""]
+def claims_table(rows: list[dict], seeds: int) -> list[str]:
+    """Markdown table of claims: measured value and holds, or over seeds a rate with mean and spread."""
     if seeds == 1:
-        lines += ["| claim | paper | measured | holds |", "|---|---|---|---|"]
+        lines = ["| claim | paper | measured | holds |", "|---|---|---|---|"]
         for r in rows:
             holds = "n/a" if r["holds"] is None else ("yes" if r["holds"] else "**no**")
             lines.append(f"| {r['claim']} | {r['paper']} | {_fmt(r['measured'])} {r['unit']} | {holds} |")
-    else:
-        lines += ["| claim | paper | measured (mean ± std) | holds (seeds) |", "|---|---|---|---|"]
-        for r in rows:
-            lines.append(f"| {r['claim']} | {r['paper']} | {_fmt(r['mean'])} ± {_fmt(r['std'])} {r['unit']} | "
-                         f"{r['rate'] or 'n/a'} |")
-    lines += ["", "## Synchronisation (seed 0)", ""]
+        return lines
+    lines = ["| claim | paper | measured (mean ± std) | holds (seeds) |", "|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['claim']} | {r['paper']} | {_fmt(r['mean'])} ± {_fmt(r['std'])} {r['unit']} | "
+                     f"{r['rate'] or 'n/a'} |")
+    return lines
+
+
+def extended_claims(out: Path, seed: int) -> list[dict]:
+    return [row for names in EXTENDED.values() for row in sync_claims(out, seed, names, pre_shift=False)]
+
+
+def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Path:
     from cpgctl.evaluate import compare_table
 
+    per_seed = [all_claims(out, s) for s in range(seeds)]
+    extended = [extended_claims(out, s) for s in range(seeds)]
+    lines = ["# cpgctl reproduction report", "",
+             "Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots, reproduced on the MuJoCo "
+             "hexapod. Every number below is read from the logs in this folder.", "",
+             f"Seeds: {seeds} (0..{seeds - 1}). Wall time of this reproduction: {wall / 60:.1f} min.", "",
+             "## The paper's claims (SPEC protocol: 150 s scenarios, Delta = T/4)", ""]
+    lines += claims_table(aggregate(per_seed), seeds)
+    lines += ["", "## Beyond the paper: synchronisation over 400 s", "",
+              "The same scenarios run for 400 s, with the front legs lagging by T/4 (`-long`, as the paper's "
+              "protocol) or leading by T/4 (`-lead`, Delta = 3T/4). At the paper's coupling (lambda2 = 0.05) the "
+              "sensory CPGs take about a minute to re-lock to a shifted sensor, and the motor CPGs, whose free "
+              "period (2.217 s) is shorter than the gait's (2.23 s), re-synchronise over minutes, faster towards "
+              "a lead than a lag.", ""]
+    lines += claims_table(aggregate(extended), seeds)
     table = compare_table([folder_of(out, "tripod", a, s) for s in range(seeds) for a in ARCHITECTURES])
     table.to_csv(out / "compare.csv", index=False)
-    lines += ["```", table.to_string(index=False), "```", "", "## Training summaries", ""]
+    pivot = table.pivot_table(index="scenario_name", columns="architecture", values="final_error",
+                              aggfunc=["mean", "std"] if seeds > 1 else "mean")
+    title = "## Final pose error, degrees (mean over the last 20 s" + (
+        "; mean and std over seeds)" if seeds > 1 else ")")
+    lines += ["", title, "", "```", pivot.round(2).to_string(), "```", "", "Every run: `compare.csv`.",
+              "", "## Training summaries", ""]
     for s in range(seeds):
         for gait, arch in TRAININGS:
             sm = _summary(folder_of(out, gait, arch, s) / "train.h5")

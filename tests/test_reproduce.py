@@ -41,7 +41,7 @@ def test_report_has_a_row_for_every_claim(finished):
 def test_second_reproduce_does_no_simulation(finished):
     out, report = finished
     logs = sorted(out.glob("*/*.h5"))
-    assert len(logs) == 5 + 3 * 3  # 5 trainings, and reference + two scenarios for each tripod run
+    assert len(logs) == 5 + 3 * 7  # 5 trainings; per tripod run a reference, the two scenarios and four extended
     before = {p: p.stat().st_mtime_ns for p in logs}
     reproduce(out, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2)
     assert {p: p.stat().st_mtime_ns for p in logs} == before
