@@ -24,7 +24,9 @@ Protocol
 * **Scenario.** The joints coxa(k), femur(k) of the forced legs (k in ``forced_legs``) replay
   the reference: after the controller step t their commanded angle p[t+1] is overwritten with
   p^ref(t+1 - Delta [t+1 >= t_shift]) (the reference log's ``control/p``, float64); the other
-  legs stay under the controller. Before t_shift the replay equals what the controller commands
+  legs stay under the controller. Delta > 0 delays the forced legs (they replay the reference
+  Delta late); the config allows Delta >= 0 only, so an advance by A is given as Delta = T - A
+  (e.g. 3T/4 for a T/4 advance; the reference is periodic after its start transient). Before t_shift the replay equals what the controller commands
   anyway (the loop is deterministic), so the pose error is 0 there by construction. For the
   sensory cut, leg k in ``cut_legs`` reads touch(k) = desc(k) = back(k) = 0 from t_shift on (the
   controller, including the touch gating of eq. 5, sees the cut sensors; the log's
