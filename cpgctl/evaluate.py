@@ -26,8 +26,9 @@ Protocol
   p^ref(t+1 - Delta [t+1 >= t_shift]) (the reference log's ``control/p``, float64); the other
   legs stay under the controller. Delta > 0 delays the forced legs (they replay the reference
   Delta late); the config allows Delta >= 0 only, so an advance by A is given as Delta = T - A
-  (e.g. 3T/4 for a T/4 advance; the reference is periodic after its start transient). Before t_shift the replay equals what the controller commands
-  anyway (the loop is deterministic), so the pose error is 0 there by construction. For the
+  (e.g. 3T/4 for a T/4 advance; the reference is periodic after its start transient). Before
+  t_shift the replay equals what the controller commands anyway (the loop is deterministic), so
+  the pose error is 0 there by construction. For the
   sensory cut, leg k in ``cut_legs`` reads touch(k) = desc(k) = back(k) = 0 from t_shift on (the
   controller, including the touch gating of eq. 5, sees the cut sensors; the log's
   ``sensors/x`` holds what the controller saw).
