@@ -28,7 +28,7 @@ TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "pr
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
 ARCHITECTURES = ["proposed", "self-sense", "circ-sense"]
 SCENARIOS = ["phase-shift", "sensory-cut"]  # the paper's protocol (SPEC 7), 150 s
-#: Beyond the paper: the same scenarios over 400 s, with the front legs lagging (-long) or leading (-lead).
+#: Beyond the paper: the same scenarios over 600 s, with the front legs lagging (-long) or leading (-lead).
 EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
 ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all
 #: Fig. 4 / Sec. VI: the coxa weights of back(1) bind to this many limit-cycle segments.
@@ -241,8 +241,8 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
              f"Seeds: {seeds} (0..{seeds - 1}). Wall time of this reproduction: {wall / 60:.1f} min.", "",
              "## The paper's claims (SPEC protocol: 150 s scenarios, Delta = T/4)", ""]
     lines += claims_table(aggregate(per_seed), seeds)
-    lines += ["", "## Beyond the paper: synchronisation over 400 s", "",
-              "The same scenarios run for 400 s, with the front legs lagging by T/4 (`-long`, as the paper's "
+    lines += ["", "## Beyond the paper: synchronisation over 600 s", "",
+              "The same scenarios run for 600 s, with the front legs lagging by T/4 (`-long`, as the paper's "
               "protocol) or leading by T/4 (`-lead`, Delta = 3T/4). At the paper's coupling (lambda2 = 0.05) the "
               "sensory CPGs take about a minute to re-lock to a shifted sensor, and the motor CPGs, whose free "
               "period (2.217 s) is shorter than the gait's (2.23 s), re-synchronise over minutes, faster towards "

@@ -111,6 +111,8 @@ def synthetic(tmp_path_factory, mjcf):
         write_train_log(d / "train.h5", "tripod", arch, mjcf, seed=len(dirs))
         for kind in ("phase-shift", "sensory-cut"):
             write_scenario_log(d / f"{kind}.h5", kind, arch, mjcf, seed=len(dirs))
+            for variant in ("long", "lead"):  # the 400 s scenarios of Fig. 9
+                write_scenario_log(d / f"{kind}-{variant}.h5", kind, arch, mjcf, seed=len(dirs))
         dirs.append(d)
     d = root / "ripple-proposed"
     d.mkdir()
@@ -187,12 +189,12 @@ def test_draw_writes_every_figure_with_its_caption(synthetic):
     root, dirs = synthetic
     written = draw(dirs)
     names = {(p.parent, p.name) for p in written}
-    for n in ("1", "3", "4", "7", "8"):
+    for n in ("1", "3", "4", "7", "8", "9"):
         assert (root / "figures", f"fig{n}.png") in names
     for d in dirs:
         for n in ("2", "5", "6"):
             assert (d / "figures", f"fig{n}.png") in names
-    assert len(written) == 5 + 3 * len(dirs)
+    assert len(written) == 6 + 3 * len(dirs)
     for p in written:
         assert p.is_file() and p.stat().st_size > 1000, p
         if p.suffix == ".png":
@@ -241,7 +243,8 @@ def test_folder_without_logs(tmp_path):
     paths = draw([empty])  # only what needs no log: 1, 2 (the shipped model), 3, 7
     assert sorted(p.name for p in paths) == ["fig1.png", "fig2.png", "fig3.png", "fig7.png"]
     assert "(c) is not drawn" in (empty / "figures" / "fig2.txt").read_text()
-    for n, what in (("4", "train.h5"), ("5", "train.h5"), ("6", "train.h5"), ("8", "phase-shift.h5")):
+    for n, what in (("4", "train.h5"), ("5", "train.h5"), ("6", "train.h5"), ("8", "phase-shift.h5"),
+                    ("9", "phase-shift-long.h5")):
         with pytest.raises(LogError, match=f"figure {n} needs .*{what}"):
             draw([empty], figures=[n])
     with pytest.raises(LogError, match="--video needs a training log"):
@@ -251,11 +254,11 @@ def test_folder_without_logs(tmp_path):
 def test_user_mistakes(tmp_path):
     with pytest.raises(LogError, match="no such run folder"):
         draw([tmp_path / "missing"])
-    with pytest.raises(ConfigError, match="unknown figure '9'"):
-        draw([tmp_path], figures=["9"])
+    with pytest.raises(ConfigError, match="unknown figure '10'"):
+        draw([tmp_path], figures=["10"])
     with pytest.raises(ConfigError, match="--format"):
         draw([tmp_path], fmt="jpg")
-    assert FIGURES == tuple(str(k) for k in range(1, 9))
+    assert FIGURES == tuple(str(k) for k in range(1, 10))
 
 
 def test_output_folder(tmp_path):
@@ -300,7 +303,7 @@ def test_real_short_run(tmp_path):
     for kind in ("phase-shift", "sensory-cut"):
         evaluate(folder, kind, duration=4.0, t_shift=2.0)
     paths = draw([folder])
-    assert sorted(p.name for p in paths) == [f"fig{n}.png" for n in FIGURES]
+    assert sorted(p.name for p in paths) == [f"fig{n}.png" for n in FIGURES if n != "9"]  # 9: long scenarios
     assert all(p.parent == folder / "figures" and p.stat().st_size > 1000 for p in paths)
     summary = json.loads(h5py.File(folder / "phase-shift.h5").attrs["summary"])
     assert f"{summary['final_error']:.2f} deg" in (folder / "figures" / "fig8.txt").read_text()

@@ -33,7 +33,7 @@ def test_report_has_a_row_for_every_claim(finished):
     for row in rows:
         assert row.rstrip().endswith(("| yes |", "| **no** |", "| n/a |")), row
     assert "compare.csv" in [p.name for p in out.iterdir()]
-    for n in range(1, 9):
+    for n in range(1, 10):
         assert f"figures/fig{n}" in text, n
         assert any(p.name.startswith(f"fig{n}") and p.suffix == ".png" for p in (out / "figures").iterdir())
 

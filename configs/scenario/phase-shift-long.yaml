@@ -1,7 +1,7 @@
-# phase-shift over 400 s (beyond the paper's horizon): re-synchronisation at the paper's coupling takes minutes.
+# phase-shift over 600 s (beyond the paper's horizon): re-synchronisation at the paper's coupling takes minutes.
 name: phase-shift-long
 kind: phase-shift
-duration: 400.0          # seconds: long enough to see the slow re-synchronisation (README)
+duration: 600.0          # seconds: re-synchronisation at the paper's coupling takes minutes (README)
 t_shift: 44.6            # seconds
 delta: 0.5575            # seconds, T/4 of the 2.23 s cycle
 forced_legs: [1, 2]

@@ -24,12 +24,13 @@ from cpgctl.config import ConfigError
 from cpgctl.figures.common import Run, find_runs, output_folder, save, with_log
 from cpgctl.log import LogError
 
-FIGURES = ("1", "2", "3", "4", "5", "6", "7", "8")
+FIGURES = ("1", "2", "3", "4", "5", "6", "7", "8", "9")
 _NEEDS = {
     "4": "a training log (train.h5)",
     "5": "a training log (train.h5)",
     "6": "a training log (train.h5)",
     "8": "scenario logs (phase-shift.h5 or sensory-cut.h5)",
+    "9": "long scenario logs (phase-shift-long.h5, sensory-cut-long.h5, ...-lead.h5)",
 }
 
 
@@ -40,6 +41,7 @@ def _builder(n: str):
     module = {
         "1": "fig1_architecture", "2": "fig2_robot", "3": "fig3_gaits", "4": "fig4_sensory_binding",
         "5": "fig5_motor_binding", "6": "fig6_overlap", "7": "fig7_connectivity", "8": "fig8_synchronisation",
+        "9": "fig9_long_synchronisation",
     }[n]
     return getattr(import_module(f"cpgctl.figures.{module}"), f"figure_{n}")
 
@@ -63,6 +65,10 @@ def available(runs: list[Run], n: str) -> bool:
         return bool(with_log(runs, "train"))
     if n == "8":
         return bool(with_log(runs, "phase-shift") or with_log(runs, "sensory-cut"))
+    if n == "9":
+        from cpgctl.figures.fig9_long_synchronisation import available as long_available
+
+        return long_available(runs)
     return True
 
 
