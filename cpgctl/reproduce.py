@@ -7,11 +7,15 @@ complete is skipped unless ``force``.
 
 from __future__ import annotations
 
+import functools
 import json
 import multiprocessing
+import os
+import signal
 import shutil
 import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import h5py
@@ -51,6 +55,21 @@ def _check_duration(path: Path, key: str, wanted: float | None, default: float) 
         raise RunExists(f"{path} was made with duration {made:g} s, not {want:g} s; use --force or another --out")
 
 
+def worker_job(func):
+    """A job of a worker process: interrupted (SIGINT from :func:`reproduce`), it has closed its log as
+    interrupted; the worker then exits instead of taking the next queued job."""
+
+    @functools.wraps(func)
+    def run(*args):
+        try:
+            return func(*args)
+        except KeyboardInterrupt:
+            os._exit(130)
+
+    return run
+
+
+@worker_job
 def train_job(gait: str, arch: str, seed: int, folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
     """Train one run unless its complete (or deterministically diverged) log is there; (message, status)."""
     from cpgctl.train import TRAIN_LOG, train
@@ -73,6 +92,7 @@ def short_t_shift(duration: float | None) -> float | None:
     return round(0.3 * duration, 2)
 
 
+@worker_job
 def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
     """Both scenarios of one trained run, each unless its complete log is there; (message, status)."""
     from cpgctl.evaluate import evaluate
@@ -288,7 +308,8 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
     total = seeds * (len(TRAININGS) + len(ARCHITECTURES))
     bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
+    try:
         pending = {}
         for seed in range(seeds):
             for gait, arch in TRAININGS:
@@ -307,6 +328,17 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
                     else:
                         bar.update(1)
                         bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
+    except BaseException:
+        # Ctrl-C / SIGTERM / a failed job: stop the workers the way a user stops one run (SIGINT), so
+        # each closes its log as interrupted, and do not start the queued jobs.
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            if proc.is_alive():
+                os.kill(proc.pid, signal.SIGINT)
+        pool.shutdown(wait=True, cancel_futures=True)
+        if isinstance(sys.exc_info()[1], BrokenProcessPool):
+            raise KeyboardInterrupt from None  # the workers stopped on a user's interrupt
+        raise
+    pool.shutdown(wait=True)
     bar.close()
     from cpgctl.figures import draw
 

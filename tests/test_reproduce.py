@@ -53,3 +53,28 @@ def test_reproduce_refuses_other_duration(finished):
     out, _ = finished
     with pytest.raises(RunExists, match="--force"):
         reproduce(out, duration=TRAIN_S + 1, eval_duration=EVAL_S, jobs=1)
+
+
+def test_interrupted_reproduce_marks_logs_and_stops_workers(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from cpgctl.log import read_status
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cpgctl", "reproduce", "--out", str(tmp_path), "--duration", "200",
+         "--eval-duration", "100"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    deadline = time.time() + 60
+    while len(list(tmp_path.glob("*/train.h5"))) < 2 and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in err
+    logs = list(tmp_path.glob("*/*.h5"))
+    assert logs and all(read_status(p) in ("complete", "interrupted") for p in logs)
+    assert any(read_status(p) == "interrupted" for p in logs)
