@@ -266,7 +266,7 @@ def resolve_path(kind: str, name_or_path: str | Path) -> Path:
 def _field_message(err: ValidationError) -> str:
     first = err.errors()[0]
     loc = ".".join(str(p) for p in first["loc"]) or "(top level)"
-    msg = first["msg"]
+    msg = first["msg"].removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
         msg = "unknown key"
     return f"{loc}: {msg}"
