@@ -297,7 +297,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
 
 # --------------------------------------------------------------------------- orchestration
 def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
-              jobs: int = 2, force: bool = False, echo=print) -> Path:
+              jobs: int = 2, force: bool = False) -> Path:
     import time
 
     from tqdm import tqdm

@@ -8,6 +8,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Callable
 
+import h5py
 import mujoco
 import numpy as np
 import yaml
@@ -16,7 +17,7 @@ from cpgctl.config import RunConfig
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.grossberg import eta_at
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogWriter, load_arrays, read_status
+from cpgctl.log import LogError, LogWriter, load_arrays, read_status
 from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
 from cpgctl.summary import TRAIN_NAMES, train_summary
 from cpgctl.targets import gait_events, targets
@@ -63,8 +64,6 @@ def read_state(path: Path, group: str = "final_state") -> ControllerState:
     arrays, _ = load_arrays(path, [f"{group}/{f.name}" for f in fields(ControllerState)])
     missing = [f.name for f in fields(ControllerState) if f"{group}/{f.name}" not in arrays]
     if missing:
-        from cpgctl.log import LogError
-
         raise LogError(f"{path}: has no {group} (the run did not finish writing it)")
     return ControllerState(**{f.name: arrays[f"{group}/{f.name}"] for f in fields(ControllerState)})
 
@@ -115,8 +114,6 @@ def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[
 
 def summarise(path: Path) -> dict:
     """Compute the training summary of a log and store it in its ``summary`` attribute."""
-    import h5py
-
     arrays, attrs = load_arrays(path, TRAIN_NAMES, kind="train")
     summary = train_summary(arrays, json.loads(attrs["config"]))
     with h5py.File(path, "a") as f:
