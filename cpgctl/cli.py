@@ -204,7 +204,7 @@ def reproduce(
 @app.command()
 @user_errors
 def bench(
-    duration: float = typer.Option(20.0, help="Simulated seconds for each timing."),
+    duration: float = typer.Option(400.0, help="Simulated seconds of the timed training (default: a full training)."),
 ) -> None:
     """Wall time of a training run against the bare physics of the same model and substeps."""
     from cpgctl.bench import run_bench

@@ -26,9 +26,18 @@ class ControllerState:
     y_sens: np.ndarray  # (18, 4) sensory CPGs (u1, u2, v1, v2)
     m_sens: np.ndarray  # (18, 12, 4) sensory RBF weights m^sens_{i,j}
     y_mot: np.ndarray  # (12, 4) motor CPGs
-    m_e: np.ndarray  # (12, 4) extensor RBF weights
-    m_f: np.ndarray  # (12, 4) flexor RBF weights
+    m_mot: np.ndarray  # (12, 2, 4) motor RBF weights: [:, 0] extensor m^e, [:, 1] flexor m^f
     p: np.ndarray  # (12,) commanded angles, degrees
+
+    @property
+    def m_e(self) -> np.ndarray:
+        """(12, 4) extensor RBF weights m^e_j."""
+        return self.m_mot[:, 0]
+
+    @property
+    def m_f(self) -> np.ndarray:
+        """(12, 4) flexor RBF weights m^f_j."""
+        return self.m_mot[:, 1]
 
     def copy(self) -> "ControllerState":
         return ControllerState(**{f.name: getattr(self, f.name).copy() for f in fields(self)})
@@ -57,8 +66,7 @@ def initial_state(net: NetworkConfig, modulation: Modulation, rng: np.random.Gen
         y_sens=rng.uniform(-s, s, (18, 4)),
         m_sens=rng.uniform(-w, w, (18, 12, 4)),
         y_mot=rng.uniform(-s, s, (12, 4)),
-        m_e=rng.uniform(-w, w, (12, 4)),
-        m_f=rng.uniform(-w, w, (12, 4)),
+        m_mot=np.stack([rng.uniform(-w, w, (12, 4)), rng.uniform(-w, w, (12, 4))], axis=1),
         p=modulation.p_rest.copy(),
     )
 
@@ -85,7 +93,7 @@ class PhaseController:
         a_sens = phi(s.y_sens[:, None, :], s.m_sens, self.net.eps_sensory)
         c = np.einsum("ij,ij->j", self.w, a_sens)
         # the 24 motor RBF neurons (extensor, flexor of each joint) as one (12, 2) population
-        a_mot = phi(s.y_mot[:, None, :], np.stack((s.m_e, s.m_f), axis=1), self.net.eps_motor)
+        a_mot = phi(s.y_mot[:, None, :], s.m_mot, self.net.eps_motor)
         return a_sens, c, a_mot[:, 0], a_mot[:, 1]
 
     def step(self, x: np.ndarray, d_e: np.ndarray, d_f: np.ndarray, eta: float) -> StepRecord:
@@ -102,10 +110,9 @@ class PhaseController:
         y = euler_step(np.concatenate((s.y_sens, s.y_mot)), np.concatenate((x, c)), net.matsuoka, dt)
         if eta:
             s.m_sens = grossberg_step(s.m_sens, s.y_sens[:, None, :], d_e[None, :], eta, dt)
-            m_mot = grossberg_step(
-                np.stack((s.m_e, s.m_f), axis=1), s.y_mot[:, None, :], np.stack((d_e, d_f), axis=1), eta, dt
-            )
-            s.m_e, s.m_f = m_mot[:, 0], m_mot[:, 1]
+            d_mot = np.empty((12, 2))
+            d_mot[:, 0], d_mot[:, 1] = d_e, d_f
+            s.m_mot = grossberg_step(s.m_mot, s.y_mot[:, None, :], d_mot, eta, dt)
         s.y_sens, s.y_mot = y[:18], y[18:]
         s.p = advance(s.p, nu, self.modulation)
         return record

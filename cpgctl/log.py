@@ -72,8 +72,12 @@ class LogWriter:
         self.file.flush()
 
     def append(self, row: dict[str, np.ndarray]) -> None:
-        for name, value in row.items():
-            self.series[name].append(value)
+        for name, value in row.items():  # Series.append inlined: this runs ~17 times a step
+            s = self.series[name]
+            s.buffer[s.n] = value
+            s.n += 1
+            if s.n == len(s.buffer):
+                s.flush()
 
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
         """A whole dataset at once (e.g. a metric computed at the end)."""
