@@ -12,7 +12,6 @@ degrees (``p_rest``, ``tibia_stance``, ``flip_tilt``).
 
 from __future__ import annotations
 
-import time as _time
 from pathlib import Path
 
 import mujoco
@@ -177,15 +176,3 @@ class Hexapod:
         """Simulated time, seconds."""
         return float(self.data.time)
 
-
-def bare_physics_seconds(robot: RobotConfig, seconds: float) -> float:
-    """Wall-clock seconds to simulate ``seconds`` of bare physics: reset, ctrl fixed at the standing pose, step.
-
-    The reference for benchmarks: the same model and network-step size as training, without the controller.
-    """
-    hexapod = Hexapod(robot)
-    n = max(1, round(seconds / (robot.timestep * robot.substeps)))
-    start = _time.perf_counter()
-    for _ in range(n):
-        hexapod.step()
-    return _time.perf_counter() - start

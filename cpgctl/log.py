@@ -28,7 +28,8 @@ class LogError(RuntimeError):
 
 
 class Series:
-    """One growing dataset (time along axis 0), appended through a buffer of ``chunk`` rows."""
+    """One growing dataset (time along axis 0), appended through a buffer of ``chunk`` rows
+    (filled by :meth:`LogWriter.append`, written by :meth:`flush`)."""
 
     def __init__(self, file: h5py.File, name: str, shape: tuple[int, ...], dtype, chunk: int):
         self.dataset = file.create_dataset(
@@ -36,12 +37,6 @@ class Series:
         )
         self.buffer = np.empty((chunk, *shape), dtype=dtype)
         self.n = 0
-
-    def append(self, value) -> None:
-        self.buffer[self.n] = value
-        self.n += 1
-        if self.n == len(self.buffer):
-            self.flush()
 
     def flush(self) -> None:
         if self.n:
@@ -146,7 +141,3 @@ def load_arrays(path: Path, names: list[str] | None = None, kind: str | None = N
         attrs["status"] = "interrupted"
     return arrays, attrs
 
-
-def config_of(attrs: dict) -> dict:
-    """The resolved config stored in a log's attributes."""
-    return json.loads(attrs["config"])
