@@ -35,6 +35,7 @@ STEP_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
     "robot/contact": ((6,), F32),
     "robot/base_pos": ((3,), F32),
     "robot/yaw": ((), F32),
+    "robot/quat": ((4,), F32),
 }
 
 #: Units of the step datasets that carry physical units (an attribute ``units`` on each).
@@ -92,7 +93,8 @@ def run_loop(
         x = hexapod.sensors()
         if disturbance is not None:
             x = disturbance.sense(t, x)
-        q, contact, base, yaw = hexapod.joint_angles(), hexapod.contact(), hexapod.base_pos(), hexapod.yaw()
+        q, contact, base, yaw, quat = (hexapod.joint_angles(), hexapod.contact(), hexapod.base_pos(), hexapod.yaw(),
+                                       hexapod.base_quat())
         if log_every and t % log_every == 0:
             writer.append(weight_row(t, controller.state))
         rec = controller.step(x, d_e[t], d_f[t], eta[t])
@@ -118,6 +120,7 @@ def run_loop(
             "robot/contact": contact,
             "robot/base_pos": base,
             "robot/yaw": yaw,
+            "robot/quat": quat,
         })
         if t % 100 == 0 or t == n_steps - 1:
             if progress is not None:

@@ -136,7 +136,9 @@ def trajectory(run: Run, kind: str = "train") -> dict:
     """
     path = run.logs[kind]
     logged_yaw = has_dataset(path, "robot/yaw")
-    data = read(path, ["time", "robot/base_pos", "robot/q"] + (["robot/yaw"] if logged_yaw else []))
+    logged_quat = has_dataset(path, "robot/quat")
+    data = read(path, ["time", "robot/base_pos", "robot/q"] + (["robot/yaw"] if logged_yaw else [])
+                + (["robot/quat"] if logged_quat else []))
     attrs = data["attrs"]
     cfg = run_config(attrs)
     dt = float(attrs.get("dt", 0.01))
@@ -146,6 +148,7 @@ def trajectory(run: Run, kind: str = "train") -> dict:
         yaw = render.headings(data["robot/base_pos"], dt, cfg["gait"]["period"])
     return {"time": data["time"], "base_pos": data["robot/base_pos"], "q": data["robot/q"], "yaw": yaw,
             "yaw_source": "logged" if logged_yaw else "travel", "attrs": attrs, "dt": dt,
+            "quat": data["robot/quat"].astype(float) if logged_quat else None,
             "tibia": np.radians(cfg["robot"]["tibia_stance"])}
 
 
@@ -164,8 +167,8 @@ def frame_image(run: Run, kind: str = "train", row: int = -1, width: int = 800,
     row = int(ok[ok <= row % len(tr["time"])][-1]) if (ok <= row % len(tr["time"])).any() else int(ok[0])
     model = render.model_from_attrs(tr["attrs"])
     img = render.render_log_frames(model, tr["base_pos"], tr["q"], tr["tibia"], tr["yaw"], np.array([row]),
-                                   tr["dt"], width, height)[0]
-    return img, float(tr["time"][row]), tr["yaw_source"]
+                                   tr["dt"], width, height, quat=tr["quat"])[0]
+    return img, float(tr["time"][row]), "quat" if tr["quat"] is not None else tr["yaw_source"]
 
 
 def write_walk_video(run: Run, path: Path, seconds: float = 8.0, width: int = 640, height: int = 480) -> Path:
@@ -181,7 +184,7 @@ def write_walk_video(run: Run, path: Path, seconds: float = 8.0, width: int = 64
         raise LogError(f"{run.logs['train']}: no finite robot pose to render")
     model = render.model_from_attrs(tr["attrs"])
     frames = render.render_log_frames(model, tr["base_pos"], tr["q"], tr["tibia"], tr["yaw"], rows, tr["dt"],
-                                      width, height, shadows=False)
+                                      width, height, shadows=False, quat=tr["quat"])
     return render.write_video(path, frames, fps=int(round(1.0 / (every * tr["dt"]))))
 
 
@@ -213,8 +216,12 @@ def figure_2(dirs):
     )
     if source:
         img, t, yaw_source = frame_image(source)
-        heading = ("its heading is the logged torso yaw (robot/yaw)" if yaw_source == "logged" else
-                   "its heading is the direction of travel over one gait cycle (the log holds no yaw)")
+        heading = {
+            "quat": "the torso has its logged orientation (robot/quat)",
+            "logged": "the torso's roll and pitch are not logged, so it is drawn upright; its heading is the "
+                      "logged torso yaw (robot/yaw)",
+        }.get(yaw_source, "the torso's roll and pitch are not logged, so it is drawn upright; its heading is the "
+                          "direction of travel over one gait cycle (the log holds no yaw)")
         plot_frame(axes[2], img, f"{attrs.get('gait', '')} training, t = {t:.1f} s")
         panel(axes[2], "c")
         caption += (
@@ -222,7 +229,7 @@ def figure_2(dirs):
             f"t = {t:.1f} s{status_note(attrs)} ({attrs.get('gait', '?')} gait, {attrs.get('architecture', '?')} "
             f"architecture), on a flat floor; red: the torso's path over the previous {render.TRAIL_SECONDS:g} s. "
             f"The pose is rebuilt from the log (torso position, measured coxa and femur angles, tibia at its "
-            f"stance angle); the torso's roll and pitch are not logged, so it is drawn upright; {heading}."
+            f"stance angle); {heading}."
         )
     else:
         caption += "(c) is not drawn: no training log (train.h5) among the run folders."

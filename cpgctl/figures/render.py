@@ -3,7 +3,8 @@
 The logs do not hold the full qpos, so a pose is rebuilt from what they do hold: the torso
 position ``robot/base_pos`` (m), the measured coxa and femur angles ``robot/q`` (rad), the tibia
 at the robot config's stance angle, and the torso heading ``robot/yaw`` where the log has it.
-Roll and pitch are not logged: the torso is drawn upright. A log without yaw gets its heading
+A log with ``robot/quat`` gives the torso its full orientation; an older one without it is drawn
+upright (roll and pitch unknown). A log without yaw gets its heading
 from the direction of travel of the torso over one gait cycle around the frame (``headings``,
 held while the torso barely moves). Rendering uses
 the headless backend that ``cpgctl/__init__.py`` selects (MUJOCO_GL=egl) before mujoco loads.
@@ -55,13 +56,18 @@ class Poser:
         torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
         self._root = int(model.jnt_qposadr[model.body_jntadr[torso]])
 
-    def qpos(self, base_pos: np.ndarray, yaw: float, q: np.ndarray, tibia: float) -> np.ndarray:
-        """qpos for torso at ``base_pos`` (3,) m, upright with heading ``yaw`` rad, joints ``q`` (12,)
-        rad in the order coxa(1..6), femur(1..6), every tibia at ``tibia`` rad."""
+    def qpos(self, base_pos: np.ndarray, yaw: float, q: np.ndarray, tibia: float,
+             quat: np.ndarray | None = None) -> np.ndarray:
+        """qpos for torso at ``base_pos`` (3,) m with orientation ``quat`` (w, x, y, z), or upright with
+        heading ``yaw`` rad where no quaternion is given; joints ``q`` (12,) rad in the order
+        coxa(1..6), femur(1..6), every tibia at ``tibia`` rad."""
         qpos = self.model.qpos0.copy()
         r = self._root
         qpos[r : r + 3] = base_pos
-        qpos[r + 3 : r + 7] = (np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2))
+        if quat is not None:
+            qpos[r + 3 : r + 7] = np.asarray(quat, float) / np.linalg.norm(quat)
+        else:
+            qpos[r + 3 : r + 7] = (np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2))
         qpos[self._q_adr] = q
         qpos[self._tibia_adr] = tibia
         return qpos
@@ -144,7 +150,7 @@ class FrameRenderer:
 def render_log_frames(model: mujoco.MjModel, base_pos: np.ndarray, q: np.ndarray, tibia: float, yaw: np.ndarray,
                       rows: np.ndarray, dt: float, width: int = 800, height: int = 600,
                       azimuth: float | None = None, trail_seconds: float = TRAIL_SECONDS,
-                      shadows: bool = True) -> list[np.ndarray]:
+                      shadows: bool = True, quat: np.ndarray | None = None) -> list[np.ndarray]:
     """Frames of the logged rows ``rows`` (indices into base_pos (T, 3), q (T, 12), yaw (T,)).
 
     ``azimuth`` None: the camera looks at the robot's front-left side (heading of the first frame
@@ -157,7 +163,7 @@ def render_log_frames(model: mujoco.MjModel, base_pos: np.ndarray, q: np.ndarray
         n_trail = int(round(trail_seconds / dt))
         frames = []
         for r in rows:
-            qpos = poser.qpos(base_pos[r], yaw[r], q[r], tibia)
+            qpos = poser.qpos(base_pos[r], yaw[r], q[r], tibia, None if quat is None else quat[r])
             trail = base_pos[max(0, r - n_trail) : r + 1]
             frames.append(fr.render(qpos, base_pos[r], az, trail))
         return frames
