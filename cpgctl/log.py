@@ -67,12 +67,16 @@ class LogWriter:
         self.file.flush()
 
     def append(self, row: dict[str, np.ndarray]) -> None:
+        flushed = False
         for name, value in row.items():  # Series.append inlined: this runs ~17 times a step
             s = self.series[name]
             s.buffer[s.n] = value
             s.n += 1
             if s.n == len(s.buffer):
                 s.flush()
+                flushed = True
+        if flushed:  # the file's metadata too, so that a killed run (SIGKILL) keeps the rows written so far
+            self.file.flush()
 
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
         """A whole dataset at once (e.g. a metric computed at the end)."""

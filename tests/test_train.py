@@ -153,3 +153,21 @@ def test_cli_help_lists_commands():
         assert cmd in result.output
     result = runner.invoke(app, ["evaluate", "--help"])
     assert "phase-shift" in result.output and "sensory-cut" in result.output
+
+
+def test_killed_run_keeps_a_readable_log(tmp_path):
+    """SIGKILL cannot be caught: the log keeps the rows flushed so far and reads as interrupted."""
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "train", "--duration", "300", "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while not (out / "train.h5").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert read_status(out / "train.h5") == "interrupted"
+    with h5py.File(out / "train.h5") as f:
+        n = f["time"].shape[0]
+        assert n >= 500 and n % 500 == 0  # whole chunks
+        assert f["control/p"].shape[0] == n and np.isfinite(f["control/p"][()]).all()
