@@ -88,9 +88,7 @@ def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[
     n_steps = int(round(run.training.duration / dt))
     time = np.arange(n_steps) * dt
     d_e, d_f = targets(gait_events(run.gait), time)
-    eta = np.array([eta_at(run.network.eta, t) for t in time]) if run.network.eta.kind != "constant" else np.full(
-        n_steps, run.network.eta.eta0
-    )
+    eta = np.array([eta_at(run.network.eta, t) for t in time])
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "config.yaml").write_text(yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
     (folder / "robot.xml").write_text(hexapod.mjcf_xml)
