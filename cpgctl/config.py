@@ -17,6 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 LEGS = (1, 2, 3, 4, 5, 6)
 SENSOR_KINDS = ("touch", "desc", "back")
+SCENARIO_KINDS = ("phase-shift", "sensory-cut")
 JOINT_KINDS = ("coxa", "femur")
 
 

@@ -61,7 +61,7 @@ import numpy as np
 import pandas as pd
 
 from cpgctl import metrics
-from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
+from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
@@ -72,9 +72,8 @@ from cpgctl.targets import gait_events, targets
 from cpgctl.train import TRAIN_LOG, check_free, log_attrs, read_state
 
 REFERENCE_LOG = "reference.h5"
-SCENARIOS = ("phase-shift", "sensory-cut")
-FINAL_WINDOW = 20.0
-"""Seconds at the end of a run over which the final error is averaged (SPEC 7)."""
+SCENARIOS = SCENARIO_KINDS
+FINAL_WINDOW = metrics.FINAL_WINDOW
 PRE_SHIFT_WINDOW = 5.0
 """Seconds before t_shift over which the pre-shift error is averaged (~0 by construction)."""
 ARCHITECTURE_ORDER = ("self-sense", "circ-sense", "proposed")

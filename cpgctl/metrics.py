@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
+FINAL_WINDOW = 20.0
+"""Seconds at the end of a scenario over which its final pose error is averaged (SPEC 7)."""
+
 
 # --------------------------------------------------------------------------- overlap (Fig. 6)
 def target_windows(d: np.ndarray) -> list[tuple[int, int]]:

@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 
 from cpgctl import metrics
-from cpgctl.config import load, load_run
+from cpgctl.config import SCENARIO_KINDS, load, load_run
 from cpgctl.log import load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
 from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS
@@ -31,7 +31,7 @@ from cpgctl.train import RunExists
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
 ARCHITECTURES = ["proposed", "self-sense", "circ-sense"]
-SCENARIOS = ["phase-shift", "sensory-cut"]  # the paper's protocol (SPEC 7), 150 s
+SCENARIOS = list(SCENARIO_KINDS)  # the paper's protocol (SPEC 7), 150 s
 #: Beyond the paper: the same scenarios over 600 s, with the front legs lagging (-long) or leading (-lead).
 EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
 ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all

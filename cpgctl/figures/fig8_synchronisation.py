@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from cpgctl import metrics
-from cpgctl.config import joint_names
+from cpgctl.config import SCENARIO_KINDS, joint_names
 from cpgctl.figures.common import (
     ARCH_COLOURS, ARCHITECTURES, Run, as_runs, n_rows, new_figure, panel, read, rows_between, set_caption,
     status_note, styled,
@@ -23,7 +23,7 @@ from cpgctl.figures.common import (
 from cpgctl.log import LogError
 from cpgctl.routing import joint_index
 
-SCENARIOS = ("phase-shift", "sensory-cut")
+SCENARIOS = SCENARIO_KINDS
 FORCED_JOINT = joint_index("coxa", 1)
 """Front-left coxa(1), forced by the replay of the shifted reference."""
 CONTROLLED_JOINT = joint_index("coxa", 3)
@@ -32,8 +32,7 @@ BEFORE, AFTER = 4.5, 9.0
 """Seconds of pose evolution shown before and after t_shift (left window)."""
 END = 9.0
 """Seconds of pose evolution shown at the end of the run (right window)."""
-FINAL_WINDOW = 20.0
-"""Seconds over which the final error is averaged (SPEC 7)."""
+FINAL_WINDOW = metrics.FINAL_WINDOW
 SMOOTH = 2.23
 """Seconds of the running RMS drawn over the raw error (one gait cycle)."""
 
