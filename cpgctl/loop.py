@@ -34,13 +34,12 @@ STEP_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
     "robot/q": ((12,), F32),
     "robot/contact": ((6,), F32),
     "robot/base_pos": ((3,), F32),
-    "robot/yaw": ((), F32),
     "robot/quat": ((4,), F32),
 }
 
 #: Units of the step datasets that carry physical units (an attribute ``units`` on each).
 UNITS = {"time": "s", "control/p": "deg", "control/nu": "deg/step / G", "robot/q": "rad", "robot/base_pos": "m",
-         "robot/yaw": "deg"}
+         "robot/quat": "(w, x, y, z)"}
 
 #: Weights m[t] at the start of step t, every ``log_every`` steps and after the final update.
 WEIGHT_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
@@ -93,8 +92,7 @@ def run_loop(
         x = hexapod.sensors()
         if disturbance is not None:
             x = disturbance.sense(t, x)
-        q, contact, base, yaw, quat = (hexapod.joint_angles(), hexapod.contact(), hexapod.base_pos(), hexapod.yaw(),
-                                       hexapod.base_quat())
+        q, contact, base, quat = hexapod.joint_angles(), hexapod.contact(), hexapod.base_pos(), hexapod.base_quat()
         if log_every and t % log_every == 0:
             writer.append(weight_row(t, controller.state))
         rec = controller.step(x, d_e[t], d_f[t], eta[t])
@@ -119,7 +117,6 @@ def run_loop(
             "robot/q": q,
             "robot/contact": contact,
             "robot/base_pos": base,
-            "robot/yaw": yaw,
             "robot/quat": quat,
         })
         if t % 100 == 0 or t == n_steps - 1:

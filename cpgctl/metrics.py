@@ -72,6 +72,13 @@ def forward_speed(base_pos: np.ndarray, yaw: np.ndarray, time: np.ndarray, last:
     return float((step[0] * np.cos(heading) + step[1] * np.sin(heading)) / (time[sel][-1] - time[sel][0]))
 
 
+def yaw_deg(quat: np.ndarray) -> np.ndarray:
+    """Heading of the torso x-axis in the world xy-plane (degrees, (-180, 180]) from quaternions (..., 4)
+    in MuJoCo's (w, x, y, z) order."""
+    w, x, y, z = np.moveaxis(np.asarray(quat, float), -1, 0)
+    return np.degrees(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+
+
 def turn(yaw: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
     """Change of the torso heading (degrees, unwrapped) over the last ``last`` s."""
     y = np.degrees(np.unwrap(np.radians(yaw[tail(time, last)])))

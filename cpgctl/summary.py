@@ -12,7 +12,7 @@ TRIPOD_GROUPS = ([0, 5, 2], [1, 4, 3])  # legs {1,6,3} and {2,5,4}, 0-based
 
 TRAIN_NAMES = [
     "time", "sensory_rbf/a", "motor_rbf/a_e", "motor_rbf/a_f", "targets/d_e", "targets/d_f",
-    "robot/contact", "robot/base_pos", "robot/yaw",
+    "robot/contact", "robot/base_pos", "robot/quat",
 ]
 
 
@@ -35,7 +35,7 @@ def train_summary(arrays: dict, config: dict, last: float = 50.0) -> dict:
         out[f"overlap_{kind}_min"], out[f"overlap_{kind}_max"] = metrics.overlap_range(a, d, time, last)
     base = arrays["robot/base_pos"].astype(float)
     out["net_speed"] = metrics.net_speed(base, time, last)
-    yaw = arrays["robot/yaw"].astype(float)
+    yaw = metrics.yaw_deg(arrays["robot/quat"])
     out["forward_speed"] = metrics.forward_speed(base, yaw, time, last)
     out["straightness"] = metrics.straightness(base, time, period, last)
     out["heading_change"] = metrics.turn(yaw, time, last)

@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 from matplotlib.patches import FancyArrowPatch, Polygon
 
+from cpgctl import metrics
 from cpgctl.config import LEGS, load
 from cpgctl.figures import render
 from cpgctl.log import LogError
@@ -131,8 +132,9 @@ def _robot_of(attrs: dict | None):
 def trajectory(run: Run, kind: str = "train") -> dict:
     """What rendering needs of a log: base_pos (T, 3) m, q (T, 12) rad, time (T,) s, yaw (T,) rad, attrs.
 
-    The heading is the logged torso yaw (``robot/yaw``, degrees) where the log has it, else the
-    direction of travel over one gait cycle (``render.headings``); ``yaw_source`` says which.
+    The heading is the yaw of the logged torso orientation (``robot/quat``), or of an older log's
+    ``robot/yaw`` (degrees), else the direction of travel over one gait cycle (``render.headings``);
+    ``yaw_source`` says which.
     """
     path = run.logs[kind]
     logged_yaw = has_dataset(path, "robot/yaw")
@@ -142,12 +144,14 @@ def trajectory(run: Run, kind: str = "train") -> dict:
     attrs = data["attrs"]
     cfg = run_config(attrs)
     dt = float(attrs.get("dt", 0.01))
-    if logged_yaw:
+    if logged_quat:
+        yaw = np.radians(metrics.yaw_deg(data["robot/quat"]))
+    elif logged_yaw:  # logs of cpgctl before robot/quat
         yaw = np.radians(data["robot/yaw"].astype(float))
     else:
         yaw = render.headings(data["robot/base_pos"], dt, cfg["gait"]["period"])
     return {"time": data["time"], "base_pos": data["robot/base_pos"], "q": data["robot/q"], "yaw": yaw,
-            "yaw_source": "logged" if logged_yaw else "travel", "attrs": attrs, "dt": dt,
+            "yaw_source": "logged" if logged_yaw or logged_quat else "travel", "attrs": attrs, "dt": dt,
             "quat": data["robot/quat"].astype(float) if logged_quat else None,
             "tibia": np.radians(cfg["robot"]["tibia_stance"])}
 

@@ -2,7 +2,7 @@
 
 The logs do not hold the full qpos, so a pose is rebuilt from what they do hold: the torso
 position ``robot/base_pos`` (m), the measured coxa and femur angles ``robot/q`` (rad), the tibia
-at the robot config's stance angle, and the torso heading ``robot/yaw`` where the log has it.
+at the robot config's stance angle, and the torso orientation ``robot/quat`` where the log has it.
 A log with ``robot/quat`` gives the torso its full orientation; an older one without it is drawn
 upright (roll and pitch unknown). A log without yaw gets its heading
 from the direction of travel of the torso over one gait cycle around the frame (``headings``,
