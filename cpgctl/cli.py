@@ -25,6 +25,9 @@ evaluate_app = typer.Typer(
     help="Synchronisation experiments (Sec. V-C) on a trained run folder.", no_args_is_help=True
 )
 app.add_typer(evaluate_app, name="evaluate")
+from cpgctl.sweep_cli import sweep_app  # noqa: E402  (its own module: parameter studies on Dask)
+
+app.add_typer(sweep_app, name="sweep")
 
 
 def fail(message: str, code: int = 2) -> None:

@@ -1,0 +1,614 @@
+"""Parameter studies on Dask distributed: ``cpgctl sweep run SWEEP.yaml`` (issue 11).
+
+A sweep file names a base run (``gait``, ``architecture``, ``robot``, ``network``, ``training``,
+each a shipped name, a path or an inline mapping, as a run file does), the ``scenarios`` evaluated
+after each training, ``axes`` (a config field by its dotted path, or a whole part by name, mapped
+to the list of its values), an optional ``zip`` of axes that vary together, and ``seeds`` (a list,
+a count N for 0..N-1, or ``{start, stop}`` with stop excluded). The points are the Cartesian
+product of the axes (a zip group counts as one axis) and the seeds.
+
+Layout of the sweep folder ``DIR``::
+
+    DIR/sweep.yaml                  the sweep file as given
+    DIR/runs/<gait>-<arch>-seed<N>-<hash>/   one training (the hash is of its resolved run config),
+        train.h5, reference.h5, <scenario>.h5  shared by every point that differs only in scenario.*
+        scenarios/<scenario>.yaml   the resolved config of a scenario with scenario.* overrides
+        sweep-times.json            wall time and host of each log made by the sweep
+    DIR/results.parquet, DIR/results.csv   one row per point and scenario (:data:`RESULT_COLUMNS` + axes)
+
+The work runs as Dask tasks: one per training and one per point, the points of one training chained
+so that they never write into one folder at once. Each task skips a log that is already complete
+(or deterministically diverged) and redoes an interrupted one, and returns its rows through Dask,
+so the table is complete even when the workers do not share ``DIR`` with the client.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import logging
+import os
+import re
+import signal
+import socket
+import sys
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Callable
+
+import pandas as pd
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+
+PARTS = ("gait", "architecture", "robot", "network", "training")
+RESERVED_LOGS = ("train", "reference")
+RESULTS = "results"
+STOP_GRACE = 60.0
+"""Seconds the client waits after Ctrl-C for running tasks to close their logs as interrupted."""
+STOP_POLL = 1.0
+"""Seconds (wall) between two looks of a running task at the sweep's stop event."""
+#: Columns that differ between two runs of the same sweep (left out when comparing tables).
+VOLATILE_COLUMNS = ("wall_time", "host", "train_wall_time", "train_host")
+
+
+class SweepError(RuntimeError):
+    """A sweep that cannot run (e.g. no scheduler at the address); one line for the user."""
+
+
+# --------------------------------------------------------------------------- the sweep file
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SeedRange(_Strict):
+    start: Annotated[int, Field(ge=0)] = 0
+    stop: Annotated[int, Field(ge=1)]
+
+    @model_validator(mode="after")
+    def _nonempty(self):
+        if self.stop <= self.start:
+            raise ValueError(f"stop ({self.stop}) must be above start ({self.start}); stop is excluded")
+        return self
+
+
+class SweepFile(_Strict):
+    """What a sweep file may hold (validated before any point is made)."""
+
+    name: str | None = None
+    gait: str | dict = "tripod"
+    architecture: str | dict = "proposed"
+    robot: str | dict = "phantomx"
+    network: str | dict = "paper"
+    training: str | dict = "paper"
+    scenarios: Annotated[list[str], Field(min_length=1)] = ["phase-shift", "sensory-cut"]
+    axes: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
+    zip: list[Annotated[list[str], Field(min_length=2)]] = []
+    seeds: list[Annotated[int, Field(ge=0)]] | Annotated[int, Field(ge=1)] | SeedRange = [0]
+
+    @field_validator("seeds")
+    @classmethod
+    def _distinct(cls, v):
+        if isinstance(v, list) and (not v or len(set(v)) != len(v)):
+            raise ValueError("must be distinct seeds >= 0 (a list), a count N (seeds 0..N-1) or {start, stop}")
+        return v
+
+    def seed_list(self) -> list[int]:
+        if isinstance(self.seeds, int):
+            return list(range(self.seeds))
+        if isinstance(self.seeds, SeedRange):
+            return list(range(self.seeds.start, self.seeds.stop))
+        return list(self.seeds)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of a sweep: its axis values, the training it needs and the scenarios to run on it."""
+
+    index: int
+    values: dict[str, Any]
+    """Axis path -> value as written in the sweep file (lists and mappings as JSON text), and 'seed'."""
+    run: RunConfig
+    folder: str
+    """Name of the training's run folder under DIR/runs/."""
+    scenarios: tuple[tuple[str, ScenarioConfig], ...]
+    """(name in the sweep file, resolved scenario config named after its overrides)."""
+
+    def describe(self) -> str:
+        return ", ".join(f"{k}={v}" for k, v in self.values.items())
+
+
+@dataclass(frozen=True)
+class Sweep:
+    source: Path
+    name: str
+    axes: tuple[str, ...]
+    points: tuple[Point, ...]
+
+
+def _plain(value: Any) -> Any:
+    """An axis value as a table cell: scalars as they are, lists and mappings as JSON text."""
+    return value if value is None or isinstance(value, (bool, int, float, str)) else json.dumps(value, sort_keys=True)
+
+
+def _part(kind: str, value: Any, where: str) -> dict:
+    """A whole config part (shipped name, path or inline mapping) as a JSON-ready mapping."""
+    if isinstance(value, dict):
+        return validate(kind, value, where).model_dump(mode="json")
+    if not isinstance(value, str):
+        raise ConfigError(f"{where}: must be a shipped {kind} name, a YAML path or a mapping, got {value!r}")
+    return load(kind, value).model_dump(mode="json")
+
+
+def _check_path(path: str, base: dict, source: Path) -> None:
+    """An axis path must name a config part or an existing field of one, or scenario.<field>."""
+    where = f"{source}: axes.{path}"
+    head, _, rest = path.partition(".")
+    if path in ("seed", "seeds", "training.seed"):
+        raise ConfigError(f"{where}: give the seeds as the top-level 'seeds' (a list, a count or {{start, stop}})")
+    if head == "scenario":
+        fields = [f for f in ScenarioConfig.model_fields if f not in ("name", "kind")]
+        if rest not in fields:
+            raise ConfigError(f"{where}: unknown scenario field (allowed: {', '.join(fields)}; "
+                              f"the scenarios themselves are the top-level 'scenarios')")
+        return
+    if head not in PARTS:
+        raise ConfigError(f"{where}: unknown config path (allowed: {', '.join(PARTS)}, their fields by dotted "
+                          f"path, scenario.<field>)")
+    node, walked = base[head], head
+    for key in rest.split(".") if rest else []:
+        if not isinstance(node, dict) or key not in node:
+            known = f" ({walked} has: {', '.join(map(str, node))})" if isinstance(node, dict) else ""
+            raise ConfigError(f"{where}: unknown field{known}")
+        node, walked = node[key], f"{walked}.{key}"
+
+
+def _set(data: dict, path: str, value: Any) -> None:
+    *heads, last = path.split(".")
+    for key in heads:
+        data = data[key]
+    data[last] = value
+
+
+def _culprit(loc: str, values: dict[str, Any]) -> str:
+    """The axis most likely responsible for a validation error at ``loc``, for the one-line message."""
+    for path, value in values.items():
+        if path != "seed" and (loc == path or loc.startswith(path + ".") or path.startswith(loc + ".")):
+            return f"axes.{path} = {json.dumps(value)}"
+    return "point " + ", ".join(f"{k}={v}" for k, v in values.items())
+
+
+def _validate(model: type[BaseModel], data: dict, source: Path, values: dict[str, Any], prefix: str = ""):
+    try:
+        return model.model_validate(data)
+    except ValidationError as err:
+        first = err.errors()[0]
+        loc = prefix + ".".join(str(p) for p in first["loc"])
+        msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"].removeprefix("Value error, ")
+        raise ConfigError(f"{source}: {_culprit(loc, values)}: {loc or '(top level)'}: {msg}") from None
+
+
+_SAFE = re.compile(r"[^A-Za-z0-9._-]+")
+_LOG_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+def _token(value: Any) -> str:
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return ".".join(_token(v) for v in value)
+    return _SAFE.sub("_", str(value)).strip("_") or "x"
+
+
+def scenario_log_name(base: str, overrides: dict[str, Any]) -> str:
+    """The log name of a scenario with ``scenario.*`` overrides: ``phase-shift-delta0.279`` (safe for a
+    file name; a digest replaces an over-long one)."""
+    if not overrides:
+        return base
+    name = base + "".join(f"-{key}{_token(value)}" for key, value in overrides.items())
+    if len(name) > 100:
+        name = f"{base}-{hashlib.sha256(name.encode()).hexdigest()[:10]}"
+    return name
+
+
+def run_folder_name(run: RunConfig) -> str:
+    digest = hashlib.sha256(run.to_json().encode()).hexdigest()[:10]
+    return f"{_token(run.gait.name)}-{_token(run.architecture.name)}-seed{run.training.seed}-{digest}"
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and validate a sweep file (a shipped name or a path) and every one of its points.
+
+    ConfigError (one line: the file, the field, what is allowed) for an unknown key or axis path, a
+    bad value, a zip of unequal lengths, or a scenario log name that would clash."""
+    source = resolve_path("sweep", path)
+    data = read_yaml(source)
+    spec = _validate(SweepFile, data, source, {})
+    base = {part: _part(part, getattr(spec, part), f"{source} [{part}]") for part in PARTS}
+    for axis in spec.axes:
+        _check_path(axis, base, source)
+    scenario_bases = []
+    for i, name in enumerate(spec.scenarios):
+        sc = load("scenario", name)
+        if sc.name in RESERVED_LOGS or not _LOG_NAME.fullmatch(sc.name):
+            raise ConfigError(f"{source}: scenarios[{i}]: scenario name '{sc.name}' cannot name a log "
+                              f"(letters, digits, '.', '-', '_'; not {' or '.join(RESERVED_LOGS)})")
+        scenario_bases.append((name, sc))
+    dims = _dimensions(spec, source)
+    seeds = spec.seed_list()
+    points = []
+    for combo in itertools.product(*dims, [[("seed", s)] for s in seeds]):
+        values = dict(kv for group in combo for kv in group)
+        points.append(_point(len(points), values, base, scenario_bases, source))
+    folders: dict[str, str] = {}
+    for p in points:  # two trainings with one folder would be one hash for two configs: impossible, but checked
+        if folders.setdefault(p.folder, p.run.to_json()) != p.run.to_json():
+            raise ConfigError(f"{source}: two different trainings map to the run folder {p.folder}")
+    name = spec.name or source.stem
+    return Sweep(source, name, (*spec.axes, "seed"), tuple(points))
+
+
+def _dimensions(spec: SweepFile, source: Path) -> list[list[list[tuple[str, Any]]]]:
+    """The axes as product dimensions: each a list of choices, each choice a list of (axis, value)."""
+    zipped: dict[str, list[str]] = {}
+    for i, group in enumerate(spec.zip):
+        for axis in group:
+            if axis not in spec.axes:
+                raise ConfigError(f"{source}: zip[{i}]: '{axis}' is not one of the axes ({', '.join(spec.axes)})")
+            if axis in zipped:
+                raise ConfigError(f"{source}: zip[{i}]: '{axis}' is in more than one zip group")
+            zipped[axis] = group
+        lengths = {axis: len(spec.axes[axis]) for axis in group}
+        if len(set(lengths.values())) > 1:
+            raise ConfigError(f"{source}: zip[{i}]: axes that vary together need as many values each, got "
+                              + ", ".join(f"{a}: {n}" for a, n in lengths.items()))
+    dims, done = [], set()
+    for axis, values in spec.axes.items():
+        if axis in done:
+            continue
+        group = zipped.get(axis, [axis])
+        done.update(group)
+        dims.append([[(a, spec.axes[a][i]) for a in group] for i in range(len(values))])
+    return dims
+
+
+def _point(index: int, values: dict[str, Any], base: dict, scenario_bases: list, source: Path) -> Point:
+    run = json.loads(json.dumps(base))
+    overrides: dict[str, Any] = {}
+    for path in sorted((p for p in values if p != "seed"), key=lambda p: p.count(".")):  # whole parts first
+        value = values[path]
+        head, _, rest = path.partition(".")
+        if head == "scenario":
+            overrides[rest] = value
+        elif not rest:
+            run[head] = _part(head, value, f"{source}: axes.{path} = {json.dumps(value)}")
+        else:
+            _set(run, path, value)
+    run["training"]["seed"] = values["seed"]
+    run_cfg = _validate(RunConfig, run, source, values)
+    scenarios = []
+    for name, sc in scenario_bases:
+        log = scenario_log_name(sc.name, overrides)
+        scenario = _validate(ScenarioConfig, {**sc.model_dump(mode="json"), **overrides, "name": log}, source,
+                             {f"scenario.{k}": v for k, v in overrides.items()} | {"seed": values["seed"]},
+                             prefix="scenario.")
+        scenarios.append((name, scenario))
+    return Point(index, {k: _plain(v) for k, v in values.items()}, run_cfg, run_folder_name(run_cfg),
+                 tuple(scenarios))
+
+
+# --------------------------------------------------------------------------- tasks (run on the workers)
+class Stopped(Exception):
+    """The sweep was stopped (Ctrl-C on the client); raised inside a run so that it closes its log."""
+
+
+class StopCheck:
+    """A progress callback that raises :class:`Stopped` once the sweep's Dask event is set (looked at
+    once every :data:`STOP_POLL` s; ``name`` None: never)."""
+
+    def __init__(self, name: str | None):
+        self.name = name
+        self.next = 0.0
+        self.event = None
+
+    def __call__(self, *_args) -> None:
+        if self.name is None or time.monotonic() < self.next:
+            return
+        self.next = time.monotonic() + STOP_POLL
+        if self.event is None:
+            from distributed import Event
+
+            self.event = Event(self.name)
+        if self.event.is_set():
+            raise Stopped
+
+    def factory(self, *_args) -> "StopCheck":
+        """As evaluate's ``progress_factory``: every run of a point looks at the same event."""
+        return self
+
+
+def _attrs(path: Path) -> dict:
+    from cpgctl.log import open_log
+
+    with open_log(path) as f:
+        return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+
+
+def _times(folder: Path) -> dict:
+    path = folder / "sweep-times.json"
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def _record_time(folder: Path, log: str, wall: float) -> None:
+    times = {**_times(folder), log: {"wall_time": wall, "host": socket.gethostname()}}
+    tmp = folder / f".sweep-times.{os.getpid()}.json"
+    tmp.write_text(json.dumps(times, indent=1))
+    os.replace(tmp, folder / "sweep-times.json")
+
+
+def _reason(err: BaseException) -> str:
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text if isinstance(err, (ConfigError, RuntimeError, ValueError, OSError)) else f"{type(err).__name__}: {text}"
+
+
+def train_task(run_json: str, folder: str, stop: str | None) -> dict:
+    """Train one run unless its log is complete (or diverged: deterministic); never raises.
+
+    Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
+    for an exception, 'interrupted' when the sweep was stopped."""
+    from cpgctl.log import read_status
+    from cpgctl.train import TRAIN_LOG, train
+
+    path = Path(folder) / TRAIN_LOG
+    check = StopCheck(stop)
+    start = time.perf_counter()
+    try:
+        status = read_status(path)
+        if status in ("complete", "diverged") and _attrs(path).get("config") == run_json:
+            kept = _times(Path(folder)).get("train", {})
+            summary = _attrs(path).get("summary")
+            return dict(status=status, reason=None if status == "complete" else "training diverged",
+                        summary=json.loads(summary) if summary else None,
+                        wall_time=kept.get("wall_time"), host=kept.get("host"))
+        check()
+        result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check)
+        wall = time.perf_counter() - start
+        _record_time(Path(folder), "train", wall)
+        reason = None if result.status == "complete" else \
+            f"training {result.status} after {result.steps} steps"
+        return dict(status=result.status, reason=reason, summary=result.summary, wall_time=wall,
+                    host=socket.gethostname())
+    except Stopped:
+        return dict(status="interrupted", reason="sweep stopped", summary=None,
+                    wall_time=time.perf_counter() - start, host=socket.gethostname())
+    except Exception as err:  # a failing point is a row of the table, not the end of the sweep
+        return dict(status="failed", reason=_reason(err), summary=None,
+                    wall_time=time.perf_counter() - start, host=socket.gethostname())
+
+
+def _scenario_done(path: Path, scenario: ScenarioConfig, train_created: str) -> dict | None:
+    """The summary of a kept scenario log, or None if it has to be (re)made."""
+    from cpgctl.log import read_status
+
+    if read_status(path) not in ("complete", "diverged"):
+        return None
+    attrs = _attrs(path)
+    same = (attrs.get("scenario") == json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
+            and attrs.get("train_created") == train_created and attrs.get("summary"))
+    return json.loads(attrs["summary"]) if same else None
+
+
+def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any, stop: str | None) -> dict:
+    """Evaluate one point's scenarios on its trained run folder; never raises.
+
+    ``previous`` is the point before it on the same folder (only an ordering); returns
+    {"train": trained, "scenarios": [one result mapping per scenario]}."""
+    from cpgctl.evaluate import evaluate
+    from cpgctl.train import TRAIN_LOG
+
+    del previous
+    out = []
+    check = StopCheck(stop)
+    for item in scenarios:
+        sc = ScenarioConfig.model_validate(item)
+        path = Path(folder) / f"{sc.name}.h5"
+        start = time.perf_counter()
+        row = dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
+                   host=socket.gethostname())
+        if trained["status"] == "complete":
+            try:
+                kept = _scenario_done(path, sc, str(_attrs(Path(folder) / TRAIN_LOG).get("created", "")))
+                if kept is not None:
+                    times = _times(Path(folder)).get(sc.name, {})
+                    row.update(status=kept["status"], summary=kept, wall_time=times.get("wall_time"),
+                               host=times.get("host"))
+                else:
+                    check()
+                    spec = Path(folder) / "scenarios" / f"{sc.name}.yaml"
+                    spec.parent.mkdir(exist_ok=True)
+                    spec.write_text(yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
+                    result = evaluate(Path(folder), sc.kind, scenario=spec, force=True,
+                                      progress_factory=check.factory)
+                    row.update(status=result.status, summary=result.summary, wall_time=time.perf_counter() - start)
+                    _record_time(Path(folder), sc.name, row["wall_time"])
+                row["reason"] = None if row["status"] == "complete" else \
+                    f"{sc.name} {row['status']} after {row['summary'].get('duration', float('nan')):.4g} s"
+            except Stopped:
+                row.update(status="interrupted", reason="sweep stopped", wall_time=time.perf_counter() - start)
+            except Exception as err:
+                row.update(status="failed", reason=_reason(err), wall_time=time.perf_counter() - start)
+        out.append(row)
+    return {"train": trained, "scenarios": out}
+
+
+# --------------------------------------------------------------------------- the table
+def _flat(summary: dict | None, skip: tuple[str, ...] = ()) -> dict:
+    """A summary as table cells: lists become one column per element (``contact_phases_1`` ... ``_6``)."""
+    cells = {}
+    for key, value in (summary or {}).items():
+        if key in skip:
+            continue
+        if isinstance(value, list):
+            cells.update({f"{key}_{i}": v for i, v in enumerate(value, 1)})
+        else:
+            cells[key] = value
+    return cells
+
+
+METRICS = ("final_error", "recovery_time", "peak_error", "pre_shift_error")
+"""Scenario summary fields kept in the table (NaN where the scenario did not complete)."""
+
+
+def point_rows(point: Point, result: dict | None = None, failure: str | None = None,
+               status: str = "failed") -> list[dict]:
+    """The table rows of one point, one per scenario, from its task's result or from a failure."""
+    trained = result["train"] if result else {}
+    results = result["scenarios"] if result else [{}] * len(point.scenarios)
+    rows = []
+    for (name, sc), got in zip(point.scenarios, results):
+        summary = got.get("summary") or {}
+        rows.append({
+            "point": point.index, "run": f"runs/{point.folder}", **point.values,
+            "gait": point.run.gait.name, "architecture": point.run.architecture.name,
+            "scenario": name, "scenario_kind": sc.kind, "scenario_log": sc.name,
+            "status": got.get("status", status), "reason": got.get("reason", failure),
+            **{c: summary.get(c, float("nan")) for c in METRICS},
+            "delta": sc.delta, "t_shift": sc.t_shift, "scenario_duration": sc.duration,
+            "recovery_threshold": sc.recovery_threshold,
+            "train_status": trained.get("status", status),
+            **_flat(trained.get("summary"), skip=("duration",)),
+            "wall_time": got.get("wall_time"), "host": got.get("host"),
+            "train_wall_time": trained.get("wall_time"), "train_host": trained.get("host"),
+        })
+    return rows
+
+
+def write_table(rows: list[dict], out: Path) -> pd.DataFrame:
+    """Write ``out/results.parquet`` and ``out/results.csv`` atomically (temporary file, then rename)."""
+    table = pd.DataFrame(rows)
+    if not table.empty:
+        table = table.sort_values("point", kind="stable").reset_index(drop=True)
+        table = table.astype({c: "float64" for c in ("wall_time", "train_wall_time") if c in table})
+    for suffix, write in ((".parquet", lambda df, p: df.to_parquet(p, index=False)),
+                          (".csv", lambda df, p: df.to_csv(p, index=False))):
+        final = out / f"{RESULTS}{suffix}"
+        tmp = out / f".{RESULTS}.{os.getpid()}{suffix}"
+        write(table, tmp)
+        os.replace(tmp, final)
+    return table
+
+
+def comparable(table: pd.DataFrame) -> pd.DataFrame:
+    """A results table without the columns that differ between two runs of the same sweep."""
+    return table.drop(columns=[c for c in VOLATILE_COLUMNS if c in table])
+
+
+# --------------------------------------------------------------------------- the client
+def connect(scheduler: str | None, workers: int | None):
+    """A Dask client: on ``scheduler`` (tcp://HOST:PORT), or on a new local cluster of ``workers``
+    single-threaded worker processes (default: one per core). Returns (client, cluster or None)."""
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except (OSError, TimeoutError, ValueError) as err:
+            raise SweepError(f"--scheduler {scheduler}: cannot connect ({' '.join(str(err).split())})") from None
+    # the workers ignore the terminal's Ctrl-C (inherited SIG_IGN): the client stops them through the
+    # sweep's stop event, so that each closes its log as interrupted instead of dying mid-write
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    return Client(cluster), cluster
+
+
+@dataclass
+class SweepResult:
+    table: pd.DataFrame
+    interrupted: bool
+
+    def counts(self) -> dict[str, int]:
+        return self.table.drop_duplicates("point")["status"].value_counts().to_dict() if len(self.table) else {}
+
+
+def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers: int | None = None,
+              progress: bool = True, say: Callable[[str], None] | None = None) -> SweepResult:
+    """Run every point of ``sweep`` into ``out`` on Dask; write the tables as points finish.
+
+    KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
+    table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again."""
+    from distributed import Event, as_completed, wait
+    from tqdm import tqdm
+
+    out = Path(out).resolve()
+    runs = out / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    (out / "sweep.yaml").write_text(sweep.source.read_text())
+    say = say or (lambda line: tqdm.write(line, file=sys.stderr))
+    client, cluster = connect(scheduler, workers)
+    stop = f"cpgctl-sweep-stop-{uuid.uuid4().hex}"
+    rows: dict[int, list[dict]] = {}
+    bar = tqdm(total=len(sweep.points), desc=f"sweep {sweep.name}", unit="point", file=sys.stderr, mininterval=1.0,
+               disable=not progress)
+    try:
+        if scheduler is not None and not client.scheduler_info().get("workers"):
+            say(f"sweep: no workers on {scheduler} yet; the points wait for one (dask worker {scheduler})")
+        futures = {}
+        trains, last = {}, {}
+        for p in sweep.points:
+            folder = str(runs / p.folder)
+            if p.folder not in trains:
+                trains[p.folder] = client.submit(train_task, p.run.to_json(), folder, stop,
+                                                 key=f"train-{p.folder}-{stop[-8:]}", pure=False)
+            payload = [sc.model_dump(mode="json") for _, sc in p.scenarios]
+            fut = client.submit(point_task, payload, folder, trains[p.folder], last.get(p.folder), stop,
+                                key=f"point-{p.index}-{stop[-8:]}", pure=False)
+            last[p.folder] = fut
+            futures[fut] = p
+        written = 0.0
+        for fut in as_completed(list(futures)):
+            p = futures[fut]
+            rows[p.index] = _collect(p, fut)
+            bad = [r for r in rows[p.index] if r["status"] != "complete"]
+            if bad:
+                say(f"point {p.index} ({p.describe()}): {bad[0]['status']}: {bad[0]['reason']}")
+            bar.update(1)
+            if time.monotonic() - written > 2.0:
+                write_table([r for rs in rows.values() for r in rs], out)
+                written = time.monotonic()
+        return SweepResult(write_table([r for rs in rows.values() for r in rs], out), False)
+    except KeyboardInterrupt:
+        say("sweep: stopping; running points close their logs as interrupted")
+        Event(stop, client=client).set()
+        pending = [f for f, p in futures.items() if p.index not in rows]
+        wait(pending, timeout=STOP_GRACE)
+        for fut in pending:
+            p = futures[fut]
+            rows[p.index] = _collect(p, fut) if fut.status == "finished" else \
+                point_rows(p, None, "sweep stopped before this point ran", "interrupted")
+        client.cancel(pending)
+        write_table([r for rs in rows.values() for r in rs], out)
+        raise
+    finally:
+        bar.close()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _collect(point: Point, fut) -> list[dict]:
+    """A finished point future as rows; an error (a worker lost, cpgctl missing on a worker) is a failure."""
+    try:
+        return point_rows(point, fut.result())
+    except Exception as err:  # noqa: BLE001 - recorded as the point's reason
+        return point_rows(point, None, _reason(err))

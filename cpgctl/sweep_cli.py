@@ -1,0 +1,90 @@
+"""``cpgctl sweep run SWEEP.yaml`` and ``cpgctl sweep report DIR`` (added to the CLI by ``cli.py``).
+
+Thin as the rest of the CLI (STYLE 14): a user mistake is one line on stderr and exit 2; Ctrl-C
+or SIGTERM stops the sweep cleanly (exit 130) with its table written; a sweep in which some point
+failed (an error, not a divergence) exits 1 after writing the table.
+"""
+
+from __future__ import annotations
+
+import functools
+import signal
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+sweep_app = typer.Typer(help="Parameter studies over config values and seeds, on Dask distributed.",
+                        no_args_is_help=True)
+
+
+def _fail(message: str, code: int = 2) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _sigterm(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _user_errors(func):
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        from cpgctl.config import ConfigError
+        from cpgctl.log import LogError
+        from cpgctl.sweep import SweepError
+
+        signal.signal(signal.SIGTERM, _sigterm)
+        try:
+            return func(*args, **kwargs)
+        except (ConfigError, LogError, SweepError) as err:
+            _fail(str(err))
+        except KeyboardInterrupt:
+            _fail("sweep interrupted; the table holds the points done, the others are marked 'interrupted' "
+                  "(run the same command again to resume)", 130)
+
+    return wrapper
+
+
+@sweep_app.command("run")
+@_user_errors
+def run(
+    sweep: str = typer.Argument(..., help="Sweep file: a YAML path or a shipped name (configs/sweep/)."),
+    out: Optional[Path] = typer.Option(None, help="Sweep folder (default results/sweep/<sweep name>)."),
+    scheduler: Optional[str] = typer.Option(None, help="An existing Dask scheduler, tcp://HOST:PORT "
+                                            "(default: a local cluster on this machine's cores)."),
+    workers: Optional[int] = typer.Option(None, help="Worker processes of the local cluster (default: one per core)."),
+) -> None:
+    """Train and evaluate every point of SWEEP; write DIR/results.parquet and DIR/results.csv."""
+    from cpgctl.sweep import load_sweep, run_sweep
+
+    if workers is not None and workers < 1:
+        _fail(f"--workers: must be >= 1, got {workers}")
+    if workers is not None and scheduler is not None:
+        _fail("--workers: sizes the local cluster only; with --scheduler the cluster's own workers run the points")
+    spec = load_sweep(sweep)
+    folder = out or Path("results/sweep") / spec.name
+    typer.echo(f"sweep {spec.name}: {len(spec.points)} points, "
+               f"{len({p.folder for p in spec.points})} trainings, into {folder}", err=True)
+    result = run_sweep(spec, folder, scheduler=scheduler, workers=workers)
+    counts = result.counts()
+    typer.echo(f"wrote {folder / 'results.parquet'} and results.csv: "
+               + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
+    if counts.get("failed"):
+        _fail(f"{counts['failed']} point(s) failed; their reason is in the table's 'reason' column", 1)
+
+
+@sweep_app.command("report")
+@_user_errors
+def report(
+    folder: Path = typer.Argument(..., help="Sweep folder holding results.parquet."),
+    by: list[str] = typer.Option([], "--by", help="Axis to group cells by (repeat; default: every axis that "
+                                 "varies, except architecture). The first two make the heat map, the first the lines."),
+    fmt: str = typer.Option("png", "--format", help="png, pdf or svg."),
+) -> None:
+    """Mean and 95 % bootstrap CI over seeds, and the rate of each claim of Fig. 8, per cell: DIR/report.md."""
+    from cpgctl.sweep_report import write_report
+
+    if fmt not in ("png", "pdf", "svg"):
+        _fail(f"--format: must be png, pdf or svg, got '{fmt}'")
+    typer.echo(f"wrote {write_report(folder, by=by or None, fmt=fmt)}")

@@ -1,0 +1,270 @@
+"""``cpgctl sweep report DIR``: statistics over seeds and the paper's claims per cell of a sweep.
+
+Reads ``DIR/results.parquet`` (and the axis names from ``DIR/sweep.yaml``) only; never simulates.
+A cell is one combination of the chosen axes (``by``; default every axis that varies, except the
+architecture and the seed). Per cell it gives the mean and the 95 % percentile-bootstrap confidence
+interval over the cell's complete rows (its seeds, and the values of the axes not chosen) of the
+final error per architecture and scenario, and the rate at which each claim of Fig. 8 holds.
+
+The claims are ``reproduce.sync_claims``' (Sec. V-C, Fig. 8), judged on the final error (mean over
+the last 20 s) of the three architectures within one group of points that differ only in their
+architecture (same seed, same other axis values), with the scenarios' recovery threshold:
+
+* self-sense fails the phase shift (final error >= threshold),
+* circ-sense recovers it (< threshold),
+* circ-sense fails the sensory cut (>= threshold),
+* proposed ends with the lowest final error, in the phase shift and in the sensory cut.
+
+A group lacking a complete row for one of the architectures or scenarios counts for no claim.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from cpgctl.figures.common import ARCH_COLOURS, ARCHITECTURES, new_figure, save, set_caption, styled
+from cpgctl.sweep import RESULTS, SweepError
+
+#: (column, text, function of {(architecture, scenario kind): final error} and {kind: threshold}).
+CLAIMS = (
+    ("self_fails_ps", "phase-shift: self-sense fails",
+     lambda f, th: f["self-sense", "phase-shift"] >= th["phase-shift"]),
+    ("circ_recovers_ps", "phase-shift: circ-sense recovers",
+     lambda f, th: f["circ-sense", "phase-shift"] < th["phase-shift"]),
+    ("circ_fails_sc", "sensory-cut: circ-sense fails",
+     lambda f, th: f["circ-sense", "sensory-cut"] >= th["sensory-cut"]),
+    ("proposed_lowest_ps", "phase-shift: proposed ends lowest",
+     lambda f, th: f["proposed", "phase-shift"] < min(f["self-sense", "phase-shift"], f["circ-sense", "phase-shift"])),
+    ("proposed_lowest_sc", "sensory-cut: proposed ends lowest",
+     lambda f, th: f["proposed", "sensory-cut"] < min(f["self-sense", "sensory-cut"], f["circ-sense", "sensory-cut"])),
+)
+ALL = ("all_claims", "all five hold")
+KINDS = ("phase-shift", "sensory-cut")
+N_BOOT = 2000
+
+
+def bootstrap_ci(values, level: float = 0.95, n_boot: int = N_BOOT, seed: int = 0) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean of the finite ``values`` (NaN, NaN for fewer than 2)."""
+    x = np.asarray(values, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) < 2:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    means = x[rng.integers(0, len(x), size=(n_boot, len(x)))].mean(axis=1)
+    lo, hi = np.quantile(means, [(1 - level) / 2, (1 + level) / 2])
+    return float(lo), float(hi)
+
+
+def read_results(out: Path) -> tuple[pd.DataFrame, list[str]]:
+    """The results table of a sweep folder and its axis names (without 'seed')."""
+    out = Path(out)
+    path = out / f"{RESULTS}.parquet"
+    if not path.is_file():
+        raise SweepError(f"{path}: no such table (run cpgctl sweep run SWEEP.yaml --out {out} first)")
+    table = pd.read_parquet(path)
+    try:
+        axes = list((yaml.safe_load((out / "sweep.yaml").read_text()) or {}).get("axes") or {})
+    except (OSError, yaml.YAMLError):
+        raise SweepError(f"{out / 'sweep.yaml'}: missing or unreadable (it names the sweep's axes)") from None
+    return table, [a for a in axes if a in table]
+
+
+def _sweep_name(out: Path) -> str:
+    try:
+        return str((yaml.safe_load((out / "sweep.yaml").read_text()) or {}).get("name") or out.name)
+    except (OSError, yaml.YAMLError):
+        return out.name
+
+
+def claim_groups(table: pd.DataFrame, axes: list[str]) -> pd.DataFrame:
+    """One row per group of points that differ only in architecture: its axis values, seed and claims
+    (True / False, NaN where the group lacks a complete row that a claim needs)."""
+    keys = [a for a in axes if a != "architecture"] + ["seed"]
+    rows = []
+    for key, group in table.groupby(keys, dropna=False, sort=True):
+        ok = group[group["status"] == "complete"]
+        final = {(r["architecture"], r["scenario_kind"]): r["final_error"] for _, r in ok.iterrows()}
+        threshold = {r["scenario_kind"]: r["recovery_threshold"] for _, r in group.iterrows()}
+        one_each = not group.duplicated(["architecture", "scenario_kind"]).any()  # else: which to compare?
+        row = dict(zip(keys, key))
+        holds = []
+        for col, _, claim in CLAIMS:
+            try:
+                value = bool(claim(final, threshold)) if one_each else np.nan
+            except KeyError:
+                value = np.nan
+            row[col] = value
+            holds.append(value)
+        row[ALL[0]] = np.nan if any(pd.isna(h) for h in holds) else all(holds)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def claim_rates(groups: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    """Per cell of ``by``: the rate at which each claim holds and over how many groups (n)."""
+    cols = [c for c, _, _ in CLAIMS] + [ALL[0]]
+    out = []
+    for key, cell in (groups.groupby(by, dropna=False, sort=True) if by else [((), groups)]):
+        row = dict(zip(by, key if isinstance(key, tuple) else (key,)))
+        for c in cols:
+            v = pd.to_numeric(cell[c], errors="coerce").dropna()
+            row[c], row[f"{c}_n"] = (float(v.mean()) if len(v) else np.nan), int(len(v))
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def metric_stats(table: pd.DataFrame, by: list[str], metric: str = "final_error") -> pd.DataFrame:
+    """Per cell of ``by``, architecture and scenario: n, mean and 95 % bootstrap CI of ``metric``."""
+    keys = by + ["architecture", "scenario"]
+    ok = table[table["status"] == "complete"]
+    out = []
+    for key, cell in ok.groupby(keys, dropna=False, sort=True):
+        values = cell[metric].to_numpy(float)
+        lo, hi = bootstrap_ci(values)
+        finite = values[np.isfinite(values)]
+        out.append({**dict(zip(keys, key)), "n": len(finite),
+                    "mean": float(finite.mean()) if len(finite) else np.nan, "ci_lo": lo, "ci_hi": hi})
+    return pd.DataFrame(out)
+
+
+def _arch_order(archs) -> list[str]:
+    return [a for a in ARCHITECTURES if a in set(archs)] + sorted(set(archs) - set(ARCHITECTURES))
+
+
+def _num(v) -> str:
+    return "n/a" if v is None or (isinstance(v, float) and not np.isfinite(v)) else (
+        f"{v:.4g}" if isinstance(v, float) else str(v))
+
+
+def _md_table(header: list[str], rows: list[list]) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header),
+            *("| " + " | ".join(_num(v) for v in r) + " |" for r in rows)]
+
+
+# --------------------------------------------------------------------------- figures
+def _positions(values) -> tuple[np.ndarray, list[str]]:
+    labels = sorted(set(values), key=lambda v: (isinstance(v, str), v))
+    numeric = all(isinstance(v, (int, float, np.integer, np.floating)) for v in labels)
+    return (np.asarray(labels, float) if numeric else np.arange(len(labels))), [_num(v) for v in labels]
+
+
+@styled
+def heatmap_figure(groups: pd.DataFrame, x: str, y: str, name: str):
+    """One panel per claim: its rate over the (x, y) grid of axis values (other axes pooled)."""
+    rates = claim_rates(groups, [x, y])
+    cols = [(c, text) for c, text, _ in CLAIMS] + [ALL]
+    xs = sorted(rates[x].unique(), key=lambda v: (isinstance(v, str), v))
+    ys = sorted(rates[y].unique(), key=lambda v: (isinstance(v, str), v))
+    fig = new_figure(2.6 * 3, 2.3 * 2)
+    axs = fig.subplots(2, 3)
+    for ax, (col, text) in zip(axs.flat, cols):
+        grid = rates.groupby([y, x])[col].mean().unstack(x).reindex(index=ys, columns=xs)
+        im = ax.imshow(grid.to_numpy(float), origin="lower", vmin=0, vmax=1, cmap="viridis", aspect="auto")
+        for (i, j), v in np.ndenumerate(grid.to_numpy(float)):
+            ax.text(j, i, "n/a" if not np.isfinite(v) else f"{v:.2f}", ha="center", va="center", fontsize=7,
+                    color="white" if np.isfinite(v) and v < 0.5 else "black")
+        ax.set_xticks(range(len(xs)), [_num(v) for v in xs])
+        ax.set_yticks(range(len(ys)), [_num(v) for v in ys])
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        ax.set_title(text, fontsize=8)
+    fig.colorbar(im, ax=axs, shrink=0.8, label="rate at which the claim holds")
+    return set_caption(fig, (
+        f"Sweep {name}: rate at which each claim of Fig. 8 holds over {y} x {x}. A rate is the fraction "
+        f"of the groups of points (same seed and axis values, one point per architecture) in the cell "
+        f"whose final pose errors (mean over the last 20 s) satisfy the claim with the scenarios' "
+        f"recovery threshold; other axes are pooled; n/a: no group with all three architectures complete."))
+
+
+@styled
+def lines_figure(table: pd.DataFrame, x: str, name: str, metric: str):
+    """Per scenario: ``metric`` over the values of ``x``, one line per architecture with its 95 % CI band
+    (other axes pooled)."""
+    stats = metric_stats(table, [x], metric)
+    scenarios = list(dict.fromkeys(stats["scenario"]))
+    fig = new_figure(3.2 * len(scenarios), 2.6)
+    axs = np.atleast_1d(fig.subplots(1, len(scenarios), squeeze=False)[0])
+    pos, labels = _positions(stats[x])
+    lookup = dict(zip(sorted(set(stats[x]), key=lambda v: (isinstance(v, str), v)), pos))
+    for ax, sc in zip(axs, scenarios):
+        part = stats[stats["scenario"] == sc]
+        for arch in _arch_order(part["architecture"]):
+            line = part[part["architecture"] == arch].set_index(x)
+            px = np.array([lookup[v] for v in line.index])
+            order = np.argsort(px)
+            colour = ARCH_COLOURS.get(arch)
+            ax.plot(px[order], line["mean"].to_numpy()[order], "o-", color=colour, label=arch, ms=3)
+            ax.fill_between(px[order], line["ci_lo"].to_numpy()[order], line["ci_hi"].to_numpy()[order],
+                            color=colour, alpha=0.2, lw=0)
+        ax.set_xticks(pos, labels)
+        ax.set_xlabel(x)
+        ax.set_ylabel(f"{metric.replace('_', ' ')} (deg)")
+        ax.set_title(sc)
+    axs[0].legend(frameon=False)
+    return set_caption(fig, (
+        f"Sweep {name}: {metric.replace('_', ' ')} (pose error, degrees, mean over the last 20 s) over {x}, "
+        f"per scenario and architecture: mean over the complete points (seeds, and the other axes pooled) "
+        f"with its 95 % percentile-bootstrap confidence interval ({N_BOOT} resamples; no band for one point)."))
+
+
+# --------------------------------------------------------------------------- the report
+def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Path:
+    """Write ``DIR/report.md`` and its figures (``DIR/figures/sweep-*.{fmt}``); returns the report's path."""
+    out = Path(out)
+    table, axes = read_results(out)
+    if by is None:
+        by = [a for a in axes if a != "architecture" and table[a].nunique(dropna=False) > 1]
+    for a in by:
+        if a not in axes or a == "architecture":
+            allowed = ", ".join(x for x in axes if x != "architecture") or "none"
+            raise SweepError(f"--by {a}: not an axis of this sweep other than architecture (axes: {allowed})")
+    name = _sweep_name(out)
+    groups = claim_groups(table, axes)
+    rates = claim_rates(groups, by)
+    stats = metric_stats(table, by)
+    status = table.drop_duplicates("point")["status"].value_counts()
+    lines = [f"# Sweep report: {name}", "",
+             f"{table['point'].nunique()} points ({', '.join(f'{n} {s}' for s, n in status.items())}), "
+             f"{len(table)} rows in `{RESULTS}.parquet`. Cells by: {', '.join(by) or '(one cell)'}; other axes "
+             f"and seeds pooled.", "",
+             "## The claims of Fig. 8, rate over the groups of a cell", "",
+             "A group: the points of one seed and axis values, one per architecture; n: groups with every "
+             "row a claim needs complete.", ""]
+    head = by + [text for _, text, _ in CLAIMS] + [ALL[1], "n"]
+    lines += _md_table(head, [[r[a] for a in by] + [r[c] for c, _, _ in CLAIMS] + [r[ALL[0]], r[f"{ALL[0]}_n"]]
+                              for _, r in rates.iterrows()])
+    lines += ["", "## Final pose error (degrees, last 20 s): mean [95 % bootstrap CI] (n)", ""]
+    if len(stats):
+        archs = _arch_order(stats["architecture"])
+        body = []
+        for key, cell in stats.groupby(by + ["scenario"], sort=True, dropna=False):
+            key = key if isinstance(key, tuple) else (key,)
+            by_arch = {r["architecture"]: r for _, r in cell.iterrows()}
+            body.append([*key, *(f"{_num(by_arch[a]['mean'])} [{_num(by_arch[a]['ci_lo'])}, "
+                                 f"{_num(by_arch[a]['ci_hi'])}] ({by_arch[a]['n']})" if a in by_arch else "n/a"
+                                 for a in archs)])
+        lines += _md_table(by + ["scenario", *archs], body)
+    bad = table[table["status"] != "complete"].drop_duplicates(["point", "status", "reason"])
+    if len(bad):
+        lines += ["", "## Points that did not complete", ""]
+        lines += _md_table(["point", "run", "status", "reason"],
+                           [[r["point"], r["run"], r["status"], r["reason"]] for _, r in bad.iterrows()])
+    figures = []
+    if len(by) >= 2 and len(rates):
+        figures.append(save(heatmap_figure(groups, by[0], by[1], name), out / "figures", "sweep-heatmap", fmt))
+    if len(by) >= 1 and len(stats):
+        figures.append(save(lines_figure(table, by[0], name, "final_error"), out / "figures", "sweep-lines", fmt))
+    if figures:
+        lines += ["", "## Figures", ""]
+        for path in figures:
+            lines += [f"![{path.stem}]({path.relative_to(out)})", "",
+                      f"*{path.with_suffix('.txt').read_text().strip()}*", ""]
+    report = out / "report.md"
+    tmp = out / ".report.md.part"
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(report)
+    return report
