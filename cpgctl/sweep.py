@@ -141,7 +141,10 @@ def _part(kind: str, value: Any, where: str) -> dict:
         return validate(kind, value, where).model_dump(mode="json")
     if not isinstance(value, str):
         raise ConfigError(f"{where}: must be a shipped {kind} name, a YAML path or a mapping, got {value!r}")
-    return load(kind, value).model_dump(mode="json")
+    try:
+        return load(kind, value).model_dump(mode="json")
+    except ConfigError as err:
+        raise ConfigError(f"{where}: {err}") from None
 
 
 def _check_path(path: str, base: dict, source: Path) -> None:

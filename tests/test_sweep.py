@@ -1,0 +1,252 @@
+"""`cpgctl sweep`: a tiny sweep on the local Dask cluster and on a real scheduler with two workers,
+resume, a failing point, validation, and the report's statistics and claims."""
+
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from cpgctl.cli import app
+from cpgctl.sweep import comparable, load_sweep, run_sweep
+from cpgctl.sweep_report import bootstrap_ci, claim_groups, claim_rates, write_report
+
+TINY = """\
+training: {duration: 6}
+scenarios: [phase-shift, sensory-cut]
+axes:
+  architecture: [proposed, self-sense]
+  scenario.delta: [0.279, 0.5575]
+  scenario.duration: [8]
+  scenario.t_shift: [3]
+seeds: [0]
+"""
+
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep")
+    sweep = load_sweep(write(root / "tiny.yaml", TINY))
+    result = run_sweep(sweep, root / "local", workers=2, progress=False)
+    return root, sweep, result.table
+
+
+def test_tiny_sweep_one_row_per_point_and_scenario(tiny):
+    root, sweep, table = tiny
+    assert len(sweep.points) == 4
+    read = pd.read_parquet(root / "local" / "results.parquet")
+    assert len(read) == 8 and (read["status"] == "complete").all()
+    assert set(read.groupby(["architecture", "scenario.delta"])["scenario_kind"].apply(tuple)) == \
+        {("phase-shift", "sensory-cut")}
+    for col in ("seed", "final_error", "recovery_time", "overlap_sensory_min", "net_speed", "straightness",
+                "contact_phases_6", "wall_time", "train_status"):
+        assert col in read, col
+    assert np.isfinite(read["final_error"]).all()
+    # the larger shift leaves the larger error after 5 s, for every architecture and scenario
+    wide = read.pivot_table(index=["architecture", "scenario"], columns="scenario.delta", values="final_error")
+    assert (wide[0.5575] > wide[0.279]).all()
+    csv = pd.read_csv(root / "local" / "results.csv")
+    assert np.allclose(csv["final_error"], read["final_error"])
+
+
+def test_shared_training_is_trained_once(tiny):
+    root, _, table = tiny
+    folders = sorted((root / "local" / "runs").iterdir())
+    assert len(folders) == 2  # two architectures; the two shifts share each training
+    for folder in folders:
+        logs = sorted(p.stem for p in folder.glob("*.h5"))
+        assert logs == sorted(["train", "reference", "phase-shift-delta0.279-duration8-t_shift3",
+                               "phase-shift-delta0.5575-duration8-t_shift3", "sensory-cut-delta0.279-duration8-t_shift3",
+                               "sensory-cut-delta0.5575-duration8-t_shift3"])
+    assert table.groupby("run")["train_wall_time"].nunique().eq(1).all()
+
+
+def test_rerun_skips_complete_points(tiny):
+    root, sweep, table = tiny
+    logs = sorted((root / "local").glob("runs/*/*.h5"))
+    before = {p: p.stat().st_mtime_ns for p in logs}
+    again = run_sweep(sweep, root / "local", workers=1, progress=False).table
+    assert {p: p.stat().st_mtime_ns for p in logs} == before
+    pd.testing.assert_frame_equal(again, table)  # wall times too: kept from the first run
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_same_table_on_a_dask_scheduler_with_two_workers(tiny):
+    root, sweep, table = tiny
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "dask"]
+    procs = [subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        time.sleep(2.0)
+        procs += [subprocess.Popen([*dask, "worker", address, "--nthreads", "1", "--no-dashboard",
+                                    "--local-directory", str(root / f"worker{i}")],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(2)]
+        from distributed import Client
+
+        with Client(address, timeout="20s") as client:
+            client.wait_for_workers(2, timeout=60)
+        remote = run_sweep(sweep, root / "remote", scheduler=address, progress=False).table
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in procs:
+            proc.wait(timeout=30)
+    pd.testing.assert_frame_equal(comparable(remote), comparable(table))
+
+
+def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
+    from cpgctl.log import read_status
+
+    path = write(tmp_path / "long.yaml", "training: {duration: 120}\nscenarios: [phase-shift]\n"
+                 "axes: {scenario.duration: [8], scenario.t_shift: [3]}\nseeds: [0, 1]\n")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "sweep", "run", str(path), "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while len(list(out.glob("runs/*/train.h5"))) < 2 and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=90)
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    table = pd.read_parquet(out / "results.parquet")
+    assert len(table) == 2 and set(table["status"]) == {"interrupted"}
+    for log in out.glob("runs/*/train.h5"):
+        with h5py.File(log) as f:
+            assert f.attrs["status"] == "interrupted"  # closed by its worker, not left 'running'
+    resumed = run_sweep(load_sweep(path), out, workers=2, progress=False).table
+    assert list(resumed["status"]) == ["complete", "complete"]
+    assert all(read_status(p) == "complete" for p in out.glob("runs/*/*.h5"))
+
+
+def test_failing_and_diverging_points_are_recorded(tmp_path):
+    broken = write(tmp_path / "broken.xml", "<mujoco><worldbody><body name='x'></worldbody></mujoco>")
+    path = write(tmp_path / "faults.yaml", f"""\
+training: {{duration: 6}}
+scenarios: [phase-shift]
+axes:
+  robot.mjcf: [phantomx.xml, {broken}, phantomx.xml]
+  robot.flip_tilt: [80, 80, 0.5]
+  scenario.duration: [8]
+  scenario.t_shift: [3]
+zip: [[robot.mjcf, robot.flip_tilt]]
+""")
+    res = CliRunner().invoke(app, ["sweep", "run", str(path), "--out", str(tmp_path / "out"), "--workers", "2"])
+    assert res.exit_code == 1, res.output
+    table = pd.read_parquet(tmp_path / "out" / "results.parquet")
+    assert list(table["status"]) == ["complete", "failed", "diverged"]
+    assert "broken.xml" in table["reason"][1] or "XML" in table["reason"][1]
+    assert table["reason"][2].startswith("training diverged")
+    assert np.isfinite(table["final_error"][0]) and np.isnan(table["final_error"][1:]).all()
+
+
+@pytest.mark.parametrize("text, field", [
+    ("axes: {network.matsuoka.lambda3: [0]}", "axes.network.matsuoka.lambda3: unknown field"),
+    ("axes: {network.matsuoka.lambda2: [0.1, -1]}", "axes.network.matsuoka.lambda2 = -1"),
+    ("axes: {architecture: [proposed, nosuch]}", "architecture 'nosuch'"),
+    ("axes: {scenario.delta: [0.1, 0.2], robot.theta2: [0.1]}\nzip: [[scenario.delta, robot.theta2]]", "zip[0]"),
+    ("axes: {scenario.nosuch: [1]}", "axes.scenario.nosuch: unknown scenario field"),
+    ("seeds: {start: 3, stop: 3}", "seeds"),
+    ("sedes: [0]", "sedes: unknown key"),
+])
+def test_bad_sweep_file_is_one_line_before_anything_runs(tmp_path, text, field):
+    path = write(tmp_path / "bad.yaml", text + "\n")
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["sweep", "run", str(path), "--out", str(out)])
+    lines = res.stderr.strip().splitlines()
+    assert res.exit_code == 2 and len(lines) == 1, res.stderr
+    assert str(path) in lines[0] and field in lines[0], lines[0]
+    assert not out.exists()
+
+
+def test_seeds_as_count_range_and_zip_points(tmp_path):
+    path = write(tmp_path / "s.yaml", "axes: {network.matsuoka.lambda1: [0, 0.5], network.matsuoka.lambda2: "
+                 "[0.05, 0.2], robot.theta2: [0.03, 0.04]}\nzip: [[network.matsuoka.lambda1, "
+                 "network.matsuoka.lambda2]]\nseeds: {start: 2, stop: 4}\n")
+    points = load_sweep(path).points
+    assert len(points) == 2 * 2 * 2
+    pairs = {(p.run.network.matsuoka.lambda1, p.run.network.matsuoka.lambda2) for p in points}
+    assert pairs == {(0, 0.05), (0.5, 0.2)}
+    assert sorted({p.run.training.seed for p in points}) == [2, 3]
+    write(path, "seeds: 3\n")
+    assert [p.run.training.seed for p in load_sweep(path).points] == [0, 1, 2]
+
+
+# --------------------------------------------------------------------------- report
+def test_bootstrap_ci_pinned():
+    # two values: a resample is all-0 or all-10 with probability 1/4 each, so both ends are 2.5 % quantiles
+    assert bootstrap_ci([0.0, 10.0]) == (0.0, 10.0)
+    assert bootstrap_ci([3.0, 3.0, 3.0]) == (3.0, 3.0)
+    assert all(np.isnan(bootstrap_ci([1.0, np.nan])))
+    lo, hi = bootstrap_ci(np.arange(20.0))
+    assert 5.9 < lo < 9.5 < hi < 13.1  # mean 9.5, standard error 1.29
+
+
+def synthetic_table(finals: dict) -> pd.DataFrame:
+    """Rows of a sweep over lambda1 and seeds: finals[(lambda1, seed)] = {(arch, kind): final error}."""
+    rows = []
+    for (lam, seed), errors in finals.items():
+        for (arch, kind), value in errors.items():
+            rows.append({"point": len(rows), "run": "runs/x", "network.matsuoka.lambda1": lam, "architecture": arch,
+                         "seed": seed, "scenario": kind, "scenario_kind": kind, "status": "complete",
+                         "reason": None, "final_error": value, "recovery_threshold": 5.0})
+    return pd.DataFrame(rows)
+
+
+PAPER = {("self-sense", "phase-shift"): 20.0, ("circ-sense", "phase-shift"): 3.0, ("proposed", "phase-shift"): 1.0,
+         ("self-sense", "sensory-cut"): 20.0, ("circ-sense", "sensory-cut"): 15.0, ("proposed", "sensory-cut"): 4.0}
+
+
+def test_claims_per_cell():
+    worse = {**PAPER, ("circ-sense", "phase-shift"): 6.0}  # circ-sense does not recover; proposed still lowest
+    tie = {**PAPER, ("proposed", "sensory-cut"): 15.0}  # a tie is not 'lowest'
+    table = synthetic_table({(0.0, 0): PAPER, (0.0, 1): worse, (0.5, 0): tie, (0.5, 1): PAPER})
+    table.loc[(table["seed"] == 1) & (table["network.matsuoka.lambda1"] == 0.5)
+              & (table["architecture"] == "proposed") & (table["scenario_kind"] == "phase-shift"), "status"] = "diverged"
+    rates = claim_rates(claim_groups(table, ["network.matsuoka.lambda1", "architecture"]),
+                        ["network.matsuoka.lambda1"]).set_index("network.matsuoka.lambda1")
+    assert rates.loc[0.0, "circ_recovers_ps"] == 0.5 and rates.loc[0.0, "all_claims"] == 0.5
+    assert rates.loc[0.0, "proposed_lowest_ps"] == 1.0
+    assert rates.loc[0.5, "proposed_lowest_sc"] == 0.5 and rates.loc[0.5, "proposed_lowest_sc_n"] == 2
+    assert rates.loc[0.5, "proposed_lowest_ps_n"] == 1  # the group with a diverged row does not count
+    assert rates.loc[0.5, "all_claims"] == 0.0 and rates.loc[0.5, "all_claims_n"] == 1
+
+
+def test_report_writes_markdown_heatmap_and_lines(tmp_path):
+    finals = {(lam, seed): {k: v + seed + 10 * lam for k, v in PAPER.items()} for lam in (0.0, 0.5) for seed in (0, 1)}
+    table = synthetic_table(finals)
+    table["robot.theta2"] = np.where(table["seed"] == 0, 0.03, 0.04)
+    table.to_parquet(tmp_path / "results.parquet")
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump(
+        {"name": "syn", "axes": {"network.matsuoka.lambda1": [0.0, 0.5], "robot.theta2": [0.03, 0.04],
+                                 "architecture": ["self-sense", "circ-sense", "proposed"]}}))
+    text = write_report(tmp_path).read_text()
+    assert "| network.matsuoka.lambda1 | robot.theta2 | phase-shift: self-sense fails" in text
+    # lambda1 = 0.5, self-sense phase-shift: 25 and 26 over the seeds (one seed per theta2 cell)
+    assert "| 0.5 | 0.04 | phase-shift | 26 [n/a, n/a] (1) |" in text
+    for name in ("sweep-heatmap", "sweep-lines"):
+        assert (tmp_path / "figures" / f"{name}.png").is_file()
+        assert f"figures/{name}.png" in text and (tmp_path / "figures" / f"{name}.txt").read_text().strip() in text
+    res = CliRunner().invoke(app, ["sweep", "report", str(tmp_path), "--by", "network.matsuoka.lambda1"])
+    assert res.exit_code == 0, res.output
+    assert "| 0.5 | phase-shift | 25.5 [25, 26] (2) |" in (tmp_path / "report.md").read_text()
