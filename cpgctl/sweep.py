@@ -392,7 +392,7 @@ def train_task(run_json: str, folder: str, stop: str | None) -> dict:
         return dict(status="interrupted", reason="sweep stopped", summary=None,
                     wall_time=time.perf_counter() - start, host=socket.gethostname())
     except Exception as err:  # a failing point is a row of the table, not the end of the sweep
-        return dict(status="failed", reason=_reason(err), summary=None,
+        return dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
                     wall_time=time.perf_counter() - start, host=socket.gethostname())
 
 
@@ -446,7 +446,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
             except Stopped:
                 row.update(status="interrupted", reason="sweep stopped", wall_time=time.perf_counter() - start)
             except Exception as err:
-                row.update(status="failed", reason=_reason(err), wall_time=time.perf_counter() - start)
+                row.update(status="failed", reason=f"{sc.name}: {_reason(err)}", wall_time=time.perf_counter() - start)
         out.append(row)
     return {"train": trained, "scenarios": out}
 
@@ -535,18 +535,30 @@ def connect(scheduler: str | None, workers: int | None):
     return Client(cluster), cluster
 
 
-@dataclass
-class SweepResult:
-    table: pd.DataFrame
-    interrupted: bool
+def point_counts(table: pd.DataFrame) -> dict[str, int]:
+    """How many points ended with each status (a point's status: its first row that did not complete)."""
+    if table.empty:
+        return {}
+    worst = table.assign(_ok=table["status"] == "complete").sort_values(["point", "_ok"], kind="stable")
+    return worst.drop_duplicates("point")["status"].value_counts().to_dict()
 
-    def counts(self) -> dict[str, int]:
-        return self.table.drop_duplicates("point")["status"].value_counts().to_dict() if len(self.table) else {}
+
+def check_folder(sweep: Sweep, out: Path, force: bool) -> None:
+    """Refuse to replace the table of another sweep in ``out`` unless ``force`` (its runs are reused)."""
+    copy = Path(out) / "sweep.yaml"
+    if copy.is_file() and not force:
+        try:
+            same = yaml.safe_load(copy.read_text()) == read_yaml(sweep.source)
+        except yaml.YAMLError:
+            same = False
+        if not same:
+            raise SweepError(f"{out}: holds the table of another sweep ({copy} differs from {sweep.source}); "
+                             f"use another --out, or --force to replace the table (its run folders are reused)")
 
 
 def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers: int | None = None,
-              progress: bool = True, say: Callable[[str], None] | None = None) -> SweepResult:
-    """Run every point of ``sweep`` into ``out`` on Dask; write the tables as points finish.
+              force: bool = False, progress: bool = True, say: Callable[[str], None] | None = None) -> pd.DataFrame:
+    """Run every point of ``sweep`` into ``out`` on Dask; write the tables as points finish; return the table.
 
     KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
     table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again."""
@@ -554,19 +566,20 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     from tqdm import tqdm
 
     out = Path(out).resolve()
-    runs = out / "runs"
-    runs.mkdir(parents=True, exist_ok=True)
-    (out / "sweep.yaml").write_text(sweep.source.read_text())
+    check_folder(sweep, out, force)
     say = say or (lambda line: tqdm.write(line, file=sys.stderr))
     client, cluster = connect(scheduler, workers)
     stop = f"cpgctl-sweep-stop-{uuid.uuid4().hex}"
     rows: dict[int, list[dict]] = {}
+    futures: dict = {}
     bar = tqdm(total=len(sweep.points), desc=f"sweep {sweep.name}", unit="point", file=sys.stderr, mininterval=1.0,
                disable=not progress)
     try:
+        runs = out / "runs"
+        runs.mkdir(parents=True, exist_ok=True)
+        (out / "sweep.yaml").write_text(sweep.source.read_text())
         if scheduler is not None and not client.scheduler_info().get("workers"):
             say(f"sweep: no workers on {scheduler} yet; the points wait for one (dask worker {scheduler})")
-        futures = {}
         trains, last = {}, {}
         for p in sweep.points:
             folder = str(runs / p.folder)
@@ -589,7 +602,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
             if time.monotonic() - written > 2.0:
                 write_table([r for rs in rows.values() for r in rs], out)
                 written = time.monotonic()
-        return SweepResult(write_table([r for rs in rows.values() for r in rs], out), False)
+        return write_table([r for rs in rows.values() for r in rs], out)
     except KeyboardInterrupt:
         say("sweep: stopping; running points close their logs as interrupted")
         Event(stop, client=client).set()
@@ -600,7 +613,8 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
             rows[p.index] = _collect(p, fut) if fut.status == "finished" else \
                 point_rows(p, None, "sweep stopped before this point ran", "interrupted")
         client.cancel(pending)
-        write_table([r for rs in rows.values() for r in rs], out)
+        if out.is_dir():
+            write_table([r for rs in rows.values() for r in rs], out)
         raise
     finally:
         bar.close()

@@ -54,9 +54,11 @@ def run(
     scheduler: Optional[str] = typer.Option(None, help="An existing Dask scheduler, tcp://HOST:PORT "
                                             "(default: a local cluster on this machine's cores)."),
     workers: Optional[int] = typer.Option(None, help="Worker processes of the local cluster (default: one per core)."),
+    force: bool = typer.Option(False, "--force", help="Run a changed sweep file into the folder of another sweep: "
+                               "its table is replaced, its run folders are reused."),
 ) -> None:
     """Train and evaluate every point of SWEEP; write DIR/results.parquet and DIR/results.csv."""
-    from cpgctl.sweep import load_sweep, run_sweep
+    from cpgctl.sweep import check_folder, load_sweep, point_counts, run_sweep
 
     if workers is not None and workers < 1:
         _fail(f"--workers: must be >= 1, got {workers}")
@@ -64,10 +66,10 @@ def run(
         _fail("--workers: sizes the local cluster only; with --scheduler the cluster's own workers run the points")
     spec = load_sweep(sweep)
     folder = out or Path("results/sweep") / spec.name
+    check_folder(spec, folder, force)
     typer.echo(f"sweep {spec.name}: {len(spec.points)} points, "
                f"{len({p.folder for p in spec.points})} trainings, into {folder}", err=True)
-    result = run_sweep(spec, folder, scheduler=scheduler, workers=workers)
-    counts = result.counts()
+    counts = point_counts(run_sweep(spec, folder, scheduler=scheduler, workers=workers, force=force))
     typer.echo(f"wrote {folder / 'results.parquet'} and results.csv: "
                + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
     if counts.get("failed"):

@@ -40,8 +40,8 @@ def write(path: Path, text: str) -> Path:
 def tiny(tmp_path_factory):
     root = tmp_path_factory.mktemp("sweep")
     sweep = load_sweep(write(root / "tiny.yaml", TINY))
-    result = run_sweep(sweep, root / "local", workers=2, progress=False)
-    return root, sweep, result.table
+    table = run_sweep(sweep, root / "local", workers=2, progress=False)
+    return root, sweep, table
 
 
 def test_tiny_sweep_one_row_per_point_and_scenario(tiny):
@@ -78,7 +78,7 @@ def test_rerun_skips_complete_points(tiny):
     root, sweep, table = tiny
     logs = sorted((root / "local").glob("runs/*/*.h5"))
     before = {p: p.stat().st_mtime_ns for p in logs}
-    again = run_sweep(sweep, root / "local", workers=1, progress=False).table
+    again = run_sweep(sweep, root / "local", workers=1, progress=False)
     assert {p: p.stat().st_mtime_ns for p in logs} == before
     pd.testing.assert_frame_equal(again, table)  # wall times too: kept from the first run
 
@@ -105,7 +105,7 @@ def test_same_table_on_a_dask_scheduler_with_two_workers(tiny):
 
         with Client(address, timeout="20s") as client:
             client.wait_for_workers(2, timeout=60)
-        remote = run_sweep(sweep, root / "remote", scheduler=address, progress=False).table
+        remote = run_sweep(sweep, root / "remote", scheduler=address, progress=False)
     finally:
         for proc in reversed(procs):
             proc.terminate()
@@ -134,7 +134,7 @@ def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
     for log in out.glob("runs/*/train.h5"):
         with h5py.File(log) as f:
             assert f.attrs["status"] == "interrupted"  # closed by its worker, not left 'running'
-    resumed = run_sweep(load_sweep(path), out, workers=2, progress=False).table
+    resumed = run_sweep(load_sweep(path), out, workers=2, progress=False)
     assert list(resumed["status"]) == ["complete", "complete"]
     assert all(read_status(p) == "complete" for p in out.glob("runs/*/*.h5"))
 
@@ -155,7 +155,7 @@ zip: [[robot.mjcf, robot.flip_tilt]]
     assert res.exit_code == 1, res.output
     table = pd.read_parquet(tmp_path / "out" / "results.parquet")
     assert list(table["status"]) == ["complete", "failed", "diverged"]
-    assert "broken.xml" in table["reason"][1] or "XML" in table["reason"][1]
+    assert table["reason"][1].startswith("training: XML parse error")
     assert table["reason"][2].startswith("training diverged")
     assert np.isfinite(table["final_error"][0]) and np.isnan(table["final_error"][1:]).all()
 
@@ -250,3 +250,12 @@ def test_report_writes_markdown_heatmap_and_lines(tmp_path):
     res = CliRunner().invoke(app, ["sweep", "report", str(tmp_path), "--by", "network.matsuoka.lambda1"])
     assert res.exit_code == 0, res.output
     assert "| 0.5 | phase-shift | 25.5 [25, 26] (2) |" in (tmp_path / "report.md").read_text()
+
+
+def test_other_sweep_in_the_same_folder_is_refused(tiny):
+    root, _, _ = tiny
+    before = (root / "local" / "results.parquet").stat().st_mtime_ns
+    other = write(root / "other.yaml", TINY.replace("seeds: [0]", "seeds: [1]"))
+    res = CliRunner().invoke(app, ["sweep", "run", str(other), "--out", str(root / "local")])
+    assert res.exit_code == 2 and len(res.stderr.strip().splitlines()) == 1
+    assert "--force" in res.stderr and (root / "local" / "results.parquet").stat().st_mtime_ns == before
