@@ -126,7 +126,6 @@ class Point:
 class Sweep:
     source: Path
     name: str
-    axes: tuple[str, ...]
     points: tuple[Point, ...]
 
 
@@ -178,11 +177,11 @@ def _set(data: dict, path: str, value: Any) -> None:
 
 
 def _culprit(loc: str, values: dict[str, Any]) -> str:
-    """The axis most likely responsible for a validation error at ``loc``, for the one-line message."""
+    """The axis most likely responsible for a validation error at ``loc`` (or the point), as a prefix."""
     for path, value in values.items():
         if path != "seed" and (loc == path or loc.startswith(path + ".") or path.startswith(loc + ".")):
-            return f"axes.{path} = {json.dumps(value)}"
-    return "point " + ", ".join(f"{k}={v}" for k, v in values.items())
+            return f"axes.{path} = {json.dumps(value)}: "
+    return "point " + ", ".join(f"{k}={v}" for k, v in values.items()) + ": " if values else ""
 
 
 def _validate(model: type[BaseModel], data: dict, source: Path, values: dict[str, Any], prefix: str = ""):
@@ -190,9 +189,9 @@ def _validate(model: type[BaseModel], data: dict, source: Path, values: dict[str
         return model.model_validate(data)
     except ValidationError as err:
         first = err.errors()[0]
-        loc = prefix + ".".join(str(p) for p in first["loc"])
+        loc = ".".join([prefix, *map(str, first["loc"])] if prefix else map(str, first["loc"]))
         msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"].removeprefix("Value error, ")
-        raise ConfigError(f"{source}: {_culprit(loc, values)}: {loc or '(top level)'}: {msg}") from None
+        raise ConfigError(f"{source}: {_culprit(loc, values)}{loc or '(top level)'}: {msg}") from None
 
 
 _SAFE = re.compile(r"[^A-Za-z0-9._-]+")
@@ -252,7 +251,7 @@ def load_sweep(path: str | Path) -> Sweep:
         if folders.setdefault(p.folder, p.run.to_json()) != p.run.to_json():
             raise ConfigError(f"{source}: two different trainings map to the run folder {p.folder}")
     name = spec.name or source.stem
-    return Sweep(source, name, (*spec.axes, "seed"), tuple(points))
+    return Sweep(source, name, tuple(points))
 
 
 def _dimensions(spec: SweepFile, source: Path) -> list[list[list[tuple[str, Any]]]]:
@@ -298,7 +297,7 @@ def _point(index: int, values: dict[str, Any], base: dict, scenario_bases: list,
         log = scenario_log_name(sc.name, overrides)
         scenario = _validate(ScenarioConfig, {**sc.model_dump(mode="json"), **overrides, "name": log}, source,
                              {f"scenario.{k}": v for k, v in overrides.items()} | {"seed": values["seed"]},
-                             prefix="scenario.")
+                             prefix="scenario")
         scenarios.append((name, scenario))
     return Point(index, {k: _plain(v) for k, v in values.items()}, run_cfg, run_folder_name(run_cfg),
                  tuple(scenarios))
@@ -361,6 +360,10 @@ def _reason(err: BaseException) -> str:
     return text if isinstance(err, (ConfigError, RuntimeError, ValueError, OSError)) else f"{type(err).__name__}: {text}"
 
 
+def _train_reason(status: str, steps: int) -> str | None:
+    return None if status == "complete" else f"training {status} after {steps} steps"
+
+
 def train_task(run_json: str, folder: str, stop: str | None) -> dict:
     """Train one run unless its log is complete (or diverged: deterministic); never raises.
 
@@ -374,20 +377,18 @@ def train_task(run_json: str, folder: str, stop: str | None) -> dict:
     start = time.perf_counter()
     try:
         status = read_status(path)
-        if status in ("complete", "diverged") and _attrs(path).get("config") == run_json:
+        attrs = _attrs(path) if status in ("complete", "diverged") else {}
+        if attrs.get("config") == run_json:
             kept = _times(Path(folder)).get("train", {})
-            summary = _attrs(path).get("summary")
-            return dict(status=status, reason=None if status == "complete" else "training diverged",
-                        summary=json.loads(summary) if summary else None,
+            return dict(status=status, reason=_train_reason(status, int(attrs.get("steps", 0))),
+                        summary=json.loads(attrs["summary"]) if attrs.get("summary") else None,
                         wall_time=kept.get("wall_time"), host=kept.get("host"))
         check()
         result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check)
         wall = time.perf_counter() - start
         _record_time(Path(folder), "train", wall)
-        reason = None if result.status == "complete" else \
-            f"training {result.status} after {result.steps} steps"
-        return dict(status=result.status, reason=reason, summary=result.summary, wall_time=wall,
-                    host=socket.gethostname())
+        return dict(status=result.status, reason=_train_reason(result.status, result.steps), summary=result.summary,
+                    wall_time=wall, host=socket.gethostname())
     except Stopped:
         return dict(status="interrupted", reason="sweep stopped", summary=None,
                     wall_time=time.perf_counter() - start, host=socket.gethostname())
@@ -529,7 +530,8 @@ def connect(scheduler: str | None, workers: int | None):
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=None, silence_logs=logging.ERROR,
+                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})  # its HTTP routes: any free port
     finally:
         signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster

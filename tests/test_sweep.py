@@ -158,6 +158,12 @@ zip: [[robot.mjcf, robot.flip_tilt]]
     assert table["reason"][1].startswith("training: XML parse error")
     assert table["reason"][2].startswith("training diverged")
     assert np.isfinite(table["final_error"][0]) and np.isnan(table["final_error"][1:]).all()
+    # a rerun keeps the complete and the (deterministically) diverged training, retries the failed one
+    logs = {p: p.stat().st_mtime_ns for p in (tmp_path / "out").glob("runs/*/*.h5")}
+    run_sweep(load_sweep(path), tmp_path / "out", workers=2, progress=False)
+    assert {p: p.stat().st_mtime_ns for p in (tmp_path / "out").glob("runs/*/*.h5")} == logs
+    again = pd.read_parquet(tmp_path / "out" / "results.parquet")
+    pd.testing.assert_frame_equal(comparable(again), comparable(table))
 
 
 @pytest.mark.parametrize("text, field", [
@@ -168,6 +174,7 @@ zip: [[robot.mjcf, robot.flip_tilt]]
     ("axes: {scenario.nosuch: [1]}", "axes.scenario.nosuch: unknown scenario field"),
     ("seeds: {start: 3, stop: 3}", "seeds"),
     ("sedes: [0]", "sedes: unknown key"),
+    ("axes: {scenario.t_shift: [3, 200]}", "axes.scenario.t_shift = 200: scenario: t_shift"),
 ])
 def test_bad_sweep_file_is_one_line_before_anything_runs(tmp_path, text, field):
     path = write(tmp_path / "bad.yaml", text + "\n")
