@@ -593,8 +593,12 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
                                 key=f"point-{p.index}-{stop[-8:]}", pure=False)
             last[p.folder] = fut
             futures[fut] = p
-        written = 0.0
-        for fut in as_completed(list(futures)):
+        written, trained = 0.0, 0
+        for fut in as_completed([*trains.values(), *futures]):
+            if fut not in futures:  # a training: shown beside the points, which wait for their scenarios
+                trained += 1
+                bar.set_postfix_str(f"{trained}/{len(trains)} trainings done")
+                continue
             p = futures[fut]
             rows[p.index] = _collect(p, fut)
             bad = [r for r in rows[p.index] if r["status"] != "complete"]

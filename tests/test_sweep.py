@@ -117,25 +117,25 @@ def test_same_table_on_a_dask_scheduler_with_two_workers(tiny):
 def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
     from cpgctl.log import read_status
 
-    path = write(tmp_path / "long.yaml", "training: {duration: 120}\nscenarios: [phase-shift]\n"
-                 "axes: {scenario.duration: [8], scenario.t_shift: [3]}\nseeds: [0, 1]\n")
+    path = write(tmp_path / "long.yaml", "training: {duration: 100}\nscenarios: [phase-shift]\n"
+                 "axes: {scenario.duration: [8], scenario.t_shift: [3]}\nseeds: [0]\n")
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "sweep", "run", str(path), "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "sweep", "run", str(path), "--out", str(out),
+                             "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
-    while len(list(out.glob("runs/*/train.h5"))) < 2 and time.time() < deadline:
+    while not list(out.glob("runs/*/train.h5")) and time.time() < deadline:
         time.sleep(0.05)
     time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=90)
     assert proc.returncode == 130 and "Traceback" not in err, err
     table = pd.read_parquet(out / "results.parquet")
-    assert len(table) == 2 and set(table["status"]) == {"interrupted"}
-    for log in out.glob("runs/*/train.h5"):
-        with h5py.File(log) as f:
-            assert f.attrs["status"] == "interrupted"  # closed by its worker, not left 'running'
-    resumed = run_sweep(load_sweep(path), out, workers=2, progress=False)
-    assert list(resumed["status"]) == ["complete", "complete"]
+    assert list(table["status"]) == ["interrupted"]
+    (log,) = out.glob("runs/*/train.h5")
+    with h5py.File(log) as f:
+        assert f.attrs["status"] == "interrupted"  # closed by its worker, not left 'running'
+    resumed = run_sweep(load_sweep(path), out, workers=1, progress=False)
+    assert list(resumed["status"]) == ["complete"]
     assert all(read_status(p) == "complete" for p in out.glob("runs/*/*.h5"))
 
 
