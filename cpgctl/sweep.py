@@ -340,6 +340,12 @@ def _attrs(path: Path) -> dict:
         return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
 
 
+def _summary(path: Path) -> dict | None:
+    """A log's summary as the JSON mapping of its ``summary`` attribute (the log schema, README), None if absent."""
+    text = _attrs(path).get("summary")
+    return json.loads(text) if text else None
+
+
 def _times(folder: Path) -> dict:
     path = folder / "sweep-times.json"
     try:
@@ -381,14 +387,14 @@ def train_task(run_json: str, folder: str, stop: str | None) -> dict:
         if attrs.get("config") == run_json:
             kept = _times(Path(folder)).get("train", {})
             return dict(status=status, reason=_train_reason(status, int(attrs.get("steps", 0))),
-                        summary=json.loads(attrs["summary"]) if attrs.get("summary") else None,
+                        summary=_summary(path),
                         wall_time=kept.get("wall_time"), host=kept.get("host"))
         check()
         result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check)
         wall = time.perf_counter() - start
         _record_time(Path(folder), "train", wall)
-        return dict(status=result.status, reason=_train_reason(result.status, result.steps), summary=result.summary,
-                    wall_time=wall, host=socket.gethostname())
+        return dict(status=result.status, reason=_train_reason(result.status, result.steps),
+                    summary=_summary(result.path), wall_time=wall, host=socket.gethostname())
     except Stopped:
         return dict(status="interrupted", reason="sweep stopped", summary=None,
                     wall_time=time.perf_counter() - start, host=socket.gethostname())
@@ -440,7 +446,8 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
                     spec.write_text(yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
                     result = evaluate(Path(folder), sc.kind, scenario=spec, force=True,
                                       progress_factory=check.factory)
-                    row.update(status=result.status, summary=result.summary, wall_time=time.perf_counter() - start)
+                    row.update(status=result.status, summary=_summary(result.path),
+                               wall_time=time.perf_counter() - start)
                     _record_time(Path(folder), sc.name, row["wall_time"])
                 row["reason"] = None if row["status"] == "complete" else \
                     f"{sc.name} {row['status']} after {row['summary'].get('duration', float('nan')):.4g} s"

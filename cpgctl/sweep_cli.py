@@ -15,7 +15,7 @@ from typing import Optional
 import typer
 
 sweep_app = typer.Typer(help="Parameter studies over config values and seeds, on Dask distributed.",
-                        no_args_is_help=True)
+                        no_args_is_help=True, rich_markup_mode=None)
 
 
 def _fail(message: str, code: int = 2) -> None:

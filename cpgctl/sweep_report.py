@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from cpgctl.figures.common import ARCH_COLOURS, ARCHITECTURES, new_figure, save, set_caption, styled
+from cpgctl.figures.common import ARCH_COLOURS, new_figure, save, set_caption, styled
 from cpgctl.sweep import RESULTS, SweepError
 
 #: (column, text, function of {(architecture, scenario kind): final error} and {kind: threshold}).
@@ -44,6 +44,8 @@ CLAIMS = (
 )
 ALL = ("all_claims", "all five hold")
 KINDS = ("phase-shift", "sensory-cut")
+ARCHITECTURES = tuple(ARCH_COLOURS)
+"""The claims' three architectures in the paper's order (Fig. 8 a-c), as the figures colour them."""
 N_BOOT = 2000
 
 
