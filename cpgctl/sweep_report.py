@@ -119,10 +119,12 @@ def claim_rates(groups: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def metric_stats(table: pd.DataFrame, by: list[str], metric: str = "final_error") -> pd.DataFrame:
-    """Per cell of ``by``, architecture and scenario: n, mean and 95 % bootstrap CI of ``metric``."""
-    keys = by + ["architecture", "scenario"]
-    ok = table[table["status"] == "complete"]
+def metric_stats(table: pd.DataFrame, by: list[str], metric: str = "final_error",
+                 keys: tuple[str, ...] = ("architecture", "scenario"), status: str = "status") -> pd.DataFrame:
+    """Per cell of ``by`` and ``keys``: n, mean and 95 % bootstrap CI of ``metric`` over the rows whose
+    ``status`` column is complete."""
+    keys = [*by, *keys]
+    ok = table[table[status] == "complete"]
     out = []
     for key, cell in ok.groupby(keys, dropna=False, sort=True):
         values = cell[metric].to_numpy(float)
@@ -131,6 +133,15 @@ def metric_stats(table: pd.DataFrame, by: list[str], metric: str = "final_error"
         out.append({**dict(zip(keys, key)), "n": len(finite),
                     "mean": float(finite.mean()) if len(finite) else np.nan, "ci_lo": lo, "ci_hi": hi})
     return pd.DataFrame(out)
+
+
+def _ci_text(r) -> str:
+    return f"{_num(r['mean'])} [{_num(r['ci_lo'])}, {_num(r['ci_hi'])}] ({r['n']})"
+
+
+#: Training summaries in the report (one value per training, not per scenario row).
+TRAINING_METRICS = (("overlap_sensory_min", "sensory overlap min"), ("overlap_extensor_min", "extensor overlap min"),
+                    ("overlap_flexor_min", "flexor overlap min"), ("net_speed", "net speed (m/s)"))
 
 
 def _arch_order(archs) -> list[str]:
@@ -246,10 +257,19 @@ def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Pa
         for key, cell in stats.groupby(by + ["scenario"], sort=True, dropna=False):
             key = key if isinstance(key, tuple) else (key,)
             by_arch = {r["architecture"]: r for _, r in cell.iterrows()}
-            body.append([*key, *(f"{_num(by_arch[a]['mean'])} [{_num(by_arch[a]['ci_lo'])}, "
-                                 f"{_num(by_arch[a]['ci_hi'])}] ({by_arch[a]['n']})" if a in by_arch else "n/a"
-                                 for a in archs)])
+            body.append([*key, *(_ci_text(by_arch[a]) if a in by_arch else "n/a" for a in archs)])
         lines += _md_table(by + ["scenario", *archs], body)
+    trainings = table.drop_duplicates("run")
+    present = [(m, text) for m, text in TRAINING_METRICS if m in trainings]
+    if present:
+        tby = [a for a in by if not a.startswith("scenario.")]  # a training does not depend on its scenarios
+        lines += ["", "## Trainings: mean [95 % bootstrap CI] (n) over the trainings of a cell", ""]
+        stats_by = {m: metric_stats(trainings, tby, m, keys=("architecture",), status="train_status")
+                    for m, _ in present}
+        first = stats_by[present[0][0]]
+        body = [[first.iloc[i][a] for a in tby + ["architecture"]] + [_ci_text(stats_by[m].iloc[i]) for m, _ in present]
+                for i in range(len(first))]
+        lines += _md_table(tby + ["architecture", *(text for _, text in present)], body)
     bad = table[table["status"] != "complete"].drop_duplicates(["point", "status", "reason"])
     if len(bad):
         lines += ["", "## Points that did not complete", ""]

@@ -214,9 +214,10 @@ def synthetic_table(finals: dict) -> pd.DataFrame:
     rows = []
     for (lam, seed), errors in finals.items():
         for (arch, kind), value in errors.items():
-            rows.append({"point": len(rows), "run": "runs/x", "network.matsuoka.lambda1": lam, "architecture": arch,
-                         "seed": seed, "scenario": kind, "scenario_kind": kind, "status": "complete",
-                         "reason": None, "final_error": value, "recovery_threshold": 5.0})
+            rows.append({"point": len(rows), "run": f"runs/{lam}-{arch}-{seed}", "network.matsuoka.lambda1": lam,
+                         "architecture": arch, "seed": seed, "scenario": kind, "scenario_kind": kind,
+                         "status": "complete", "reason": None, "final_error": value, "recovery_threshold": 5.0,
+                         "train_status": "complete", "net_speed": 0.05 + 0.01 * seed})
     return pd.DataFrame(rows)
 
 
@@ -256,7 +257,9 @@ def test_report_writes_markdown_heatmap_and_lines(tmp_path):
         assert f"figures/{name}.png" in text and (tmp_path / "figures" / f"{name}.txt").read_text().strip() in text
     res = CliRunner().invoke(app, ["sweep", "report", str(tmp_path), "--by", "network.matsuoka.lambda1"])
     assert res.exit_code == 0, res.output
-    assert "| 0.5 | phase-shift | 25.5 [25, 26] (2) |" in (tmp_path / "report.md").read_text()
+    text = (tmp_path / "report.md").read_text()
+    assert "| 0.5 | phase-shift | 25.5 [25, 26] (2) |" in text
+    assert "| 0.5 | proposed | 0.055 [0.05, 0.06] (2) |" in text  # one net speed per training, not per scenario
 
 
 def test_other_sweep_in_the_same_folder_is_refused(tiny):
