@@ -235,10 +235,13 @@ def load_sweep(path: str | Path) -> Sweep:
         _check_path(axis, base, source)
     scenario_bases = []
     for i, name in enumerate(spec.scenarios):
-        sc = load("scenario", name)
+        where = f"{source}: scenarios[{i}]"
+        sc = ScenarioConfig.model_validate(_part("scenario", name, where))
         if sc.name in RESERVED_LOGS or not _LOG_NAME.fullmatch(sc.name):
-            raise ConfigError(f"{source}: scenarios[{i}]: scenario name '{sc.name}' cannot name a log "
+            raise ConfigError(f"{where}: scenario name '{sc.name}' cannot name a log "
                               f"(letters, digits, '.', '-', '_'; not {' or '.join(RESERVED_LOGS)})")
+        if sc.name in [b.name for _, b in scenario_bases]:
+            raise ConfigError(f"{where}: a second scenario named '{sc.name}' (its log would replace the first's)")
         scenario_bases.append((name, sc))
     dims = _dimensions(spec, source)
     seeds = spec.seed_list()
@@ -246,12 +249,7 @@ def load_sweep(path: str | Path) -> Sweep:
     for combo in itertools.product(*dims, [[("seed", s)] for s in seeds]):
         values = dict(kv for group in combo for kv in group)
         points.append(_point(len(points), values, base, scenario_bases, source))
-    folders: dict[str, str] = {}
-    for p in points:  # two trainings with one folder would be one hash for two configs: impossible, but checked
-        if folders.setdefault(p.folder, p.run.to_json()) != p.run.to_json():
-            raise ConfigError(f"{source}: two different trainings map to the run folder {p.folder}")
-    name = spec.name or source.stem
-    return Sweep(source, name, tuple(points))
+    return Sweep(source, spec.name or source.stem, tuple(points))
 
 
 def _dimensions(spec: SweepFile, source: Path) -> list[list[list[tuple[str, Any]]]]:

@@ -174,6 +174,7 @@ zip: [[robot.mjcf, robot.flip_tilt]]
     ("axes: {scenario.nosuch: [1]}", "axes.scenario.nosuch: unknown scenario field"),
     ("seeds: {start: 3, stop: 3}", "seeds"),
     ("sedes: [0]", "sedes: unknown key"),
+    ("scenarios: [phase-shift, nosuch]", "scenarios[1]: scenario 'nosuch'"),
     ("axes: {scenario.t_shift: [3, 200]}", "axes.scenario.t_shift = 200: scenario: t_shift"),
 ])
 def test_bad_sweep_file_is_one_line_before_anything_runs(tmp_path, text, field):
