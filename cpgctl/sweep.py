@@ -576,6 +576,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     check_folder(sweep, out, force)
     say = say or (lambda line: tqdm.write(line, file=sys.stderr))
     client, cluster = connect(scheduler, workers)
+    logging.getLogger("distributed.client").setLevel(logging.CRITICAL)  # what goes wrong is in the table
     stop = f"cpgctl-sweep-stop-{uuid.uuid4().hex}"
     rows: dict[int, list[dict]] = {}
     futures: dict = {}
@@ -635,7 +636,10 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
 
 
 def _collect(point: Point, fut) -> list[dict]:
-    """A finished point future as rows; an error (a worker lost, cpgctl missing on a worker) is a failure."""
+    """A finished point future as rows; an error (a worker lost, cpgctl missing on a worker) is a failure,
+    a future cancelled by Dask (the client lost its scheduler) an interruption."""
+    if fut.cancelled():
+        return point_rows(point, None, "cancelled by Dask (the scheduler was lost?)", "interrupted")
     try:
         return point_rows(point, fut.result())
     except Exception as err:  # noqa: BLE001 - recorded as the point's reason

@@ -74,6 +74,8 @@ def run(
                + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
     if counts.get("failed"):
         _fail(f"{counts['failed']} point(s) failed; their reason is in the table's 'reason' column", 1)
+    if counts.get("interrupted"):
+        _fail(f"{counts['interrupted']} point(s) did not finish; run the same command again to resume", 1)
 
 
 @sweep_app.command("report")

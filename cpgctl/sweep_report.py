@@ -61,25 +61,18 @@ def bootstrap_ci(values, level: float = 0.95, n_boot: int = N_BOOT, seed: int = 
     return float(lo), float(hi)
 
 
-def read_results(out: Path) -> tuple[pd.DataFrame, list[str]]:
-    """The results table of a sweep folder and its axis names (without 'seed')."""
+def read_results(out: Path) -> tuple[pd.DataFrame, list[str], str]:
+    """The results table of a sweep folder, its axis names (without 'seed') and the sweep's name."""
     out = Path(out)
     path = out / f"{RESULTS}.parquet"
     if not path.is_file():
         raise SweepError(f"{path}: no such table (run cpgctl sweep run SWEEP.yaml --out {out} first)")
     table = pd.read_parquet(path)
     try:
-        axes = list((yaml.safe_load((out / "sweep.yaml").read_text()) or {}).get("axes") or {})
+        spec = yaml.safe_load((out / "sweep.yaml").read_text()) or {}
     except (OSError, yaml.YAMLError):
         raise SweepError(f"{out / 'sweep.yaml'}: missing or unreadable (it names the sweep's axes)") from None
-    return table, [a for a in axes if a in table]
-
-
-def _sweep_name(out: Path) -> str:
-    try:
-        return str((yaml.safe_load((out / "sweep.yaml").read_text()) or {}).get("name") or out.name)
-    except (OSError, yaml.YAMLError):
-        return out.name
+    return table, [a for a in spec.get("axes") or {} if a in table], str(spec.get("name") or out.name)
 
 
 def claim_groups(table: pd.DataFrame, axes: list[str]) -> pd.DataFrame:
@@ -228,14 +221,13 @@ def lines_figure(table: pd.DataFrame, x: str, name: str, metric: str):
 def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Path:
     """Write ``DIR/report.md`` and its figures (``DIR/figures/sweep-*.{fmt}``); returns the report's path."""
     out = Path(out)
-    table, axes = read_results(out)
+    table, axes, name = read_results(out)
     if by is None:
         by = [a for a in axes if a != "architecture" and table[a].nunique(dropna=False) > 1]
     for a in by:
         if a not in axes or a == "architecture":
             allowed = ", ".join(x for x in axes if x != "architecture") or "none"
             raise SweepError(f"--by {a}: not an axis of this sweep other than architecture (axes: {allowed})")
-    name = _sweep_name(out)
     groups = claim_groups(table, axes)
     rates = claim_rates(groups, by)
     stats = metric_stats(table, by)

@@ -270,3 +270,8 @@ def test_other_sweep_in_the_same_folder_is_refused(tiny):
     res = CliRunner().invoke(app, ["sweep", "run", str(other), "--out", str(root / "local")])
     assert res.exit_code == 2 and len(res.stderr.strip().splitlines()) == 1
     assert "--force" in res.stderr and (root / "local" / "results.parquet").stat().st_mtime_ns == before
+
+
+def test_report_of_a_folder_without_table_is_one_line(tmp_path):
+    res = CliRunner().invoke(app, ["sweep", "report", str(tmp_path)])
+    assert res.exit_code == 2 and res.stderr.count("\n") == 1 and "results.parquet: no such table" in res.stderr
