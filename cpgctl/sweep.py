@@ -12,9 +12,9 @@ Layout of the sweep folder ``DIR``::
     DIR/sweep.yaml                  the sweep file as given
     DIR/runs/<gait>-<arch>-seed<N>-<hash>/   one training (the hash is of its resolved run config),
         train.h5, reference.h5, <scenario>.h5  shared by every point that differs only in scenario.*
-        scenarios/<scenario>.yaml   the resolved config of a scenario with scenario.* overrides
+        scenarios/<scenario>.yaml   the resolved config of each scenario run there
         sweep-times.json            wall time and host of each log made by the sweep
-    DIR/results.parquet, DIR/results.csv   one row per point and scenario (:data:`RESULT_COLUMNS` + axes)
+    DIR/results.parquet, DIR/results.csv   one row per point and scenario (columns: README, "The table")
 
 The work runs as Dask tasks: one per training and one per point, the points of one training chained
 so that they never write into one folder at once. Each task skips a log that is already complete

@@ -43,7 +43,6 @@ CLAIMS = (
      lambda f, th: f["proposed", "sensory-cut"] < min(f["self-sense", "sensory-cut"], f["circ-sense", "sensory-cut"])),
 )
 ALL = ("all_claims", "all five hold")
-KINDS = ("phase-shift", "sensory-cut")
 ARCHITECTURES = tuple(ARCH_COLOURS)
 """The claims' three architectures in the paper's order (Fig. 8 a-c), as the figures colour them."""
 N_BOOT = 2000
