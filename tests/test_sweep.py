@@ -97,7 +97,6 @@ def test_same_table_on_a_dask_scheduler_with_two_workers(tiny):
     procs = [subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
-        time.sleep(2.0)
         procs += [subprocess.Popen([*dask, "worker", address, "--nthreads", "1", "--no-dashboard",
                                     "--local-directory", str(root / f"worker{i}")],
                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for i in range(2)]
@@ -117,7 +116,7 @@ def test_same_table_on_a_dask_scheduler_with_two_workers(tiny):
 def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
     from cpgctl.log import read_status
 
-    path = write(tmp_path / "long.yaml", "training: {duration: 100}\nscenarios: [phase-shift]\n"
+    path = write(tmp_path / "long.yaml", "training: {duration: 200}\nscenarios: [phase-shift]\n"
                  "axes: {scenario.duration: [8], scenario.t_shift: [3]}\nseeds: [0]\n")
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "sweep", "run", str(path), "--out", str(out),
