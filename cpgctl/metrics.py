@@ -1,6 +1,8 @@
 """Pure metric functions shared by summaries, reports, plots and tests (arrays in, numbers out).
 
-Time runs along the first axis of every array; ``time`` is in seconds.
+Time runs along the first axis of every array; ``time`` is in seconds. A window "over the last
+``last`` s" is the whole record when the record is shorter; a rate or a mean over fewer samples
+than it needs is NaN, never an exception, so that a summary of a cut-short log still prints.
 """
 
 from __future__ import annotations
@@ -30,8 +32,9 @@ def overlap(a: np.ndarray, d: np.ndarray, time: np.ndarray) -> tuple[np.ndarray,
     a, d: (T, n) activations and their targets (neuron n trained by target column n).
     Returns (t, neuron, peak), each (W,): window start time (s), neuron index, peak activation.
     """
-    a2 = np.asarray(a).reshape(len(a), -1)
-    d2 = np.asarray(d).reshape(len(d), -1)
+    a, d = np.asarray(a), np.asarray(d)
+    a2 = a.reshape(len(a), int(np.prod(a.shape[1:])))
+    d2 = d.reshape(len(d), int(np.prod(d.shape[1:])))
     ts, ns, ps = [], [], []
     for n in range(a2.shape[1]):
         for s, e in target_windows(d2[:, n]):
@@ -42,9 +45,10 @@ def overlap(a: np.ndarray, d: np.ndarray, time: np.ndarray) -> tuple[np.ndarray,
 
 
 def overlap_range(a: np.ndarray, d: np.ndarray, time: np.ndarray, last: float = 50.0) -> tuple[float, float]:
-    """(min, max) of the overlap peaks of the windows that start in the last ``last`` seconds."""
+    """(min, max) of the overlap peaks of the windows that start in the last ``last`` seconds;
+    NaN if there is no such window, or if a peak is NaN (a diverged log)."""
     t, _, peak = overlap(a, d, time)
-    sel = t >= time[-1] - last
+    sel = t >= time[-1] - last if len(time) else np.zeros(0, bool)
     if not sel.any():
         return float("nan"), float("nan")
     return float(peak[sel].min()), float(peak[sel].max())
@@ -52,24 +56,32 @@ def overlap_range(a: np.ndarray, d: np.ndarray, time: np.ndarray, last: float = 
 
 # --------------------------------------------------------------------------- walking
 def tail(time: np.ndarray, last: float) -> np.ndarray:
-    """Boolean mask of the samples in the last ``last`` seconds."""
-    return time >= time[-1] - last
+    """Boolean mask of the samples in the last ``last`` seconds (all of them in a shorter record)."""
+    time = np.asarray(time)
+    return time >= time[-1] - last if len(time) else np.zeros(0, bool)
+
+
+def _rate(step: float, t: np.ndarray) -> float:
+    """``step`` per second over the times t (s); NaN for fewer than two samples."""
+    return float(step / (t[-1] - t[0])) if len(t) > 1 else float("nan")
 
 
 def net_speed(base_pos: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
     """Net horizontal displacement over the last ``last`` seconds divided by that time (m/s)."""
     sel = tail(time, last)
     xy = base_pos[sel, :2]
-    return float(np.linalg.norm(xy[-1] - xy[0]) / (time[sel][-1] - time[sel][0]))
+    return _rate(np.linalg.norm(xy[-1] - xy[0]), time[sel]) if len(xy) else float("nan")
 
 
 def forward_speed(base_pos: np.ndarray, yaw: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
     """Displacement along the robot's own heading (the circular mean of the torso yaw, degrees, over
     the last ``last`` s) per second (m/s); negative when it walks backward."""
     sel = tail(time, last)
+    if not sel.any():
+        return float("nan")
     heading = np.radians(circ_mean_deg(yaw[sel]))
     step = base_pos[sel, :2][-1] - base_pos[sel, :2][0]
-    return float((step[0] * np.cos(heading) + step[1] * np.sin(heading)) / (time[sel][-1] - time[sel][0]))
+    return _rate(step[0] * np.cos(heading) + step[1] * np.sin(heading), time[sel])
 
 
 def yaw_deg(quat: np.ndarray) -> np.ndarray:
@@ -80,9 +92,9 @@ def yaw_deg(quat: np.ndarray) -> np.ndarray:
 
 
 def turn(yaw: np.ndarray, time: np.ndarray, last: float = 50.0) -> float:
-    """Change of the torso heading (degrees, unwrapped) over the last ``last`` s."""
+    """Change of the torso heading (degrees, unwrapped) over the last ``last`` s; NaN for an empty record."""
     y = np.degrees(np.unwrap(np.radians(yaw[tail(time, last)])))
-    return float(y[-1] - y[0])
+    return float(y[-1] - y[0]) if len(y) else float("nan")
 
 
 def straightness(base_pos: np.ndarray, time: np.ndarray, period: float, last: float = 50.0) -> float:
@@ -90,6 +102,8 @@ def straightness(base_pos: np.ndarray, time: np.ndarray, period: float, last: fl
     cycle (``period`` s) so that the body's sway inside a stride does not count as path."""
     sel = tail(time, last)
     t, xy = time[sel], base_pos[sel, :2]
+    if len(t) < 2:
+        return float("nan")
     idx = np.searchsorted(t, np.arange(t[0], t[-1] + 1e-9, period))
     idx = np.unique(np.append(idx[idx < len(t)], len(t) - 1))
     pts = xy[idx]
@@ -135,10 +149,14 @@ def contact_phases(contact: np.ndarray, time: np.ndarray, ref_leg: int = 0, last
 
     Each touch-down of leg k within a reference stride [t_n, t_{n+1}) of the reference leg
     gives 360 (t - t_n) / (t_{n+1} - t_n); the circular mean over the last ``last`` s. NaN for
-    a leg with no touch-down there.
+    a leg with no touch-down there. Touch-downs are found in the whole record, so that one early in
+    the window whose swing began before it counts.
     """
     sel = tail(time, last)
-    downs = touchdowns(contact[sel], time[sel])
+    if not sel.any():
+        return np.full(np.shape(contact)[1], np.nan)
+    start = time[sel][0]
+    downs = [tk[tk >= start] for tk in touchdowns(contact, time)]
     ref = downs[ref_leg]
     out = np.full(len(downs), np.nan)
     if len(ref) < 2:
@@ -169,8 +187,9 @@ def gait_phase_error(phases: np.ndarray, target: np.ndarray) -> float:
 
 
 def duty_factor(contact: np.ndarray, time: np.ndarray, last: float = 50.0) -> np.ndarray:
-    """Fraction of time each foot is on the ground in the last ``last`` s, (legs,)."""
-    return np.asarray(contact)[tail(time, last)].mean(axis=0)
+    """Fraction of time each foot is on the ground in the last ``last`` s, (legs,); NaN for an empty record."""
+    c = np.asarray(contact, float)[tail(time, last)]
+    return c.mean(axis=0) if len(c) else np.full(c.shape[1], np.nan)
 
 
 # --------------------------------------------------------------------------- synchronisation (SPEC 7)
@@ -195,9 +214,12 @@ def pose_error(p: np.ndarray, p_target: np.ndarray, joints: list[int]) -> np.nda
 
 
 def recovery_time(error: np.ndarray, time: np.ndarray, t_shift: float, threshold: float) -> float:
-    """Seconds after t_shift from which the error stays below ``threshold`` to the end; NaN if never."""
+    """Seconds after t_shift from which the error stays below ``threshold`` to the end; NaN if never,
+    or if the record ends before t_shift. A NaN error (a diverged run) counts as not below."""
     after = time >= t_shift
-    above = after & (error >= threshold)
+    if not after.any():
+        return float("nan")
+    above = after & ~(np.asarray(error) < threshold)
     if not above.any():
         return 0.0
     last_above = np.flatnonzero(above)[-1]
@@ -207,8 +229,9 @@ def recovery_time(error: np.ndarray, time: np.ndarray, t_shift: float, threshold
 
 
 def mean_last(values: np.ndarray, time: np.ndarray, last: float = 20.0) -> float:
-    """Mean over the last ``last`` seconds."""
-    return float(np.mean(values[tail(time, last)]))
+    """Mean over the last ``last`` seconds; NaN for an empty record."""
+    v = np.asarray(values)[tail(time, last)]
+    return float(np.mean(v)) if len(v) else float("nan")
 
 
 # --------------------------------------------------------------------------- binding (Fig. 4, Sec. VI)
