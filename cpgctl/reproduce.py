@@ -7,6 +7,7 @@ complete is skipped unless ``force``.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import multiprocessing
@@ -16,6 +17,7 @@ import shutil
 import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
@@ -25,7 +27,7 @@ from cpgctl import metrics
 from cpgctl.config import SCENARIO_KINDS, load, load_run
 from cpgctl.log import load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
-from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS
+from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary
 from cpgctl.train import RunExists
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
@@ -112,26 +114,54 @@ def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, st
 
 
 # --------------------------------------------------------------------------- claims (from logs only)
+@dataclass(frozen=True)
+class Claim:
+    """One row of the report: the claim, what the paper says, the value measured in the logs (in
+    ``unit``) and whether the claim holds (None: a description, not a pass / fail claim)."""
+
+    claim: str
+    paper: str
+    measured: float
+    unit: str
+    holds: bool | None
+
+
+@dataclass(frozen=True)
+class ClaimOverSeeds:
+    """A claim over seeds: seed 0's row, the mean and spread of the measured value and the rate
+    ("k/n" seeds) at which it holds (None for a description)."""
+
+    first: Claim
+    mean: float
+    std: float
+    rate: str | None
+
+
 def _summary(path: Path) -> dict:
     with h5py.File(path) as f:
         return json.loads(f.attrs["summary"])
 
 
-def training_claims(folder: Path, gait: str) -> list[dict]:
+def _train_summary(path: Path) -> TrainSummary:
+    with h5py.File(path) as f:
+        return TrainSummary.from_json(f.attrs["summary"])
+
+
+def training_claims(folder: Path, gait: str) -> list[Claim]:
     """Claims of Sec. V-A/B (and Fig. 4, 6) measured in one training log."""
-    s = _summary(folder / "train.h5")
+    s = _train_summary(folder / "train.h5")
     rows = []
     for kind, (lo, hi) in PAPER_OVERLAP.items():
         if gait == "tripod":
-            value = s[f"overlap_{kind}_min"]
-            rows.append(dict(claim=f"{gait}: final {kind} overlap within the paper's bound (min >= {lo})",
+            value = s.overlap[kind].min
+            rows.append(Claim(claim=f"{gait}: final {kind} overlap within the paper's bound (min >= {lo})",
                              paper=f"[{lo}, {hi}]", measured=value, unit="", holds=value >= lo))
     arrays, attrs = load_arrays(folder / "train.h5", ["time", "motor_cpg/y", "sensory_cpg/y", "weights/sensory_m"])
     dt, period_s = float(attrs["dt"]), json.loads(attrs["config"])["gait"]["period"]
     tail = metrics.tail(arrays["time"], 50.0)
     periods = metrics.cpg_periods(arrays["motor_cpg/y"][tail], dt)
     if gait == "tripod":
-        rows.append(dict(claim="tripod: motor CPGs lock to the gait period T = 2.23 s (max |T_j - T|)",
+        rows.append(Claim(claim="tripod: motor CPGs lock to the gait period T = 2.23 s (max |T_j - T|)",
                          paper="T0 ~ T = 2.23 s", measured=float(np.nanmax(np.abs(periods - period_s))), unit="s",
                          holds=bool(np.nanmax(np.abs(periods - period_s)) < 0.01)))
     # Fig. 4: the coxa weights of back(1) bind to as many segments as there are distinct coxa power strokes
@@ -139,30 +169,30 @@ def training_claims(folder: Path, gait: str) -> list[dict]:
     cycle = metrics.cycle_of(arrays["sensory_cpg/y"][:, BACK1], steps)
     final = arrays["weights/sensory_m"][-1, BACK1]  # (12, 4)
     n_seg = metrics.count_segments(metrics.binding_phases(final[:6], cycle))
-    rows.append(dict(claim=f"{gait}: coxa weights m_back(1),coxa(k) bind to {PAPER_SEGMENTS[gait]} segments (Fig. 4)",
+    rows.append(Claim(claim=f"{gait}: coxa weights m_back(1),coxa(k) bind to {PAPER_SEGMENTS[gait]} segments (Fig. 4)",
                      paper=str(PAPER_SEGMENTS[gait]), measured=n_seg, unit="", holds=n_seg == PAPER_SEGMENTS[gait]))
     if gait == "tripod":
         sim = metrics.cosine_similarity(final)
         within, between = metrics.group_similarity(sim[:6, :6], list(TRIPOD_GROUPS))
-        rows.append(dict(claim="tripod: coxa weights similar within {1,6,3} / {2,5,4}, dissimilar across (Fig. 4b)",
+        rows.append(Claim(claim="tripod: coxa weights similar within {1,6,3} / {2,5,4}, dissimilar across (Fig. 4b)",
                          paper="within > across", measured=within - between, unit="(within - across)",
                          holds=within > between))
-        walks = (s["net_speed"] >= 0.05 and s["straightness"] >= 0.8 and s["tripod_spread"] <= 30
-                 and s["tripod_antiphase"] >= 150)
-        rows.append(dict(claim="tripod: the robot walks the tripod gait at the end of training",
-                         paper="walks", measured=100 * s["net_speed"], unit="cm/s net", holds=bool(walks)))
-        rows.append(dict(claim="tripod: touch-down spread within a tripod group <= 30 deg",
-                         paper="in phase", measured=s["tripod_spread"], unit="deg", holds=s["tripod_spread"] <= 30))
-        rows.append(dict(claim="tripod: the two tripod groups >= 150 deg apart",
-                         paper="anti-phase", measured=s["tripod_antiphase"], unit="deg",
-                         holds=s["tripod_antiphase"] >= 150))
+        walks = (s.net_speed >= 0.05 and s.straightness >= 0.8 and s.tripod_spread <= 30
+                 and s.tripod_antiphase >= 150)
+        rows.append(Claim(claim="tripod: the robot walks the tripod gait at the end of training",
+                         paper="walks", measured=100 * s.net_speed, unit="cm/s net", holds=bool(walks)))
+        rows.append(Claim(claim="tripod: touch-down spread within a tripod group <= 30 deg",
+                         paper="in phase", measured=s.tripod_spread, unit="deg", holds=s.tripod_spread <= 30))
+        rows.append(Claim(claim="tripod: the two tripod groups >= 150 deg apart",
+                         paper="anti-phase", measured=s.tripod_antiphase, unit="deg",
+                         holds=s.tripod_antiphase >= 150))
     else:
-        rows.append(dict(claim=f"{gait}: walks poorly (slower than tripod; paper: unbalanced, inefficient)",
-                         paper="poor", measured=100 * s["net_speed"], unit="cm/s net", holds=None))
+        rows.append(Claim(claim=f"{gait}: walks poorly (slower than tripod; paper: unbalanced, inefficient)",
+                         paper="poor", measured=100 * s.net_speed, unit="cm/s net", holds=None))
     return rows
 
 
-def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: bool = True) -> list[dict]:
+def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: bool = True) -> list[Claim]:
     """Fig. 8 claims from the three tripod architectures' logs of the scenarios ``names``
     (a phase-shift and a sensory-cut scenario, in that order)."""
     final = {}
@@ -176,39 +206,38 @@ def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: b
     rows = []
     for kind in SCENARIOS:
         best = min(ARCHITECTURES, key=lambda a: final[a, kind])
-        rows.append(dict(claim=f"{kind}: proposed ends with the lowest pose error (Fig. 8d-e)", paper="proposed",
+        rows.append(Claim(claim=f"{kind}: proposed ends with the lowest pose error (Fig. 8d-e)", paper="proposed",
                          measured=final["proposed", kind], unit=f"deg (lowest: {best})", holds=best == "proposed"))
     th = threshold["phase-shift"]
-    rows.append(dict(claim=f"phase-shift: self-sense fails (final error >= {th:g} deg)", paper="fails",
+    rows.append(Claim(claim=f"phase-shift: self-sense fails (final error >= {th:g} deg)", paper="fails",
                      measured=final["self-sense", "phase-shift"], unit="deg",
                      holds=final["self-sense", "phase-shift"] >= th))
-    rows.append(dict(claim=f"phase-shift: circ-sense recovers (final error < {th:g} deg)", paper="recovers",
+    rows.append(Claim(claim=f"phase-shift: circ-sense recovers (final error < {th:g} deg)", paper="recovers",
                      measured=final["circ-sense", "phase-shift"], unit="deg",
                      holds=final["circ-sense", "phase-shift"] < th))
     th = threshold["sensory-cut"]
-    rows.append(dict(claim=f"sensory-cut: circ-sense fails (final error >= {th:g} deg)", paper="fails",
+    rows.append(Claim(claim=f"sensory-cut: circ-sense fails (final error >= {th:g} deg)", paper="fails",
                      measured=final["circ-sense", "sensory-cut"], unit="deg",
                      holds=final["circ-sense", "sensory-cut"] >= th))
     for arch in ARCHITECTURES:
         for kind in SCENARIOS if pre_shift else []:
             s = _summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")
-            rows.append(dict(claim=f"{kind}: error just before t_shift ~ 0 ({arch})", paper="0",
+            rows.append(Claim(claim=f"{kind}: error just before t_shift ~ 0 ({arch})", paper="0",
                              measured=s["pre_shift_error"], unit="deg", holds=s["pre_shift_error"] < 1e-6))
     if names != SCENARIOS:
-        for row in rows:
-            for kind, name in label.items():
-                row["claim"] = row["claim"].replace(f"{kind}:", f"{name}:", 1)
+        for kind, name in label.items():
+            rows = [dataclasses.replace(r, claim=r.claim.replace(f"{kind}:", f"{name}:", 1)) for r in rows]
     return rows
 
 
-def intrinsic_period_claim() -> dict:
+def intrinsic_period_claim() -> Claim:
     y = simulate(np.array([0.1, 0.0, 0.0, 0.0]), np.zeros(20000), load("network", "paper").matsuoka, 0.01)
     t0 = period(uv(y[5000:])[0], 0.01)
-    return dict(claim="Matsuoka CPG intrinsic period T0 at the paper's parameters (Euler, dt = 0.01)",
+    return Claim(claim="Matsuoka CPG intrinsic period T0 at the paper's parameters (Euler, dt = 0.01)",
                 paper="T0 ~ 2.23 s", measured=t0, unit="s", holds=abs(t0 - 2.22) <= 0.01)
 
 
-def all_claims(out: Path, seed: int) -> list[dict]:
+def all_claims(out: Path, seed: int) -> list[Claim]:
     rows = [intrinsic_period_claim()]
     for gait, arch in TRAININGS:
         if arch == "proposed":
@@ -216,14 +245,14 @@ def all_claims(out: Path, seed: int) -> list[dict]:
     return rows + sync_claims(out, seed)
 
 
-def aggregate(per_seed: list[list[dict]]) -> list[dict]:
+def aggregate(per_seed: list[list[Claim]]) -> list[ClaimOverSeeds]:
     """One row per claim: rate over seeds, mean and spread of the measured value."""
     rows = []
     for i, first in enumerate(per_seed[0]):
-        values = np.array([float(rs[i]["measured"]) for rs in per_seed])
-        holds = [rs[i]["holds"] for rs in per_seed]
-        rows.append({**first, "mean": float(np.nanmean(values)), "std": float(np.nanstd(values)),
-                     "rate": None if holds[0] is None else f"{sum(bool(h) for h in holds)}/{len(holds)}"})
+        values = np.array([float(rs[i].measured) for rs in per_seed])
+        holds = [rs[i].holds for rs in per_seed]
+        rows.append(ClaimOverSeeds(first, float(np.nanmean(values)), float(np.nanstd(values)),
+                                   None if holds[0] is None else f"{sum(bool(h) for h in holds)}/{len(holds)}"))
     return rows
 
 
@@ -231,22 +260,23 @@ def _fmt(v: float) -> str:
     return f"{v:.4g}" if isinstance(v, (int, float, np.floating)) and np.isfinite(v) else str(v)
 
 
-def claims_table(rows: list[dict], seeds: int) -> list[str]:
+def claims_table(rows: list[ClaimOverSeeds], seeds: int) -> list[str]:
     """Markdown table of claims: measured value and holds, or over seeds a rate with mean and spread."""
     if seeds == 1:
         lines = ["| claim | paper | measured | holds |", "|---|---|---|---|"]
         for r in rows:
-            holds = "n/a" if r["holds"] is None else ("yes" if r["holds"] else "**no**")
-            lines.append(f"| {r['claim']} | {r['paper']} | {_fmt(r['measured'])} {r['unit']} | {holds} |")
+            c = r.first
+            holds = "n/a" if c.holds is None else ("yes" if c.holds else "**no**")
+            lines.append(f"| {c.claim} | {c.paper} | {_fmt(c.measured)} {c.unit} | {holds} |")
         return lines
     lines = ["| claim | paper | measured (mean ± std) | holds (seeds) |", "|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['claim']} | {r['paper']} | {_fmt(r['mean'])} ± {_fmt(r['std'])} {r['unit']} | "
-                     f"{r['rate'] or 'n/a'} |")
+        c = r.first
+        lines.append(f"| {c.claim} | {c.paper} | {_fmt(r.mean)} ± {_fmt(r.std)} {c.unit} | {r.rate or 'n/a'} |")
     return lines
 
 
-def extended_claims(out: Path, seed: int) -> list[dict]:
+def extended_claims(out: Path, seed: int) -> list[Claim]:
     return [row for names in EXTENDED.values() for row in sync_claims(out, seed, names, pre_shift=False)]
 
 
@@ -278,18 +308,18 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
               "", "## Training summaries", ""]
     for s in range(seeds):
         for gait, arch in TRAININGS:
-            sm = _summary(folder_of(out, gait, arch, s) / "train.h5")
-            lines.append(f"- {gait}/{arch}, seed {s}: net {100 * sm['net_speed']:.1f} cm/s, straightness "
-                         f"{sm['straightness']:.2f}, torso {100 * sm['torso_height']:.1f} cm, overlap min "
-                         f"{sm['overlap_sensory_min']:.3f} / {sm['overlap_extensor_min']:.3f} / "
-                         f"{sm['overlap_flexor_min']:.3f}")
+            sm = _train_summary(folder_of(out, gait, arch, s) / "train.h5")
+            minima = " / ".join(f"{sm.overlap[kind].min:.3f}" for kind in PAPER_OVERLAP)
+            lines.append(f"- {gait}/{arch}, seed {s}: net {100 * sm.net_speed:.1f} cm/s, straightness "
+                         f"{sm.straightness:.2f}, torso {100 * sm.torso_height:.1f} cm, overlap min {minima}")
     lines += ["", "## Figures (seed 0)", ""]
     for fig in figures:
         if fig.suffix in (".png", ".svg"):
             caption = fig.with_suffix(".txt")
             text = caption.read_text().strip() if caption.is_file() else fig.stem
             lines += [f"![{fig.stem}]({fig.relative_to(out)})", "", f"*{text}*", ""]
-    (out / "claims.json").write_text(json.dumps(per_seed, indent=1, default=float))
+    (out / "claims.json").write_text(json.dumps([[dataclasses.asdict(c) for c in rows] for rows in per_seed],
+                                                indent=1, default=float))
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

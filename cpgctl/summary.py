@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
+from dataclasses import dataclass
+
 import numpy as np
 
 from cpgctl import metrics
@@ -21,53 +25,93 @@ def sensory_targets(d_e: np.ndarray) -> np.ndarray:
     return np.broadcast_to(d_e[:, None, :], (len(d_e), 18, d_e.shape[1]))
 
 
-def train_summary(arrays: dict, config: dict, last: float = 50.0) -> dict:
+@dataclass(frozen=True)
+class Overlap:
+    """(min, max) of the final overlap peaks of one kind of neuron (SPEC 6)."""
+
+    min: float
+    max: float
+
+
+@dataclass(frozen=True)
+class TrainSummary:
+    """The end-of-run numbers of a training log (speeds m/s, angles degrees, lengths m, time s).
+
+    Stored in the log's ``summary`` attribute as one flat JSON object (``to_json``): the overlap of
+    kind k as ``overlap_<k>_min`` / ``overlap_<k>_max``, every other field under its own name.
+    """
+
+    duration: float
+    overlap: dict[str, Overlap]  # kind -> range, the kinds of PAPER_OVERLAP
+    net_speed: float
+    forward_speed: float
+    straightness: float
+    heading_change: float
+    final_heading: float
+    torso_height: float
+    contact_phases: list[float]  # legs 1..6, relative to leg 1
+    gait_phase_error: float
+    duty_factor: list[float]
+    tripod_spread: float
+    tripod_antiphase: float
+
+    def to_json(self) -> str:
+        flat = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "overlap"}
+        for kind, o in self.overlap.items():
+            flat[f"overlap_{kind}_min"], flat[f"overlap_{kind}_max"] = o.min, o.max
+        return json.dumps(flat)
+
+    @classmethod
+    def from_json(cls, text: str) -> TrainSummary:
+        flat = json.loads(text)
+        overlap = {kind: Overlap(flat.pop(f"overlap_{kind}_min"), flat.pop(f"overlap_{kind}_max"))
+                   for kind in PAPER_OVERLAP}
+        return cls(overlap=overlap, **flat)
+
+
+def train_summary(arrays: dict, config: dict, last: float = 50.0) -> TrainSummary:
     """Overlap ranges, speed, straightness, torso height and foot-contact phases over the last ``last`` s."""
     time = arrays["time"]
     period = config["gait"]["period"]
     d_e, d_f = arrays["targets/d_e"], arrays["targets/d_f"]
-    out: dict = {"duration": float(time[-1] + (time[1] - time[0] if len(time) > 1 else 0.0))}
-    for kind, a, d in (
-        ("sensory", arrays["sensory_rbf/a"], sensory_targets(d_e)),
-        ("extensor", arrays["motor_rbf/a_e"], d_e),
-        ("flexor", arrays["motor_rbf/a_f"], d_f),
-    ):
-        out[f"overlap_{kind}_min"], out[f"overlap_{kind}_max"] = metrics.overlap_range(a, d, time, last)
+    neurons = {"sensory": (arrays["sensory_rbf/a"], sensory_targets(d_e)),
+               "extensor": (arrays["motor_rbf/a_e"], d_e), "flexor": (arrays["motor_rbf/a_f"], d_f)}
+    overlap = {kind: Overlap(*metrics.overlap_range(a, d, time, last)) for kind, (a, d) in neurons.items()}
     base = arrays["robot/base_pos"].astype(float)
-    out["net_speed"] = metrics.net_speed(base, time, last)
     yaw = metrics.yaw_deg(arrays["robot/quat"])
-    out["forward_speed"] = metrics.forward_speed(base, yaw, time, last)
-    out["straightness"] = metrics.straightness(base, time, period, last)
-    out["heading_change"] = metrics.turn(yaw, time, last)
-    out["final_heading"] = float(yaw[-1])
-    out["torso_height"] = float(base[metrics.tail(time, last), 2].mean())
     contact = arrays["robot/contact"]
     phases = metrics.contact_phases(contact, time, 0, last)
-    out["contact_phases"] = [float(p) for p in phases]
     target = metrics.target_phases({int(k): v for k, v in config["gait"]["swing_start"].items()})
-    out["gait_phase_error"] = metrics.gait_phase_error(phases, target)
-    out["duty_factor"] = [float(v) for v in metrics.duty_factor(contact, time, last)]
     g1, g2 = TRIPOD_GROUPS
-    out["tripod_spread"] = max(metrics.group_spread(phases, g1), metrics.group_spread(phases, g2))
-    out["tripod_antiphase"] = metrics.circ_diff_deg(
-        metrics.circ_mean_deg(phases[g1]), metrics.circ_mean_deg(phases[g2])
+    return TrainSummary(
+        duration=float(time[-1] + (time[1] - time[0] if len(time) > 1 else 0.0)),
+        overlap=overlap,
+        net_speed=metrics.net_speed(base, time, last),
+        forward_speed=metrics.forward_speed(base, yaw, time, last),
+        straightness=metrics.straightness(base, time, period, last),
+        heading_change=metrics.turn(yaw, time, last),
+        final_heading=float(yaw[-1]),
+        torso_height=float(base[metrics.tail(time, last), 2].mean()),
+        contact_phases=[float(p) for p in phases],
+        gait_phase_error=metrics.gait_phase_error(phases, target),
+        duty_factor=[float(v) for v in metrics.duty_factor(contact, time, last)],
+        tripod_spread=max(metrics.group_spread(phases, g1), metrics.group_spread(phases, g2)),
+        tripod_antiphase=metrics.circ_diff_deg(metrics.circ_mean_deg(phases[g1]), metrics.circ_mean_deg(phases[g2])),
     )
-    return out
 
 
-def format_train_summary(s: dict, gait: str) -> list[str]:
+def format_train_summary(s: TrainSummary, gait: str) -> list[str]:
+    """The lines ``cpgctl train`` prints."""
     lines = []
     for kind, (lo, hi) in PAPER_OVERLAP.items():
-        lines.append(
-            f"overlap {kind:8s} [{s[f'overlap_{kind}_min']:.3f}, {s[f'overlap_{kind}_max']:.3f}]"
-            f"   paper [{lo:.3f}, {hi:.3f}]"
-        )
+        lines.append(f"overlap {kind:8s} [{s.overlap[kind].min:.3f}, {s.overlap[kind].max:.3f}]"
+                     f"   paper [{lo:.3f}, {hi:.3f}]")
     lines.append(
-        f"walking (last 50 s): net {100 * s['net_speed']:.1f} cm/s, along its heading {100 * s['forward_speed']:.1f} cm/s, "
-        f"straightness {s['straightness']:.2f}, turn {s['heading_change']:.0f} deg, torso {100 * s['torso_height']:.1f} cm"
+        f"walking (last 50 s): net {100 * s.net_speed:.1f} cm/s, along its heading {100 * s.forward_speed:.1f} cm/s, "
+        f"straightness {s.straightness:.2f}, turn {s.heading_change:.0f} deg, torso {100 * s.torso_height:.1f} cm"
     )
-    ph = ", ".join("nan" if np.isnan(p) else f"{p:.0f}" for p in s["contact_phases"])
-    lines.append(f"touch-down phase vs leg 1 (deg, legs 1..6): {ph}; mean error to the {gait} pattern {s['gait_phase_error']:.0f} deg")
+    ph = ", ".join("nan" if np.isnan(p) else f"{p:.0f}" for p in s.contact_phases)
+    lines.append(f"touch-down phase vs leg 1 (deg, legs 1..6): {ph}; mean error to the {gait} pattern {s.gait_phase_error:.0f} deg")
     if gait == "tripod":
-        lines.append(f"tripod groups: spread {s['tripod_spread']:.0f} deg (<= 30), apart {s['tripod_antiphase']:.0f} deg (>= 150)")
+        lines.append(f"tripod groups: spread {s.tripod_spread:.0f} deg (<= 30), apart {s.tripod_antiphase:.0f} deg (>= 150)")
     return lines

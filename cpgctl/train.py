@@ -19,7 +19,7 @@ from cpgctl.grossberg import eta_at
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, read_status
 from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
-from cpgctl.summary import TRAIN_NAMES, train_summary
+from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
 from cpgctl.targets import gait_events, targets
 
 TRAIN_LOG = "train.h5"
@@ -73,7 +73,7 @@ class TrainResult:
     path: Path
     status: str
     steps: int
-    summary: dict | None
+    summary: TrainSummary | None
 
 
 def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None) -> TrainResult:
@@ -110,10 +110,10 @@ def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[
     return TrainResult(path, status, steps, summary)
 
 
-def summarise(path: Path) -> dict:
+def summarise(path: Path) -> TrainSummary:
     """Compute the training summary of a log and store it in its ``summary`` attribute."""
     arrays, attrs = load_arrays(path, TRAIN_NAMES, kind="train")
     summary = train_summary(arrays, json.loads(attrs["config"]))
     with h5py.File(path, "a") as f:
-        f.attrs["summary"] = json.dumps(summary)
+        f.attrs["summary"] = summary.to_json()
     return summary

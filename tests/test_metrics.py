@@ -4,6 +4,8 @@ Each array here is short and hand-made; the expected number is written as its ar
 an off-by-one, a missing wrap, a factor of 2 or a 1 % scale error in a metric fails one test.
 """
 
+import json
+
 import numpy as np
 import pytest
 
@@ -369,3 +371,38 @@ def test_cpg_periods_from_u2_minus_u1():
     y[:, 0, 1] = np.sin(2 * np.pi * t / 2.0)  # U = u2 - u1 of period 2 s
     y[:, 1, 0] = -np.sin(2 * np.pi * t / 2.5)  # period 2.5 s, through u1
     np.testing.assert_allclose(metrics.cpg_periods(y, DT), [2.0, 2.5], rtol=1e-3)
+
+
+# --------------------------------------------------------------------------- the training summary
+def test_train_summary_of_a_hand_made_log_round_trips_json():
+    from cpgctl.config import load_run
+    from cpgctl.summary import TrainSummary, train_summary
+
+    n = 1000  # 10 s at 0.01
+    time = times(n)
+    d = np.zeros((n, 12))
+    d[100:150] = 1  # one complete window per neuron, starting at 1.0 s
+    a = np.zeros((n, 12))
+    a[120] = np.linspace(0.5, 0.6, 12)  # peaks 0.5 .. 0.6
+    tripod = [0.0, 0.5, 0.0, 0.5, 0.5, 0.0]  # swing starts: legs {1,6,3} and {2,5,4} half a stride apart
+    contact = np.stack([contact_train(n, [int(100 * (o + k)) for k in range(10)], 50) for o in tripod], axis=1)
+    arrays = {
+        "time": time, "sensory_rbf/a": np.repeat(a[:, None, :], 18, axis=1), "motor_rbf/a_e": a,
+        "motor_rbf/a_f": 0.5 * a, "targets/d_e": d, "targets/d_f": d, "robot/contact": contact,
+        "robot/base_pos": np.c_[0.1 * time, np.zeros(n), np.full(n, 0.1)],
+        "robot/quat": np.tile(quat_z(0.0), (n, 1)),
+    }
+    s = train_summary(arrays, json.loads(load_run(gait="tripod").to_json()), last=20.0)
+    assert s.duration == pytest.approx(10.0)
+    assert (s.overlap["sensory"].min, s.overlap["sensory"].max) == pytest.approx((0.5, 0.6))
+    assert (s.overlap["flexor"].min, s.overlap["flexor"].max) == pytest.approx((0.25, 0.3))
+    assert s.net_speed == pytest.approx(0.1) and s.forward_speed == pytest.approx(0.1)
+    assert s.straightness == pytest.approx(1.0) and s.heading_change == pytest.approx(0.0)
+    assert s.torso_height == pytest.approx(0.1)
+    np.testing.assert_allclose(s.contact_phases, [0, 180, 0, 180, 180, 0], atol=1e-6)
+    assert s.gait_phase_error == pytest.approx(0.0, abs=1e-6)
+    np.testing.assert_allclose(s.duty_factor, 0.5)
+    assert s.tripod_spread == pytest.approx(0.0, abs=1e-6) and s.tripod_antiphase == pytest.approx(180.0)
+    flat = json.loads(s.to_json())
+    assert flat["overlap_extensor_min"] == pytest.approx(0.5) and flat["net_speed"] == pytest.approx(0.1)
+    assert TrainSummary.from_json(s.to_json()) == s

@@ -16,14 +16,14 @@ def test_tripod_training_walks(tmp_path):
     s = result.summary
     assert result.status == "complete"
     # overlap minima: the paper's bounds or better (sensory >= 0.95, extensor and flexor >= 0.995)
-    assert s["overlap_sensory_min"] >= 0.95
-    assert s["overlap_extensor_min"] >= 0.995
-    assert s["overlap_flexor_min"] >= 0.995
+    assert s.overlap["sensory"].min >= 0.95
+    assert s.overlap["extensor"].min >= 0.995
+    assert s.overlap["flexor"].min >= 0.995
     # the body walks: >= 5 cm/s net, along its own heading, straight, torso well off the floor
-    assert s["net_speed"] >= 0.05
-    assert s["forward_speed"] >= 0.05
-    assert s["straightness"] >= 0.8
-    assert s["torso_height"] >= 0.08
+    assert s.net_speed >= 0.05
+    assert s.forward_speed >= 0.05
+    assert s.straightness >= 0.8
+    assert s.torso_height >= 0.08
     # tripod: {1,6,3} touch down together, in anti-phase with {2,5,4}
-    assert s["tripod_spread"] <= 30
-    assert s["tripod_antiphase"] >= 150
+    assert s.tripod_spread <= 30
+    assert s.tripod_antiphase >= 150
