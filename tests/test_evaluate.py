@@ -72,9 +72,10 @@ def test_phase_shift_log_and_error(phase_shift, run_dir):
     assert err.shape == (n,) and arrays["evaluation/p_ref_shifted"].shape == (n, 12)
     assert np.abs(err[:N0]).max() < 1e-6  # ~0 before t_shift by construction
     assert err[N0:].max() > 1.0  # the shift is visible to the controlled legs
-    # evaluation/error is the SPEC 7 pose error against the shifted reference
+    # evaluation/error is the SPEC 7 pose error against the reference Delta = 0.5575 s = 56 rows earlier
     ref, _ = read(run_dir / REFERENCE_LOG, ["control/p"])
-    shifted = metrics.shifted_reference(ref["control/p"][:n], arrays["time"], T_SHIFT, 0.5575, DT)
+    shifted = ref["control/p"][:n].copy()
+    shifted[N0:] = ref["control/p"][N0 - 56 : n - 56]
     np.testing.assert_array_equal(shifted, arrays["evaluation/p_ref_shifted"])
     np.testing.assert_allclose(err, metrics.pose_error(arrays["control/p"], shifted, leg_joints([3, 4, 5, 6])))
 
@@ -97,7 +98,12 @@ def test_summary(phase_shift):
     assert s["architecture"] == "proposed" and s["gait"] == "tripod" and s["seed"] == 0
     assert s["pre_shift_error"] < 1e-6
     assert np.isfinite(s["final_error"])
-    assert s["recovery_time"] != s["recovery_time"] or s["recovery_time"] >= 0  # NaN = never
+    arrays, attrs = read(phase_shift.path, ["time", "evaluation/error"])
+    err, time = arrays["evaluation/error"], arrays["time"]
+    assert s["recovery_time"] == pytest.approx(
+        metrics.recovery_time(err, time, T_SHIFT, attrs["recovery_threshold"]), nan_ok=True)
+    last = (time >= time[-1] - metrics.FINAL_WINDOW) & (np.arange(len(time)) >= N0)  # after the shift only
+    assert s["final_error"] == pytest.approx(err[last].mean())
     lines = format_scenario_summary(s)
     assert 2 <= len(lines) <= 3 and all("\n" not in line for line in lines)
 

@@ -11,7 +11,7 @@ from PIL import Image
 
 from cpgctl.config import ConfigError, RobotConfig, joint_names, load, load_run
 from cpgctl.figures import FIGURES, draw
-from cpgctl.figures import common, render
+from cpgctl.figures import common
 from cpgctl.figures.fig1_architecture import plot_architecture, plot_target_pattern
 from cpgctl.figures.fig2_robot import model_geometry, plot_frame, plot_leg, plot_top_view
 from cpgctl.figures.fig3_gaits import event_spans, plot_gait_pattern
@@ -23,6 +23,7 @@ from cpgctl.figures.fig7_connectivity import leg_edges, plot_connectivity
 from cpgctl.figures.fig8_synchronisation import plot_error, plot_pose, running_rms
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError
+from cpgctl.loop import STEP_SERIES, WEIGHT_SERIES
 from cpgctl.routing import routing_matrix
 from cpgctl.targets import gait_events, targets
 
@@ -45,7 +46,8 @@ def _cpg_states(rng, t, n):
     return np.stack([0.4 * s, -0.4 * s, 0.2 + 0.15 * c, 0.2 - 0.15 * c], axis=-1)
 
 
-def write_train_log(path, gait, arch, mjcf, seed=0, rows=ROWS, yaw=True):
+def write_train_log(path, gait, arch, mjcf, seed=0, rows=ROWS):
+    """A log of every series the writer writes (``STEP_SERIES``, ``WEIGHT_SERIES``), in its dtypes."""
     rng = np.random.default_rng(seed)
     t = np.arange(rows) * DT
     d_e, d_f = targets(gait_events(load("gait", gait)), t)
@@ -68,16 +70,18 @@ def write_train_log(path, gait, arch, mjcf, seed=0, rows=ROWS, yaw=True):
         "robot/q": np.radians(p),
         "robot/contact": rng.integers(0, 2, (rows, 6)),
         "robot/base_pos": np.c_[0.08 * t, 0.01 * np.sin(t), np.full(rows, 0.11)],
+        "robot/quat": np.c_[np.cos(0.05 * t), np.zeros((rows, 2)), np.sin(0.05 * t)],  # turning 5.7 deg/s
+        "weights/step": np.arange(k) * 10,
+        "weights/sensory_m": walk((18, 12, 4)),
+        "weights/motor_m_e": walk((12, 4)),
+        "weights/motor_m_f": walk((12, 4)),
     }
-    if yaw:
-        step["robot/yaw"] = np.full(rows, 5.0)
+    schema = {**STEP_SERIES, **WEIGHT_SERIES}
+    assert set(step) == set(schema)
     with h5py.File(path, "w") as f:
-        for name, value in step.items():
-            f[name] = np.asarray(value, np.float64 if name in ("time", "control/p") else np.float32)
-        f["weights/step"] = np.arange(k) * 10
-        f["weights/sensory_m"] = walk((18, 12, 4)).astype(np.float32)
-        f["weights/motor_m_e"] = walk((12, 4)).astype(np.float32)
-        f["weights/motor_m_f"] = walk((12, 4)).astype(np.float32)
+        for name, (shape, dtype) in schema.items():
+            f[name] = np.asarray(step[name], dtype)
+            assert f[name].shape[1:] == shape, name
         f.attrs.update(kind="train", status="complete", seed=seed, dt=DT, log_every=10, gait=gait, architecture=arch,
                        config=load_run(gait, arch).to_json(), mjcf=mjcf)
 
@@ -116,7 +120,7 @@ def synthetic(tmp_path_factory, mjcf):
         dirs.append(d)
     d = root / "ripple-proposed"
     d.mkdir()
-    write_train_log(d / "train.h5", "ripple", "proposed", mjcf, yaw=False)
+    write_train_log(d / "train.h5", "ripple", "proposed", mjcf)
     dirs.append(d)
     return root, dirs
 
@@ -126,27 +130,49 @@ def _ax():
     return Figure().add_subplot()
 
 
+def artists(ax):
+    """Everything a plot function put on the axes (a fresh one has none of these)."""
+    return [*ax.lines, *ax.collections, *ax.patches, *ax.images, *ax.texts]
+
+
 def test_every_plot_function_draws(mjcf):
+    import mujoco
+
     rng = np.random.default_rng(0)
     t = np.arange(300) * DT
     d_e, d_f = targets(gait_events(load("gait", "tripod")), t)
-    plot_architecture(_ax(), np.full((3, 2), 1 / 3), ["touch(1)", "desc(1)", "back(1)"], ["coxa(1)", "femur(1)"])
-    plot_target_pattern(_ax(), t, d_e[:, [0, 6]], d_f[:, [0, 6]], ["coxa(1)", "femur(1)"], {(0, "e"): "retract"})
-    import mujoco
-
     geo = model_geometry(mujoco.MjModel.from_xml_string(mjcf), (0.0, 40.0), 0.0)
-    plot_top_view(_ax(), geo["torso"], geo["legs"])
-    plot_leg(_ax(), geo["legs"][0], 1, 0.0)
-    plot_frame(_ax(), np.zeros((30, 40, 3), np.uint8), "frame")
-    plot_gait_pattern(_ax(), gait_events(load("gait", "ripple")), joint_names())
     y = _cpg_states(rng, t, 1)[:, 0]
-    plot_uv_binding(_ax(), y, d_e[:, :6] > 0.5, rng.normal(0, 0.2, (40, 6, 4)), joint_names()[:6])
-    plot_similarity(_ax(), cosine_similarity(rng.normal(size=(12, 4))), joint_names())
-    plot_activations(_ax(), t, rng.uniform(size=300), rng.uniform(size=300), d_e[:, 0], d_f[:, 0])
-    plot_overlap(_ax(), rng.uniform(0, 400, 500), rng.uniform(0, 1, 500), (0.995, 0.999), "extensor", "b", (0.9, 1.0))
-    plot_connectivity(_ax(), routing_matrix(load("architecture", "circ-sense")))
-    plot_pose(_ax(), t, np.sin(t), np.cos(t), 1.0)
-    plot_error(_ax(), [("proposed", t, np.abs(np.sin(t)), "b")], 1.0, DT)
+    calls = {
+        "architecture": lambda ax: plot_architecture(ax, np.full((3, 2), 1 / 3), ["touch(1)", "desc(1)", "back(1)"],
+                                                     ["coxa(1)", "femur(1)"]),
+        "target_pattern": lambda ax: plot_target_pattern(ax, t, d_e[:, [0, 6]], d_f[:, [0, 6]], ["coxa(1)", "femur(1)"],
+                                                         {(0, "e"): "retract"}),
+        "top_view": lambda ax: plot_top_view(ax, geo["torso"], geo["legs"]),
+        "leg": lambda ax: plot_leg(ax, geo["legs"][0], 1, 0.0),
+        "frame": lambda ax: plot_frame(ax, np.zeros((30, 40, 3), np.uint8), "frame"),
+        "gait_pattern": lambda ax: plot_gait_pattern(ax, gait_events(load("gait", "ripple")), joint_names()),
+        "uv_binding": lambda ax: plot_uv_binding(ax, y, d_e[:, :6] > 0.5, rng.normal(0, 0.2, (40, 6, 4)),
+                                                 joint_names()[:6]),
+        "similarity": lambda ax: plot_similarity(ax, cosine_similarity(rng.normal(size=(12, 4))), joint_names()),
+        "activations": lambda ax: plot_activations(ax, t, rng.uniform(size=300), rng.uniform(size=300), d_e[:, 0],
+                                                   d_f[:, 0]),
+        "overlap": lambda ax: plot_overlap(ax, rng.uniform(0, 400, 500), rng.uniform(0, 1, 500), (0.995, 0.999),
+                                           "extensor", "b", (0.9, 1.0)),
+        "connectivity": lambda ax: plot_connectivity(ax, routing_matrix(load("architecture", "circ-sense"))),
+        "pose": lambda ax: plot_pose(ax, t, np.sin(t), np.cos(t), 1.0),
+        "error": lambda ax: plot_error(ax, [("proposed", t, np.abs(np.sin(t)), "b")], 1.0, DT),
+    }
+    axes = {}
+    for name, call in calls.items():
+        axes[name] = _ax()
+        call(axes[name])
+        assert artists(axes[name]), f"plot_{name} drew nothing"
+    assert axes["frame"].images[0].get_array().shape == (30, 40, 3)
+    np.testing.assert_allclose(axes["pose"].lines[0].get_ydata(), np.sin(t))  # the pose as given
+    raw, smooth = (line for line in axes["error"].lines if len(line.get_xdata()) == len(t))  # one run: two curves
+    np.testing.assert_allclose(raw.get_ydata(), np.abs(np.sin(t)))
+    assert smooth.get_label() == "proposed"
 
 
 def test_model_geometry_follows_the_leg_numbering(mjcf):
@@ -176,14 +202,6 @@ def test_connectivity_edges_follow_the_routing():
     assert len(leg_edges(routing_matrix(load("architecture", "proposed")))) == 36
 
 
-def test_headings_from_travel_and_held_when_still():
-    t = np.arange(400) * DT
-    north = np.c_[np.zeros_like(t), 0.1 * t, np.zeros_like(t)]
-    assert np.allclose(render.headings(north, DT, 1.0), np.pi / 2)
-    still = np.zeros((100, 3))
-    assert np.allclose(render.headings(still, DT, 1.0, start_yaw=0.3), 0.3)
-
-
 # --------------------------------------------------------------------------- draw()
 def test_draw_writes_every_figure_with_its_caption(synthetic):
     root, dirs = synthetic
@@ -201,13 +219,14 @@ def test_draw_writes_every_figure_with_its_caption(synthetic):
             caption = p.with_suffix(".txt").read_text().strip()
             assert caption.startswith(f"Fig. {p.stem[3:]}.")
             assert Image.open(p).info.get("Description") == caption
+    assert "logged orientation (robot/quat)" in (dirs[0] / "figures" / "fig2.txt").read_text()
 
 
 def test_video(synthetic):
     import imageio.v2 as imageio
 
     _, dirs = synthetic
-    (path,) = draw([dirs[-1]], figures=[], video=True)  # the ripple log has no robot/yaw: heading from travel
+    (path,) = draw([dirs[-1]], figures=[], video=True)
     assert path == dirs[-1] / "figures" / "walk.mp4"
     reader = imageio.get_reader(path)
     assert reader.get_meta_data()["fps"] == 25

@@ -195,12 +195,18 @@ def test_step_is_deterministic_and_finite():
     assert np.isfinite(p1).all() and c1.is_finite()
 
 
-def test_frozen_weights_do_not_move():
-    run = load_run()
-    ctrl = PhaseController.from_run(run)
-    m0 = ctrl.state.m_sens.copy()
-    ctrl.step(np.ones(18), np.ones(12), np.ones(12), 0.0)
-    np.testing.assert_array_equal(ctrl.state.m_sens, m0)
+WEIGHTS = ("m_sens", "m_e", "m_f")
+
+
+@pytest.mark.parametrize("eta", [0.0, 1.0])
+def test_weights_move_only_while_learning(eta):
+    ctrl = PhaseController.from_run(load_run())
+    before = {name: getattr(ctrl.state, name).copy() for name in WEIGHTS}
+    for _ in range(3):  # every target on: with eta > 0 each weight is pulled towards its CPG state
+        ctrl.step(np.ones(18), np.ones(12), np.ones(12), eta)
+    for name in WEIGHTS:
+        moved = not np.array_equal(getattr(ctrl.state, name), before[name])
+        assert moved == (eta > 0), name
 
 
 def test_touch_inhibits_femur_extension_only():

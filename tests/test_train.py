@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -147,12 +148,15 @@ def test_cli_impossible_value(tmp_path):
     assert result.exit_code == 2 and "--duration" in result.output
 
 
+def help_rows(args):
+    """Names in the first column of the help's command table (a word elsewhere in the text does not count)."""
+    commands = runner.invoke(app, args).output.split("Commands", 1)[1]
+    return set(re.findall(r"^(?:│ |  )([a-z][a-z-]*)\s{2,}\S", commands, re.MULTILINE))  # rich or plain click
+
+
 def test_cli_help_lists_commands():
-    result = runner.invoke(app, ["--help"])
-    for cmd in ("train", "evaluate", "plot", "reproduce", "bench"):
-        assert cmd in result.output
-    result = runner.invoke(app, ["evaluate", "--help"])
-    assert "phase-shift" in result.output and "sensory-cut" in result.output
+    assert help_rows(["--help"]) == {"train", "evaluate", "plot", "reproduce", "bench"}
+    assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "compare"}
 
 
 def test_killed_run_keeps_a_readable_log(tmp_path):

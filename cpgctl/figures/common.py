@@ -106,11 +106,6 @@ def read(path: Path, names: list[str], rows: slice | np.ndarray | None = None, k
     return out
 
 
-def has_dataset(path: Path, name: str) -> bool:
-    with open_log(path) as f:
-        return name in f
-
-
 def n_rows(path: Path, name: str = "time") -> int:
     with open_log(path) as f:
         if name not in f:
@@ -123,10 +118,6 @@ def run_config(attrs: dict) -> dict:
     if "config" not in attrs:
         raise LogError("log has no 'config' attribute")
     return json.loads(attrs["config"])
-
-
-def dt_of(attrs: dict) -> float:
-    return float(attrs.get("dt", 0.01))
 
 
 def rows_between(t0: float, t1: float, dt: float, total: int) -> slice:

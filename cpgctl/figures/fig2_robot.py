@@ -14,12 +14,11 @@ import mujoco
 import numpy as np
 from matplotlib.patches import FancyArrowPatch, Polygon
 
-from cpgctl import metrics
 from cpgctl.config import LEGS, load
 from cpgctl.figures import render
 from cpgctl.log import LogError
 from cpgctl.figures.common import (
-    Run, as_runs, has_dataset, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
+    Run, as_runs, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
 )
 
 _POSITION = {1: "front left", 2: "front right", 3: "hind left", 4: "hind right", 5: "middle left", 6: "middle right"}
@@ -35,7 +34,7 @@ def model_geometry(model: mujoco.MjModel, p_rest_deg: tuple[float, float], tibia
     poser = render.Poser(model)
     q = np.radians(np.repeat(p_rest_deg, 6))
     data = mujoco.MjData(model)
-    data.qpos[:] = poser.qpos(np.zeros(3), 0.0, q, np.radians(tibia_deg))
+    data.qpos[:] = poser.qpos(np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]), q, np.radians(tibia_deg))
     mujoco.mj_forward(model, data)
     jid = lambda n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n)  # noqa: E731
     gid = lambda n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
@@ -130,49 +129,36 @@ def _robot_of(attrs: dict | None):
 
 
 def trajectory(run: Run, kind: str = "train") -> dict:
-    """What rendering needs of a log: base_pos (T, 3) m, q (T, 12) rad, time (T,) s, yaw (T,) rad, attrs.
-
-    The heading is the yaw of the logged torso orientation (``robot/quat``), or of an older log's
-    ``robot/yaw`` (degrees), else the direction of travel over one gait cycle (``render.headings``);
-    ``yaw_source`` says which.
-    """
-    path = run.logs[kind]
-    logged_yaw = has_dataset(path, "robot/yaw")
-    logged_quat = has_dataset(path, "robot/quat")
-    data = read(path, ["time", "robot/base_pos", "robot/q"] + (["robot/yaw"] if logged_yaw else [])
-                + (["robot/quat"] if logged_quat else []))
+    """What rendering needs of a log: time (T,) s, base_pos (T, 3) m, quat (T, 4) (w, x, y, z),
+    q (T, 12) rad, the tibia's stance angle (rad), dt (s) and the attrs."""
+    data = read(run.logs[kind], ["time", "robot/base_pos", "robot/quat", "robot/q"])
     attrs = data["attrs"]
     cfg = run_config(attrs)
-    dt = float(attrs.get("dt", 0.01))
-    if logged_quat:
-        yaw = np.radians(metrics.yaw_deg(data["robot/quat"]))
-    elif logged_yaw:  # logs of cpgctl before robot/quat
-        yaw = np.radians(data["robot/yaw"].astype(float))
-    else:
-        yaw = render.headings(data["robot/base_pos"], dt, cfg["gait"]["period"])
-    return {"time": data["time"], "base_pos": data["robot/base_pos"], "q": data["robot/q"], "yaw": yaw,
-            "yaw_source": "logged" if logged_yaw or logged_quat else "travel", "attrs": attrs, "dt": dt,
-            "quat": data["robot/quat"].astype(float) if logged_quat else None,
-            "tibia": np.radians(cfg["robot"]["tibia_stance"])}
+    return {"time": data["time"], "base_pos": data["robot/base_pos"], "quat": data["robot/quat"].astype(float),
+            "q": data["robot/q"], "tibia": np.radians(cfg["robot"]["tibia_stance"]), "dt": float(attrs.get("dt", 0.01)),
+            "attrs": attrs}
 
 
 def _finite_rows(tr: dict) -> np.ndarray:
-    """(T,) rows whose torso position, joint angles and heading are finite (a diverged log ends in NaN)."""
-    return np.isfinite(tr["base_pos"]).all(axis=1) & np.isfinite(tr["q"]).all(axis=1) & np.isfinite(tr["yaw"])
+    """(T,) rows whose torso pose and joint angles are finite (a diverged log ends in NaN)."""
+    return np.isfinite(tr["base_pos"]).all(axis=1) & np.isfinite(tr["quat"]).all(axis=1) & np.isfinite(tr["q"]).all(axis=1)
+
+
+def _frames(tr: dict, rows: np.ndarray, **options) -> list[np.ndarray]:
+    model = render.model_from_attrs(tr["attrs"])
+    return render.render_log_frames(model, tr["base_pos"], tr["quat"], tr["q"], rows=rows, tibia=tr["tibia"],
+                                    dt=tr["dt"], **options)
 
 
 def frame_image(run: Run, kind: str = "train", row: int = -1, width: int = 800,
-                height: int = 600) -> tuple[np.ndarray, float, str]:
-    """Rendered frame of one logged row (default the last), its time (s) and where its heading came from."""
+                height: int = 600) -> tuple[np.ndarray, float]:
+    """Rendered frame of one logged row (default the last, else the last finite one before it) and its time (s)."""
     tr = trajectory(run, kind)
     ok = np.flatnonzero(_finite_rows(tr))
     if not len(ok):
         raise LogError(f"{run.logs[kind]}: no finite robot pose to render")
     row = int(ok[ok <= row % len(tr["time"])][-1]) if (ok <= row % len(tr["time"])).any() else int(ok[0])
-    model = render.model_from_attrs(tr["attrs"])
-    img = render.render_log_frames(model, tr["base_pos"], tr["q"], tr["tibia"], tr["yaw"], np.array([row]),
-                                   tr["dt"], width, height, quat=tr["quat"])[0]
-    return img, float(tr["time"][row]), "quat" if tr["quat"] is not None else tr["yaw_source"]
+    return _frames(tr, np.array([row]), width=width, height=height)[0], float(tr["time"][row])
 
 
 def write_walk_video(run: Run, path: Path, seconds: float = 8.0, width: int = 640, height: int = 480) -> Path:
@@ -186,9 +172,7 @@ def write_walk_video(run: Run, path: Path, seconds: float = 8.0, width: int = 64
     rows = rows[_finite_rows(tr)[rows]]
     if not len(rows):
         raise LogError(f"{run.logs['train']}: no finite robot pose to render")
-    model = render.model_from_attrs(tr["attrs"])
-    frames = render.render_log_frames(model, tr["base_pos"], tr["q"], tr["tibia"], tr["yaw"], rows, tr["dt"],
-                                      width, height, shadows=False, quat=tr["quat"])
+    frames = _frames(tr, rows, width=width, height=height, shadows=False)
     return render.write_video(path, frames, fps=int(round(1.0 / (every * tr["dt"]))))
 
 
@@ -219,13 +203,7 @@ def figure_2(dirs):
         f"SPEC 1. "
     )
     if source:
-        img, t, yaw_source = frame_image(source)
-        heading = {
-            "quat": "the torso has its logged orientation (robot/quat)",
-            "logged": "the torso's roll and pitch are not logged, so it is drawn upright; its heading is the "
-                      "logged torso yaw (robot/yaw)",
-        }.get(yaw_source, "the torso's roll and pitch are not logged, so it is drawn upright; its heading is the "
-                          "direction of travel over one gait cycle (the log holds no yaw)")
+        img, t = frame_image(source)
         plot_frame(axes[2], img, f"{attrs.get('gait', '')} training, t = {t:.1f} s")
         panel(axes[2], "c")
         caption += (
@@ -233,7 +211,7 @@ def figure_2(dirs):
             f"t = {t:.1f} s{status_note(attrs)} ({attrs.get('gait', '?')} gait, {attrs.get('architecture', '?')} "
             f"architecture), on a flat floor; red: the torso's path over the previous {render.TRAIL_SECONDS:g} s. "
             f"The pose is rebuilt from the log (torso position, measured coxa and femur angles, tibia at its "
-            f"stance angle); {heading}."
+            f"stance angle); the torso has its logged orientation (robot/quat)."
         )
     else:
         caption += "(c) is not drawn: no training log (train.h5) among the run folders."

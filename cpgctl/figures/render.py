@@ -1,12 +1,8 @@
 """MuJoCo offscreen rendering of the hexapod from a log (Fig. 2c, ``--video``).
 
 The logs do not hold the full qpos, so a pose is rebuilt from what they do hold: the torso
-position ``robot/base_pos`` (m), the measured coxa and femur angles ``robot/q`` (rad), the tibia
-at the robot config's stance angle, and the torso orientation ``robot/quat`` where the log has it.
-A log with ``robot/quat`` gives the torso its full orientation; an older one without it is drawn
-upright (roll and pitch unknown). A log without yaw gets its heading
-from the direction of travel of the torso over one gait cycle around the frame (``headings``,
-held while the torso barely moves). Rendering uses
+position ``robot/base_pos`` (m) and orientation ``robot/quat`` (w, x, y, z), the measured coxa and
+femur angles ``robot/q`` (rad), and the tibia at the robot config's stance angle. Rendering uses
 the headless backend that ``cpgctl/__init__.py`` selects (MUJOCO_GL=egl) before mujoco loads.
 """
 
@@ -19,6 +15,7 @@ import mujoco
 import numpy as np
 
 from cpgctl.config import LEGS
+from cpgctl.metrics import yaw_deg
 
 #: Frames per second of ``walk.mp4``; log rows are sampled every 1 / (fps * dt) steps.
 VIDEO_FPS = 25
@@ -26,8 +23,6 @@ TRAIL_SECONDS = 20.0
 """Length of the torso path drawn on the floor behind the robot, seconds."""
 TRAIL_SEGMENTS = 80
 """At most this many capsules draw the path (each costs render time)."""
-MIN_TRAVEL = 0.005
-"""m: below this travel over one cycle the heading is held (the direction of a standing robot is noise)."""
 
 
 def model_from_attrs(attrs: dict) -> mujoco.MjModel:
@@ -56,43 +51,16 @@ class Poser:
         torso = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "torso")
         self._root = int(model.jnt_qposadr[model.body_jntadr[torso]])
 
-    def qpos(self, base_pos: np.ndarray, yaw: float, q: np.ndarray, tibia: float,
-             quat: np.ndarray | None = None) -> np.ndarray:
-        """qpos for torso at ``base_pos`` (3,) m with orientation ``quat`` (w, x, y, z), or upright with
-        heading ``yaw`` rad where no quaternion is given; joints ``q`` (12,) rad in the order
-        coxa(1..6), femur(1..6), every tibia at ``tibia`` rad."""
+    def qpos(self, base_pos: np.ndarray, quat: np.ndarray, q: np.ndarray, tibia: float) -> np.ndarray:
+        """qpos for torso at ``base_pos`` (3,) m with orientation ``quat`` (w, x, y, z); joints ``q``
+        (12,) rad in the order coxa(1..6), femur(1..6), every tibia at ``tibia`` rad."""
         qpos = self.model.qpos0.copy()
         r = self._root
         qpos[r : r + 3] = base_pos
-        if quat is not None:
-            qpos[r + 3 : r + 7] = np.asarray(quat, float) / np.linalg.norm(quat)
-        else:
-            qpos[r + 3 : r + 7] = (np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2))
+        qpos[r + 3 : r + 7] = np.asarray(quat, float) / np.linalg.norm(quat)
         qpos[self._q_adr] = q
         qpos[self._tibia_adr] = tibia
         return qpos
-
-
-def headings(base_pos: np.ndarray, dt: float, window: float, start_yaw: float = 0.0) -> np.ndarray:
-    """Heading (rad, (T,)) from the direction of travel of the torso over ``window`` s around each row.
-
-    base_pos: (T, 3) m. Where the torso travels less than MIN_TRAVEL over the window the last
-    heading is held (``start_yaw`` before any travel: the torso starts facing +x).
-    """
-    xy = np.asarray(base_pos, float)[:, :2]
-    n = len(xy)
-    h = max(1, int(round(window / dt / 2)))
-    lo, hi = np.clip(np.arange(n) - h, 0, n - 1), np.clip(np.arange(n) + h, 0, n - 1)
-    step = xy[hi] - xy[lo]
-    moving = np.linalg.norm(step, axis=1) >= MIN_TRAVEL
-    yaw = np.full(n, np.nan)
-    yaw[moving] = np.arctan2(step[moving, 1], step[moving, 0])
-    out = np.empty(n)
-    last = start_yaw
-    for i in range(n):  # forward fill of the held heading
-        last = yaw[i] if moving[i] else last
-        out[i] = last
-    return np.unwrap(out)
 
 
 class FrameRenderer:
@@ -147,11 +115,12 @@ class FrameRenderer:
         self.renderer.close()
 
 
-def render_log_frames(model: mujoco.MjModel, base_pos: np.ndarray, q: np.ndarray, tibia: float, yaw: np.ndarray,
-                      rows: np.ndarray, dt: float, width: int = 800, height: int = 600,
+def render_log_frames(model: mujoco.MjModel, base_pos: np.ndarray, quat: np.ndarray, q: np.ndarray, *,
+                      rows: np.ndarray, tibia: float, dt: float, width: int = 800, height: int = 600,
                       azimuth: float | None = None, trail_seconds: float = TRAIL_SECONDS,
-                      shadows: bool = True, quat: np.ndarray | None = None) -> list[np.ndarray]:
-    """Frames of the logged rows ``rows`` (indices into base_pos (T, 3), q (T, 12), yaw (T,)).
+                      shadows: bool = True) -> list[np.ndarray]:
+    """Frames of the logged rows ``rows`` (indices into base_pos (T, 3) m, quat (T, 4), q (T, 12) rad);
+    tibia in rad, dt the log's step (s).
 
     ``azimuth`` None: the camera looks at the robot's front-left side (heading of the first frame
     + 210 deg) and keeps that direction, so that turning shows.
@@ -159,11 +128,11 @@ def render_log_frames(model: mujoco.MjModel, base_pos: np.ndarray, q: np.ndarray
     poser = Poser(model)
     fr = FrameRenderer(model, width, height, shadows)
     try:
-        az = np.degrees(yaw[rows[0]]) + 210.0 if azimuth is None else azimuth
+        az = float(yaw_deg(quat[rows[0]])) + 210.0 if azimuth is None else azimuth
         n_trail = int(round(trail_seconds / dt))
         frames = []
         for r in rows:
-            qpos = poser.qpos(base_pos[r], yaw[r], q[r], tibia, None if quat is None else quat[r])
+            qpos = poser.qpos(base_pos[r], quat[r], q[r], tibia)
             trail = base_pos[max(0, r - n_trail) : r + 1]
             frames.append(fr.render(qpos, base_pos[r], az, trail))
         return frames
