@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 LEGS = (1, 2, 3, 4, 5, 6)
 SENSOR_KINDS = ("touch", "desc", "back")
 SCENARIO_KINDS = ("phase-shift", "sensory-cut")
+ARCHITECTURES = ("self-sense", "circ-sense", "proposed")  # the shipped ones, in the paper's order (Fig. 7, 8 a-c)
 JOINT_KINDS = ("coxa", "femur")
 
 

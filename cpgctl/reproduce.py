@@ -23,23 +23,23 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import metrics
+from cpgctl import config, metrics
 from cpgctl.config import SCENARIO_KINDS, load, load_run
 from cpgctl.log import load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
+from cpgctl.routing import BACK1
 from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary
 from cpgctl.train import RunExists
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
-ARCHITECTURES = ["proposed", "self-sense", "circ-sense"]
+ARCHITECTURES = ("proposed", *(a for a in config.ARCHITECTURES if a != "proposed"))  # the report lists it first
 SCENARIOS = list(SCENARIO_KINDS)  # the paper's protocol (SPEC 7), 150 s
 #: Beyond the paper: the same scenarios over 600 s, with the front legs lagging (-long) or leading (-lead).
 EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
 ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all
 #: Fig. 4 / Sec. VI: the coxa weights of back(1) bind to this many limit-cycle segments.
 PAPER_SEGMENTS = {"tripod": 2, "caterpillar": 3, "ripple": 6}
-BACK1 = 12  # sensor index of back(1)
 
 
 def folder_of(out: Path, gait: str, arch: str, seed: int) -> Path:

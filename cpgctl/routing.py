@@ -18,6 +18,10 @@ def sensor_index(kind: str, leg: int) -> int:
     return SENSOR_KINDS.index(kind) * 6 + leg - 1
 
 
+BACK1 = sensor_index("back", 1)
+"""back(1): the sensor whose coxa weights Fig. 4 and Sec. VI discuss (binding segments, similarity)."""
+
+
 def joint_index(kind: str, leg: int) -> int:
     """Index j of joint kind(leg) in the order coxa(1..6), femur(1..6)."""
     return ("coxa", "femur").index(kind) * 6 + leg - 1

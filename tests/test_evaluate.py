@@ -169,7 +169,7 @@ def test_no_overwrite_without_force(phase_shift, run_dir):
         evaluate(run_dir, "phase-shift", **SCEN)
     runner = CliRunner()
     res = runner.invoke(app, ["evaluate", "phase-shift", "--run", str(run_dir), "--t-shift", "2", "--duration", "5"])
-    assert res.exit_code != 0
+    assert res.exit_code == 2  # a user mistake, not a crash (exit 1)
     assert "--force" in res.output and "Traceback" not in res.output
 
 
@@ -178,7 +178,7 @@ def test_missing_train_log_cli(tmp_path):
     empty = tmp_path / "empty"
     empty.mkdir()
     res = runner.invoke(app, ["evaluate", "phase-shift", "--run", str(empty)])
-    assert res.exit_code != 0
+    assert res.exit_code == 2  # a user mistake, not a crash (exit 1)
     lines = [line for line in res.output.splitlines() if line.strip()]
     assert len(lines) == 1 and "train.h5" in lines[0]
     assert "Traceback" not in res.output

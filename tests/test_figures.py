@@ -9,7 +9,7 @@ import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
-from cpgctl.config import ConfigError, RobotConfig, joint_names, load, load_run
+from cpgctl.config import ARCHITECTURES, ConfigError, RobotConfig, joint_names, load, load_run
 from cpgctl.figures import FIGURES, draw
 from cpgctl.figures import common
 from cpgctl.figures.fig1_architecture import plot_architecture, plot_target_pattern
@@ -109,7 +109,7 @@ def synthetic(tmp_path_factory, mjcf):
     """results/{tripod-<arch>, ripple-proposed}: train logs; the tripod folders also scenario logs."""
     root = tmp_path_factory.mktemp("results")
     dirs = []
-    for arch in ("self-sense", "circ-sense", "proposed"):
+    for arch in ARCHITECTURES:
         d = root / f"tripod-{arch}"
         d.mkdir()
         write_train_log(d / "train.h5", "tripod", arch, mjcf, seed=len(dirs))
@@ -237,7 +237,7 @@ def test_fig8_picks_each_architecture(synthetic):
     root, dirs = synthetic
     (path,) = draw(dirs, figures=["8"])
     caption = path.with_suffix(".txt").read_text()
-    for arch in ("self-sense", "circ-sense", "proposed"):
+    for arch in ARCHITECTURES:
         assert f"phase-shift {arch}" in caption and f"sensory-cut {arch}" in caption
 
 
@@ -312,6 +312,7 @@ def test_diverged_log_still_draws(tmp_path, mjcf):
 
 
 # --------------------------------------------------------------------------- a real run
+@pytest.mark.slow
 def test_real_short_run(tmp_path):
     from cpgctl.evaluate import evaluate
     from cpgctl.train import train

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cpgctl.config import load, load_run
+from cpgctl.config import ARCHITECTURES, load, load_run
 from cpgctl.controller import PhaseController
 from cpgctl.matsuoka import matsuoka_derivative
 from cpgctl.modulation import Modulation
@@ -153,7 +153,7 @@ def reference_step(ctrl, x, d_e, d_f, eta):
                 y_sens=y_sens, y_mot=y_mot, m_sens=m_sens, m_e=m_e, m_f=m_f, p=p)
 
 
-@pytest.mark.parametrize("arch", ["proposed", "self-sense", "circ-sense"])
+@pytest.mark.parametrize("arch", ARCHITECTURES)
 def test_vectorised_step_equals_reference_loop(arch):
     run = load_run(architecture=arch)
     ctrl = PhaseController.from_run(run, seed=4)

@@ -4,6 +4,8 @@ import pytest
 
 from cpgctl.reproduce import PAPER_SEGMENTS, reproduce
 
+pytestmark = pytest.mark.slow  # every test here trains and evaluates all runs (about a minute)
+
 TRAIN_S, EVAL_S = 6.0, 10.0
 
 

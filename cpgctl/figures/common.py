@@ -34,8 +34,6 @@ FLEX = "tab:green"
 LEG_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink")
 #: One colour per architecture (Fig. 8).
 ARCH_COLOURS = {"self-sense": "tab:orange", "circ-sense": "tab:purple", "proposed": "tab:blue"}
-#: The paper's order of the architectures (Fig. 7, Fig. 8).
-ARCHITECTURES = ("self-sense", "circ-sense", "proposed")
 #: The paper's order of the gaits (Fig. 3, Fig. 4).
 GAITS = ("tripod", "caterpillar", "ripple")
 

@@ -21,12 +21,12 @@ from cpgctl.figures.common import (
 )
 from cpgctl.log import LogError, open_log
 from cpgctl.matsuoka import uv
-from cpgctl.routing import sensor_index
+from cpgctl.routing import BACK1
 from cpgctl.targets import gait_events
 
-BINDING_SENSOR = sensor_index("back", 1)
+BINDING_SENSOR = BACK1
 """Sensory CPG of the UV panels: back(1) (the paper's Fig. 4 caption)."""
-SIMILARITY_SENSOR = sensor_index("back", 1)
+SIMILARITY_SENSOR = BACK1
 """Sensor i of the similarity matrices: back(1), as the UV panels and the report's Fig. 4 claims (the
 paper's Fig. 4 caption says back(1), its Sec. VI text back(2))."""
 BOUND_JOINTS = list(range(6))

@@ -14,7 +14,8 @@ import numpy as np
 from matplotlib.patches import Circle, FancyArrowPatch
 
 from cpgctl.config import LEGS, joint_names, load
-from cpgctl.figures.common import ARCHITECTURES, new_figure, panel, set_caption, styled
+from cpgctl.config import ARCHITECTURES
+from cpgctl.figures.common import new_figure, panel, set_caption, styled
 from cpgctl.routing import joint_index, leg_sensors, routing_matrix, unbound_joints
 
 #: Node positions, page coordinates, front up (SPEC 1: 1 FL, 2 FR, 3 HL, 4 HR, 5 ML, 6 MR).

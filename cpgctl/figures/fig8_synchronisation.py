@@ -15,9 +15,9 @@ import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from cpgctl import metrics
-from cpgctl.config import SCENARIO_KINDS, joint_names
+from cpgctl.config import ARCHITECTURES, SCENARIO_KINDS, joint_names
 from cpgctl.figures.common import (
-    ARCH_COLOURS, ARCHITECTURES, Run, as_runs, n_rows, new_figure, panel, read, rows_between, set_caption,
+    ARCH_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, rows_between, set_caption,
     status_note, styled,
 )
 from cpgctl.log import LogError

@@ -12,7 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from cpgctl import metrics
-from cpgctl.figures.common import ARCH_COLOURS, ARCHITECTURES, as_runs, new_figure, panel, read, set_caption, styled
+from cpgctl.config import ARCHITECTURES
+from cpgctl.figures.common import ARCH_COLOURS, as_runs, new_figure, panel, read, set_caption, styled
 from cpgctl.figures.fig8_synchronisation import FINAL_WINDOW, plot_error
 from cpgctl.log import LogError
 
