@@ -406,3 +406,18 @@ def test_train_summary_of_a_hand_made_log_round_trips_json():
     flat = json.loads(s.to_json())
     assert flat["overlap_extensor_min"] == pytest.approx(0.5) and flat["net_speed"] == pytest.approx(0.1)
     assert TrainSummary.from_json(s.to_json()) == s
+
+
+# --------------------------------------------------------------------------- the report's rows
+def test_claims_over_seeds_and_their_table():
+    from cpgctl.reproduce import Claim, aggregate, claims_table
+
+    seeds = [[Claim("walks", "walks", 8.0, "cm/s", True), Claim("poor", "poor", 2.0, "cm/s", None)],
+             [Claim("walks", "walks", 4.0, "cm/s", False), Claim("poor", "poor", 3.0, "cm/s", None)]]
+    walks, poor = aggregate(seeds)
+    assert (walks.mean, walks.std, walks.rate) == (6.0, 2.0, "1/2")
+    assert poor.rate is None and walks.first == seeds[0][0]
+    assert claims_table([walks, poor], 2)[2:] == ["| walks | walks | 6 ± 2 cm/s | 1/2 |",
+                                                  "| poor | poor | 2.5 ± 0.5 cm/s | n/a |"]
+    assert claims_table(aggregate(seeds[1:]), 1)[2:] == ["| walks | walks | 4 cm/s | **no** |",
+                                                         "| poor | poor | 3 cm/s | n/a |"]
