@@ -141,7 +141,7 @@ def trajectory(run: Run, kind: str = "train") -> dict:
 
 def _finite_rows(tr: dict) -> np.ndarray:
     """(T,) rows whose torso pose and joint angles are finite (a diverged log ends in NaN)."""
-    return np.isfinite(tr["base_pos"]).all(axis=1) & np.isfinite(tr["quat"]).all(axis=1) & np.isfinite(tr["q"]).all(axis=1)
+    return np.all([np.isfinite(tr[k]).all(axis=1) for k in ("base_pos", "quat", "q")], axis=0)
 
 
 def _frames(tr: dict, rows: np.ndarray, **options) -> list[np.ndarray]:
