@@ -4,21 +4,36 @@ A config is referred to either by a shipped name (``tripod``), found in
 ``configs/<kind>/<name>.yaml``, or by a path to a YAML file. Every model rejects unknown keys and
 out-of-range values; :func:`load` turns a validation failure into :class:`ConfigError`, whose
 message is one line naming the file, the field and what is allowed.
+
+Every number is finite and inside a stated range, booleans are not numbers (``strict``), every
+``name`` is an identifier (it becomes part of a file or folder name), a YAML file is UTF-8 with
+no duplicate key. The shipped configs are the package data of ``cpgctl.configs`` (the top-level
+``configs/`` folder, see pyproject.toml).
 """
 
 from __future__ import annotations
 
+import importlib.resources
 import json
+import re
+from collections.abc import Hashable
 from pathlib import Path
 from typing import Annotated, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator,
+)
 
 LEGS = (1, 2, 3, 4, 5, 6)
 SENSOR_KINDS = ("touch", "desc", "back")
 SCENARIO_KINDS = ("phase-shift", "sensory-cut")
 JOINT_KINDS = ("coxa", "femur")
+RESERVED_NAMES = ("train", "reference")
+"""Logs of a run folder that are not scenarios (train.h5, reference.h5): no scenario may be named so."""
+MAX_DURATION = 1e5
+"""Longest training or scenario, seconds (10^7 network steps at dt = 0.01)."""
+MAX_SEED = 2**32 - 1
 
 
 class ConfigError(ValueError):
@@ -26,55 +41,108 @@ class ConfigError(ValueError):
 
 
 def _config_root() -> Path:
-    here = Path(__file__).resolve().parent
-    for root in (here.parent / "configs", here / "configs"):
-        if root.is_dir():
-            return root
-    raise ConfigError(f"no configs/ folder found beside {here}")
+    try:
+        return Path(str(importlib.resources.files("cpgctl.configs")))
+    except ModuleNotFoundError:  # an editable install made before cpgctl.configs existed
+        raise ConfigError("the shipped configs (package cpgctl.configs) are not installed; run scripts/setup.sh again") from None
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
-Positive = Annotated[float, Field(gt=0)]
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+
+
+def _identifier(v: str) -> str:
+    if not _NAME.fullmatch(v) or ".." in v:
+        raise ValueError("must be a name of at most 64 letters, digits, '_', '.', '-', starting with a letter "
+                         f"or digit, without '..' (it names files), got '{v}'")
+    return v
+
+
+def _num(x: float) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def between(lo: float, hi: float, *, above: bool = False, kind: type = float):
+    """A finite number in [lo, hi], or (lo, hi] when ``above``; the message names both bounds.
+
+    Floats accept ints; neither accepts a boolean or a string (the models are strict).
+    """
+
+    def check(v):
+        if not (v > lo if above else v >= lo) or v > hi:
+            raise ValueError(f"must be {'>' if above else '>='} {_num(lo)} and <= {_num(hi)}, got {_num(v)}")
+        return v
+
+    return Annotated[kind, AfterValidator(check)]
+
+
+Name = Annotated[str, AfterValidator(_identifier)]
 Fraction = Annotated[float, Field(ge=0, lt=1)]
+Leg = between(1, 6, kind=int)
+
+
+def _leg_key(v):
+    """JSON (the log's config attribute) writes mapping keys as strings: '1' is leg 1 there."""
+    return int(v) if isinstance(v, str) and v.isdigit() else v
+
+
+LegKey = Annotated[Leg, BeforeValidator(_leg_key)]
+
+
+def _duration(v: float) -> float:
+    if not 0 < v <= MAX_DURATION:
+        raise ValueError(f"must be between one gait period and {MAX_DURATION:g} s, got {v:g}")
+    return v
+
+
+Duration = Annotated[float, AfterValidator(_duration)]
 
 
 # --------------------------------------------------------------------------- network (Sec. V-A)
 class MatsuokaConfig(_Model):
     """Matsuoka oscillator parameters, eq. (7)-(10)."""
 
-    tau: Positive = 0.5
-    gamma: Positive = 0.25
-    alpha: Annotated[float, Field(ge=0)] = 2.5
-    beta: Annotated[float, Field(ge=0)] = 2.5
-    lambda1: float = 0.5
-    lambda2: Annotated[float, Field(ge=0)] = 0.05
+    tau: between(1e-3, 100) = 0.5
+    gamma: between(1e-3, 100) = 0.25
+    alpha: between(0, 100) = 2.5
+    beta: between(0, 100) = 2.5
+    lambda1: between(-100, 100) = 0.5
+    lambda2: between(0, 100) = 0.05
 
 
 class EtaConfig(_Model):
     """Learning-rate schedule eta(t) of eq. (1): constant, or eta0 / (1 + t / tau) (decaying)."""
 
     kind: Literal["constant", "decaying"] = "constant"
-    eta0: Positive = 1.0
-    tau: Positive = 100.0
+    eta0: between(0, 100, above=True) = 1.0
+    tau: between(0, MAX_DURATION, above=True) = 100.0
 
 
 class NetworkConfig(_Model):
     matsuoka: MatsuokaConfig = MatsuokaConfig()
-    eps_sensory: Positive = 12.0
-    eps_motor: Positive = 4.0
-    dt: Annotated[float, Field(gt=0, le=0.05)] = 0.01
-    init_state_scale: Annotated[float, Field(ge=0)] = 0.1
-    init_weight_scale: Annotated[float, Field(ge=0)] = 0.3
+    eps_sensory: between(0, 1000, above=True) = 12.0
+    eps_motor: between(0, 1000, above=True) = 4.0
+    dt: between(1e-4, 0.05) = 0.01
+    init_state_scale: between(0, 10) = 0.1
+    init_weight_scale: between(0, 10) = 0.3
     eta: EtaConfig = EtaConfig()
+
+    @model_validator(mode="after")
+    def _euler_stable(self):
+        fastest = min(self.matsuoka.tau, self.matsuoka.gamma)
+        if fastest < self.dt:
+            raise ValueError(f"matsuoka.tau and matsuoka.gamma must be at least dt ({self.dt:g} s) for the "
+                             f"explicit Euler step, got {fastest:g}")
+        return self
 
 
 class TrainingConfig(_Model):
-    duration: Annotated[float, Field(gt=0)] = 400.0
-    seed: Annotated[int, Field(ge=0)] = 0
-    log_every: Annotated[int, Field(ge=1)] = 10
+    duration: Duration = 400.0
+    seed: between(0, MAX_SEED, kind=int) = 0
+    log_every: between(1, 100_000, kind=int) = 10
 
 
 # --------------------------------------------------------------------------- gait (SPEC 2)
@@ -83,8 +151,8 @@ class EventConfig(_Model):
 
     joint: str
     direction: Literal["e", "f"]
-    start: float
-    end: float
+    start: between(0, 1)
+    end: between(0, 1)
 
     @field_validator("joint")
     @classmethod
@@ -101,10 +169,11 @@ class EventConfig(_Model):
 
 
 class GaitConfig(_Model):
-    name: str
-    period: Positive = 2.23
+    name: Name
+    period: between(0.1, 100) = 2.23
+    """T, seconds; at least 10 network steps (checked with the network in RunConfig)."""
     swing_duration: Annotated[float, Field(gt=0, lt=1)]
-    swing_start: dict[int, Fraction]
+    swing_start: dict[LegKey, Fraction]
     events: list[EventConfig] = []
     """Overrides of the events derived from the swing windows (replace that joint/direction)."""
 
@@ -124,9 +193,9 @@ class ArchitectureConfig(_Model):
     coxa(k) takes ``coxa_sensor`` of leg source[k], femur(k) takes ``femur_sensor`` of leg source[k].
     """
 
-    name: str
+    name: Name
     routing: Literal["all", "single"]
-    source: dict[int, int] = {k: k for k in LEGS}
+    source: dict[LegKey, Leg] = {k: k for k in LEGS}
     coxa_sensor: Literal["touch", "desc", "back"] = "back"
     femur_sensor: Literal["touch", "desc", "back"] = "touch"
 
@@ -140,22 +209,38 @@ class ArchitectureConfig(_Model):
 
 # --------------------------------------------------------------------------- scenario (SPEC 7)
 class ScenarioConfig(_Model):
-    name: str
+    name: Name
+    """The log is DIR/<name>.h5: no '.', and not one of RESERVED_NAMES."""
     kind: Literal["phase-shift", "sensory-cut"]
-    duration: Annotated[float, Field(gt=0)] = 150.0
-    t_shift: Annotated[float, Field(ge=0)] = 44.6
-    delta: Annotated[float, Field(ge=0)] = 0.5575
-    """Phase shift Delta in seconds (default T/4 of the 2.23 s cycle)."""
-    forced_legs: list[int] = [1, 2]
-    cut_legs: list[int] = []
-    error_legs: list[int] = [3, 4, 5, 6]
-    recovery_threshold: Positive = 5.0
+    duration: Duration = 150.0
+    t_shift: between(0, MAX_DURATION) = 44.6
+    delta: between(0, 100) = 0.5575
+    """Phase shift Delta in seconds (default T/4 of the 2.23 s cycle); less than one period (check_scenario)."""
+    forced_legs: list[Leg] = [1, 2]
+    cut_legs: list[Leg] = []
+    error_legs: list[Leg] = [3, 4, 5, 6]
+    recovery_threshold: between(0, 180, above=True) = 5.0
     """Pose error (degrees) below which the controller counts as re-synchronised."""
+
+    @field_validator("name")
+    @classmethod
+    def _log_name(cls, v: str) -> str:
+        if "." in v or v.lower() in RESERVED_NAMES:
+            raise ValueError(f"must not contain '.' nor be one of {', '.join(RESERVED_NAMES)} "
+                             f"(the scenario's log is DIR/<name>.h5), got '{v}'")
+        return v
+
+    @field_validator("forced_legs", "error_legs")
+    @classmethod
+    def _some_legs(cls, v: list[int]) -> list[int]:
+        if not v:
+            raise ValueError("must name at least one leg in 1..6")
+        return v
 
     @field_validator("forced_legs", "cut_legs", "error_legs")
     @classmethod
     def _legs(cls, v: list[int]) -> list[int]:
-        if not set(v) <= set(LEGS) or len(set(v)) != len(v):
+        if len(set(v)) != len(v):
             raise ValueError("must be distinct legs in 1..6")
         return v
 
@@ -163,27 +248,29 @@ class ScenarioConfig(_Model):
     def _shift_inside(self):
         if self.t_shift >= self.duration:
             raise ValueError(f"t_shift ({self.t_shift}) must be before the end of the run (duration {self.duration})")
+        if self.kind == "sensory-cut" and not self.cut_legs:
+            raise ValueError("cut_legs: a sensory-cut scenario must cut at least one leg")
         return self
 
 
 # --------------------------------------------------------------------------- robot (SPEC 1, 5)
 class PerJoint(_Model):
-    coxa: float
-    femur: float
+    coxa: between(-1000, 1000)
+    femur: between(-1000, 1000)
 
 
 class RobotConfig(_Model):
     """The MuJoCo hexapod and the calibration of the phase control modulation (eq. 4-6)."""
 
-    name: str = "phantomx"
+    name: Name = "phantomx"
     mjcf: str = "phantomx.xml"
-    timestep: Annotated[float, Field(gt=0, le=0.01)] = 0.002
-    substeps: Annotated[int, Field(ge=1, le=100)] = 5
+    timestep: between(1e-5, 0.01) = 0.002
+    substeps: between(1, 100, kind=int) = 5
     integrator: Literal["Euler", "RK4", "implicit", "implicitfast"] = "implicitfast"
-    servo_kp: Positive = 15.0
-    servo_kv: Annotated[float, Field(ge=0)] = 0.3
-    servo_force: Positive = 1.5
-    tibia_stance: float = 70.0
+    servo_kp: between(0, 1000, above=True) = 15.0
+    servo_kv: between(0, 100) = 0.3
+    servo_force: between(0, 100, above=True) = 1.5
+    tibia_stance: between(-180, 180) = 70.0
     """Tibia angle held by its own servo, degrees (70: perpendicular to the femur)."""
     p_rest: PerJoint = PerJoint(coxa=0.0, femur=20.0)
     """Resting position of eq. (6) in degrees: the standing pose (femur down), SPEC 5 / 9."""
@@ -191,10 +278,10 @@ class RobotConfig(_Model):
     """G: p advances by G * nu degrees per network step."""
     sigma_e: PerJoint = PerJoint(coxa=1.5, femur=3.0)
     sigma_f: PerJoint = PerJoint(coxa=-1.5, femur=-3.0)
-    theta1: Annotated[float, Field(ge=0)] = 1 / 150
-    theta2: Annotated[float, Field(ge=0)] = 0.03
+    theta1: between(0, 10) = 1 / 150
+    theta2: between(0, 10) = 0.03
     """The paper's 0.008 is recalibrated for the MuJoCo model (configs/robot/phantomx.yaml)."""
-    flip_tilt: Annotated[float, Field(gt=0, le=180)] = 80.0
+    flip_tilt: between(0, 180, above=True) = 80.0
     """A run diverges when the torso tilts more than this many degrees."""
 
     @model_validator(mode="after")
@@ -203,6 +290,8 @@ class RobotConfig(_Model):
             raise ValueError("sigma_e must be positive (extension), SPEC 1")
         if self.sigma_f.coxa >= 0 or self.sigma_f.femur >= 0:
             raise ValueError("sigma_f must be negative (flexion), SPEC 1")
+        if not all(-180 <= a <= 180 for a in (self.p_rest.coxa, self.p_rest.femur)):
+            raise ValueError("p_rest must be joint angles in -180..180 degrees")
         return self
 
 
@@ -215,6 +304,19 @@ class RunConfig(_Model):
     robot: RobotConfig = RobotConfig()
     network: NetworkConfig = NetworkConfig()
     training: TrainingConfig = TrainingConfig()
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        dt, period, duration = self.network.dt, self.gait.period, self.training.duration
+        if period < 10 * dt - 1e-12:
+            raise ValueError(f"gait.period: must be at least 10 network steps (10 dt = {10 * dt:g} s), got {period:g}")
+        if abs(self.robot.timestep * self.robot.substeps - dt) > 1e-9:
+            raise ValueError(f"robot.timestep x robot.substeps ({self.robot.timestep:g} s x {self.robot.substeps}) "
+                             f"must equal network.dt ({dt:g} s)")
+        if duration < period:
+            raise ValueError(f"training.duration: must be between one gait period ({period:g} s) and "
+                             f"{MAX_DURATION:g} s, got {duration:g}")
+        return self
 
     def to_json(self) -> str:
         return json.dumps(self.model_dump(mode="json"), sort_keys=True)
@@ -256,21 +358,29 @@ def resolve_path(kind: str, name_or_path: str | Path) -> Path:
     path = Path(text)
     if path.suffix in (".yaml", ".yml") or path.exists():
         if not path.is_file():
-            raise ConfigError(f"{path}: no such {kind} file")
+            what = "not a regular file" if path.exists() else "no such file"
+            raise ConfigError(f"{path}: {what} (a {kind} is a shipped name or a YAML file)")
         return path
     shipped_path = _config_root() / kind / f"{text}.yaml"
-    if not shipped_path.is_file():
+    if not _NAME.fullmatch(text) or not shipped_path.is_file():
         raise ConfigError(f"{kind} '{text}': not a file and not a shipped {kind} (one of: {', '.join(shipped(kind))})")
     return shipped_path
 
 
+def _message(error: dict) -> str:
+    msg = error["msg"].removeprefix("Value error, ")
+    if error["type"] == "extra_forbidden":
+        return "unknown key"
+    value = error.get("input")
+    if isinstance(value, (bool, int, float, str)) and "got" not in msg:
+        msg += f" (got {value!r})"
+    return msg
+
+
 def _field_message(err: ValidationError) -> str:
     first = err.errors()[0]
-    loc = ".".join(str(p) for p in first["loc"]) or "(top level)"
-    msg = first["msg"].removeprefix("Value error, ")
-    if first["type"] == "extra_forbidden":
-        msg = "unknown key"
-    return f"{loc}: {msg}"
+    loc = ".".join(str(p) for p in first["loc"])
+    return f"{loc}: {_message(first)}" if loc else _message(first)
 
 
 def validate(kind: str, data: dict, source: str) -> _Model:
@@ -281,13 +391,41 @@ def validate(kind: str, data: dict, source: str) -> _Model:
         raise ConfigError(f"{source}: {_field_message(err)}") from None
 
 
+class _Loader(yaml.SafeLoader):
+    """YAML that refuses a duplicate key and reads 1e-3 as a number (YAML 1.2), not as a string."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if not isinstance(key, Hashable):
+                continue  # SafeLoader reports an unhashable key itself
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"), list("-+0123456789"))
+
+
 def read_yaml(path: Path) -> dict:
+    """A YAML file as a mapping; ConfigError (one line) for a file that is not UTF-8 YAML of a mapping."""
     try:
-        data = yaml.safe_load(path.read_text())
+        text = path.read_bytes().decode("utf-8")
+        data = yaml.load(text, Loader=_Loader)
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a UTF-8 text file (a config is UTF-8 YAML)") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark else ""
-        raise ConfigError(f"{path}: not valid YAML{where}") from None
+        problem = getattr(err, "problem", None)
+        detail = f": {' '.join(problem.split())}" if problem else ""
+        raise ConfigError(f"{path}: not valid YAML{where}{detail}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: not valid YAML (nested too deeply)") from None
     except OSError as err:
         raise ConfigError(f"{path}: cannot read ({err.strerror})") from None
     if data is None:
@@ -303,35 +441,72 @@ def load(kind: str, name_or_path: str | Path):
     return validate(kind, read_yaml(path), str(path))
 
 
+RUN_DEFAULTS = {"gait": "tripod", "architecture": "proposed", "robot": "phantomx", "network": "paper", "training": "paper"}
+"""The shipped parts a run takes when neither an option nor the run file names one."""
+
+
+def _option(loc: list[str], options: dict) -> str | None:
+    """The command-line option (``--duration``) that set the field at ``loc``, if one did."""
+    if len(loc) >= 2 and loc[0] == "training" and loc[1] in options:
+        return "--" + loc[1].replace("_", "-")
+    return None
+
+
 def load_run(
-    gait: str | Path = "tripod",
-    architecture: str | Path = "proposed",
-    robot: str | Path = "phantomx",
-    network: str | Path = "paper",
-    training: str | Path = "paper",
+    gait: str | Path | None = None,
+    architecture: str | Path | None = None,
+    robot: str | Path | None = None,
+    network: str | Path | None = None,
+    training: str | Path | None = None,
     config: str | Path | None = None,
     **training_overrides,
 ) -> RunConfig:
     """Resolve a run: each part by name or path; a run file (``config``) may name or inline any part.
 
-    ``training_overrides`` (seed, duration, log_every) replace training values when not None.
+    Precedence: an argument that is not None (a command-line option) beats the run file, which beats
+    RUN_DEFAULTS. ``training_overrides`` (seed, duration, log_every) replace training values when
+    not None, whatever the run file says.
     """
-    parts: dict[str, object] = {
-        "gait": gait, "architecture": architecture, "robot": robot, "network": network, "training": training,
-    }
+    given = {"gait": gait, "architecture": architecture, "robot": robot, "network": network, "training": training}
+    parts: dict[str, object] = dict(RUN_DEFAULTS)
+    source = "run config"
     if config is not None:
         path = resolve_path("run", config)
+        source = str(path)
         data = read_yaml(path)
         unknown = set(data) - set(parts)
         if unknown:
-            raise ConfigError(f"{path}: {sorted(unknown)[0]}: unknown key (allowed: {', '.join(parts)})")
+            raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: {', '.join(parts)})")
         for key, value in data.items():
             if isinstance(value, dict):
                 validate(key, value, f"{path} [{key}]")
+            elif not isinstance(value, str):
+                raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
             parts[key] = value
+    parts.update({k: v for k, v in given.items() if v is not None})
     resolved = {}
     for key, value in parts.items():
         resolved[key] = value if isinstance(value, dict) else load(key, value).model_dump()
     overrides = {k: v for k, v in training_overrides.items() if v is not None}
     resolved["training"] = {**resolved["training"], **overrides}
-    return validate("run", resolved, "run config")
+    try:
+        return RunConfig.model_validate(resolved)
+    except ValidationError as err:
+        first = err.errors()[0]
+        loc = [str(p) for p in first["loc"]] or _message(first).split(":")[0].split(".")
+        option = _option(loc, overrides)
+        detail = _message(first).removeprefix(".".join(loc) + ": ") if option else _field_message(err)
+        raise ConfigError(f"{option or source}: {detail}") from None
+
+
+def check_scenario(scenario: ScenarioConfig, run: RunConfig) -> None:
+    """What a scenario can only be checked against with the trained run: its duration and Delta
+    against the gait period. ConfigError (one line) otherwise."""
+    period = run.gait.period
+    where = f"scenario '{scenario.name}'"
+    if scenario.duration < period:
+        raise ConfigError(f"{where}: duration: must be between one gait period ({period:g} s) and "
+                          f"{MAX_DURATION:g} s, got {scenario.duration:g}")
+    if scenario.delta >= period:
+        raise ConfigError(f"{where}: delta: must be in [0, {period:g}) s, less than one gait period "
+                          f"(a shift by a whole period is none), got {scenario.delta:g}")

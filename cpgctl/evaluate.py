@@ -62,6 +62,7 @@ import pandas as pd
 
 from cpgctl import metrics
 from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
+from cpgctl.config import check_scenario
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
@@ -347,6 +348,7 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
     trained = load_trained(run_dir)
     run = trained.run
+    check_scenario(sc, run)
     path = trained.folder / f"{sc.name}.h5"
     check_free(path, force)
     dt = run.network.dt

@@ -68,7 +68,7 @@ def test_out_of_range_value_is_rejected_with_field(tmp_path):
 
 def test_nested_field_is_named(tmp_path):
     path = write(tmp_path, {"matsuoka": {"tau": -1}})
-    with pytest.raises(ConfigError, match=r"matsuoka\.tau: Input should be greater than 0"):
+    with pytest.raises(ConfigError, match=r"matsuoka\.tau: must be >= 0.001 and <= 100, got -1"):
         load("network", path)
 
 

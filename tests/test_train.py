@@ -138,7 +138,7 @@ def test_cli_unknown_gait_name(tmp_path):
 
 
 def test_cli_existing_result_needs_force(short_run):
-    result = runner.invoke(app, ["train", "--duration", "1", "--seed", "1", "--out", str(short_run.path.parent)])
+    result = runner.invoke(app, ["train", "--duration", "3", "--seed", "1", "--out", str(short_run.path.parent)])
     assert result.exit_code == 2 and "--force" in result.output and "Traceback" not in result.output
 
 
