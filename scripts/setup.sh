@@ -16,5 +16,10 @@ fi
 PY=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip >/dev/null 2>&1 || true
-.venv/bin/python -m pip install -q -e '.[test]' 2>&1 | grep -v -i 'warning' >&2 || true
+# setuptools' build warnings are noise here; a failed install shows everything pip said.
+if ! log=$(.venv/bin/python -m pip install -q -e '.[test]' 2>&1); then
+  echo "$log" >&2
+  echo "setup: pip install failed" >&2
+  exit 1
+fi
 .venv/bin/python -c "import cpgctl, mujoco; print(f'setup: cpgctl {cpgctl.__version__}, mujoco {mujoco.__version__} in .venv')" >&2
