@@ -16,15 +16,33 @@ import typer
 
 app = typer.Typer(
     help="Train and evaluate the CPG-RBF sensory-motor phase controller on a MuJoCo hexapod "
-    "(Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots).",
+    "(Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots). "
+    "A command-line option beats the run file (--config), which beats the shipped defaults.",
     no_args_is_help=True,
-    add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: flags show as flags, not as <bool>
 )
 evaluate_app = typer.Typer(
-    help="Synchronisation experiments (Sec. V-C) on a trained run folder.", no_args_is_help=True
+    help="Synchronisation experiments on a trained run folder: phase shift, sensory cut (Sec V-C).",
+    no_args_is_help=True,
+    rich_markup_mode=None,
 )
 app.add_typer(evaluate_app, name="evaluate")
+
+
+def _version(value: bool) -> None:
+    if value:
+        from cpgctl import __version__
+
+        typer.echo(f"cpgctl {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
+) -> None:
+    """cpgctl: the CPG-RBF phase controller on a MuJoCo hexapod."""
 
 
 def fail(message: str, code: int = 2) -> None:
@@ -77,13 +95,17 @@ class Progress:
 @app.command()
 @user_errors
 def train(
-    gait: str = typer.Option("tripod", help="Gait: tripod, ripple, caterpillar, or a YAML file."),
-    architecture: str = typer.Option("proposed", help="Architecture: proposed, self-sense, circ-sense, or a YAML file."),
-    robot: str = typer.Option("phantomx", help="Robot config name or YAML file."),
-    network: str = typer.Option("paper", help="Network config name or YAML file."),
-    config: Optional[Path] = typer.Option(None, help="A run YAML naming or inlining gait, architecture, robot, network, training."),
-    seed: Optional[int] = typer.Option(None, help="Random seed (default 0)."),
-    duration: Optional[float] = typer.Option(None, help="Simulated seconds (default 400)."),
+    gait: Optional[str] = typer.Option(None, help="Gait: tripod (default), ripple, caterpillar, or a YAML file."),
+    architecture: Optional[str] = typer.Option(
+        None, help="Architecture: proposed (default), self-sense, circ-sense, or a YAML file."),
+    robot: Optional[str] = typer.Option(None, help="Robot config name or YAML file (default phantomx)."),
+    network: Optional[str] = typer.Option(None, help="Network config name or YAML file (default paper)."),
+    config: Optional[Path] = typer.Option(
+        None, help="A run YAML naming or inlining gait, architecture, robot, network, training; "
+        "an option given here beats it."),
+    seed: Optional[int] = typer.Option(None, help="Random seed, 0..2^32-1 (default 0)."),
+    duration: Optional[float] = typer.Option(
+        None, help="Simulated seconds, one gait period to 100000 (default 400)."),
     out: Optional[Path] = typer.Option(None, help="Run folder (default results/<gait>-<architecture>-seed<N>)."),
     force: bool = typer.Option(False, "--force", help="Replace an existing train.h5."),
 ) -> None:
@@ -92,10 +114,6 @@ def train(
     from cpgctl.summary import format_train_summary
     from cpgctl.train import default_folder, train as run_training
 
-    if duration is not None and duration <= 0:
-        fail(f"--duration: must be > 0 seconds, got {duration}")
-    if seed is not None and seed < 0:
-        fail(f"--seed: must be >= 0, got {seed}")
     run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
     folder = out or default_folder(run)
     steps = int(round(run.training.duration / run.network.dt))
@@ -126,9 +144,9 @@ def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift,
 
 _RUN = typer.Option(..., "--run", help="Run folder holding train.h5.")
 _SCEN = typer.Option(None, "--scenario", help="Scenario name or YAML file (default: the shipped one).")
-_DELTA = typer.Option(None, "--delta", help="Phase shift Delta, seconds (default T/4 = 0.5575).")
+_DELTA = typer.Option(None, "--delta", help="Phase shift Delta, seconds, 0 <= Delta < T (default T/4 = 0.5575).")
 _TSHIFT = typer.Option(None, "--t-shift", help="Time of the shift, seconds (default 44.6).")
-_DUR = typer.Option(None, "--duration", help="Run length, seconds (default 150).")
+_DUR = typer.Option(None, "--duration", help="Run length, seconds, one gait period to 100000 (default 150).")
 _FORCE = typer.Option(False, "--force", help="Replace an existing scenario log.")
 
 
@@ -157,9 +175,14 @@ def compare(
     """Table of scenario x architecture: final error and recovery time (printed and saved as CSV)."""
     from cpgctl.evaluate import compare_table
 
+    if csv.is_dir():
+        fail(f"--csv: {csv} is a folder; give a file name such as {csv / 'compare.csv'}")
     table = compare_table(runs)
-    csv.parent.mkdir(parents=True, exist_ok=True)
-    table.to_csv(csv, index=False)
+    try:
+        csv.parent.mkdir(parents=True, exist_ok=True)
+        table.to_csv(csv, index=False)
+    except OSError as err:
+        fail(f"--csv: cannot write {csv} ({err.strerror})")
     typer.echo(table.to_string(index=False))
     typer.echo(f"wrote {csv}")
 
@@ -169,7 +192,7 @@ def compare(
 @user_errors
 def plot(
     dirs: list[Path] = typer.Argument(..., help="Run folder(s); figures comparing runs take several."),
-    figure: list[str] = typer.Option([], "--figure", help="Figure(s) to draw: 1, 2, 3, ... 8 (default all)."),
+    figure: list[str] = typer.Option([], "--figure", help="Figure(s) to draw: 1 to 9 (default all)."),
     fmt: str = typer.Option("png", "--format", help="png, pdf or svg."),
     video: bool = typer.Option(False, "--video", help="Also write an MP4 of the walk."),
 ) -> None:
@@ -193,10 +216,17 @@ def reproduce(
     force: bool = typer.Option(False, "--force", help="Redo work whose result is already there."),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
-    from cpgctl.reproduce import reproduce as run_reproduce
+    from cpgctl.config import SCENARIO_KINDS, check_scenario, load_run
+    from cpgctl.evaluate import resolve_scenario
+    from cpgctl.reproduce import reproduce as run_reproduce, short_t_shift
 
-    if seeds < 1:
-        fail(f"--seeds: must be >= 1, got {seeds}")
+    if not 1 <= seeds <= 1000:
+        fail(f"--seeds: must be between 1 and 1000, got {seeds}")
+    if jobs < 1:
+        fail(f"--jobs: must be >= 1, got {jobs}")
+    run = load_run(duration=duration)  # every option is checked before any work starts
+    for kind in SCENARIO_KINDS:
+        check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
     report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force)
     typer.echo(f"wrote {report}")
 
