@@ -110,3 +110,42 @@ def test_run_config_round_trips_json():
 
     run = load_run(gait="caterpillar", architecture="circ-sense")
     assert RunConfig.from_json(run.to_json()) == run
+
+
+def test_argument_beats_run_file_beats_defaults(tmp_path):
+    path = write(tmp_path, {"gait": "ripple", "training": {"seed": 3, "duration": 5.0}}, "run.yaml")
+    run = load_run(gait="caterpillar", config=path, seed=7)
+    assert (run.gait.name, run.architecture.name) == ("caterpillar", "proposed")
+    assert (run.training.seed, run.training.duration) == (7, 5.0)
+
+
+def test_exponent_without_dot_is_a_number(tmp_path):
+    """YAML 1.1 reads 2e-3 as a string; the strict models would then refuse a plain number."""
+    path = tmp_path / "robot.yaml"
+    path.write_text("timestep: 2e-3\n")
+    assert load("robot", path).timestep == 0.002
+
+
+@pytest.mark.parametrize("kind, data, field", [
+    ("training", {"seed": 1.5}, "seed"),
+    ("training", {"log_every": True}, "log_every"),
+    ("network", {"dt": "0.01"}, "dt"),
+    ("gait", {"name": "g", "swing_duration": 0.5, "swing_start": {True: 0, 2: 0, 3: 0, 4: 0, 5: 0, 6: 0}}, "swing_start"),
+])
+def test_numbers_are_strict(tmp_path, kind, data, field):
+    with pytest.raises(ConfigError, match=field):
+        load(kind, write(tmp_path, data))
+
+
+def test_physics_steps_must_make_one_network_step(tmp_path):
+    path = write(tmp_path, {"dt": 0.02}, "network.yaml")
+    with pytest.raises(ConfigError, match=r"robot.timestep x robot.substeps \(0.002 s x 5\) must equal network.dt"):
+        load_run(network=path)
+
+
+def test_reserved_names_are_the_other_logs_of_a_run_folder():
+    from cpgctl.config import RESERVED_NAMES
+    from cpgctl.evaluate import REFERENCE_LOG
+    from cpgctl.train import TRAIN_LOG
+
+    assert {f"{n}.h5" for n in RESERVED_NAMES} == {TRAIN_LOG, REFERENCE_LOG}
