@@ -74,6 +74,17 @@ def user_errors(func):
     return wrapper
 
 
+def shipped_names(kind: str):
+    """Shell completion of an option that takes a shipped config of ``kind`` (or a path)."""
+
+    def complete(incomplete: str) -> list[str]:
+        from cpgctl.config import shipped
+
+        return [name for name in shipped(kind) if name.startswith(incomplete)]
+
+    return complete
+
+
 class Progress:
     """A progress bar over network steps (tqdm on stderr)."""
 
@@ -95,11 +106,15 @@ class Progress:
 @app.command()
 @user_errors
 def train(
-    gait: Optional[str] = typer.Option(None, help="Gait: tripod (default), ripple, caterpillar, or a YAML file."),
+    gait: Optional[str] = typer.Option(
+        None, help="Gait: tripod (default), ripple, caterpillar, or a YAML file.", autocompletion=shipped_names("gait")),
     architecture: Optional[str] = typer.Option(
-        None, help="Architecture: proposed (default), self-sense, circ-sense, or a YAML file."),
-    robot: Optional[str] = typer.Option(None, help="Robot config name or YAML file (default phantomx)."),
-    network: Optional[str] = typer.Option(None, help="Network config name or YAML file (default paper)."),
+        None, help="Architecture: proposed (default), self-sense, circ-sense, or a YAML file.",
+        autocompletion=shipped_names("architecture")),
+    robot: Optional[str] = typer.Option(
+        None, help="Robot config name or YAML file (default phantomx).", autocompletion=shipped_names("robot")),
+    network: Optional[str] = typer.Option(
+        None, help="Network config name or YAML file (default paper).", autocompletion=shipped_names("network")),
     config: Optional[Path] = typer.Option(
         None, help="A run YAML naming or inlining gait, architecture, robot, network, training; "
         "an option given here beats it."),
@@ -143,7 +158,8 @@ def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift,
 
 
 _RUN = typer.Option(..., "--run", help="Run folder holding train.h5.")
-_SCEN = typer.Option(None, "--scenario", help="Scenario name or YAML file (default: the shipped one).")
+_SCEN = typer.Option(None, "--scenario", help="Scenario name or YAML file (default: the shipped one).",
+                     autocompletion=shipped_names("scenario"))
 _DELTA = typer.Option(None, "--delta", help="Phase shift Delta, seconds, 0 <= Delta < T (default T/4 = 0.5575).")
 _TSHIFT = typer.Option(None, "--t-shift", help="Time of the shift, seconds (default 44.6).")
 _DUR = typer.Option(None, "--duration", help="Run length, seconds, one gait period to 100000 (default 150).")

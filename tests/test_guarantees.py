@@ -125,6 +125,9 @@ def test_version_and_completion_options():
     assert "--install-completion" in helptext and "--show-completion" in helptext
     train_help = cpgctl("train", "--help", cwd=ROOT).stdout
     assert "--force " in train_help and "<bool>" not in train_help
+    env = {**os.environ, "_CPGCTL_COMPLETE": "complete_bash", "COMP_WORDS": "cpgctl train --gait ri", "COMP_CWORD": "3"}
+    completion = subprocess.run([sys.executable, "-m", "cpgctl"], env=env, capture_output=True, text=True)
+    assert completion.stdout.split() == ["ripple"]
 
 
 def test_wheel_installs_and_runs_from_any_folder(tmp_path):
