@@ -337,6 +337,10 @@ KINDS: dict[str, type[_Model]] = {
 }
 
 
+SHIPPED_KINDS = ("gait", "architecture", "scenario", "robot", "network", "training")
+"""The kinds with a folder of shipped configs (a run file is always a path)."""
+
+
 def joint_names() -> list[str]:
     """Joint order everywhere (SPEC 1): coxa(1..6), femur(1..6)."""
     return [f"{kind}({k})" for kind in JOINT_KINDS for k in LEGS]
@@ -356,10 +360,11 @@ def resolve_path(kind: str, name_or_path: str | Path) -> Path:
     """A shipped name or a path to a YAML file, as a path; ConfigError if neither exists."""
     text = str(name_or_path)
     path = Path(text)
-    if path.suffix in (".yaml", ".yml") or path.exists():
+    if path.suffix in (".yaml", ".yml") or path.exists() or kind not in SHIPPED_KINDS:
         if not path.is_file():
             what = "not a regular file" if path.exists() else "no such file"
-            raise ConfigError(f"{path}: {what} (a {kind} is a shipped name or a YAML file)")
+            allowed = f"a {kind} is a shipped name or a YAML file" if kind in SHIPPED_KINDS else f"a {kind} file is YAML"
+            raise ConfigError(f"{path}: {what} ({allowed})")
         return path
     shipped_path = _config_root() / kind / f"{text}.yaml"
     if not _NAME.fullmatch(text) or not shipped_path.is_file():
