@@ -1,3 +1,3 @@
-from cpgctl.cli import app
+from cpgctl.cli import main
 
-app(prog_name="cpgctl")
+main()

@@ -39,7 +39,7 @@ def _version(value: bool) -> None:
 
 
 @app.callback()
-def main(
+def _root(
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the version and exit."),
 ) -> None:
     """cpgctl: the CPG-RBF phase controller on a MuJoCo hexapod."""
@@ -259,5 +259,26 @@ def bench(
         typer.echo(line)
 
 
+def main() -> None:
+    """The console script and ``python -m cpgctl``: Typer's app, except that a usage mistake (an
+    unknown option, a value of the wrong type) is one line too, like every other mistake."""
+    from typer.exceptions import TyperException  # the base of Click's UsageError (Typer's copy)
+
+    try:
+        code = app(prog_name="cpgctl", standalone_mode=False)
+    except TyperException as err:
+        message, ctx = err.format_message(), getattr(err, "ctx", None)
+        if "\n" in message:  # a command without arguments: its help (no_args_is_help)
+            typer.echo(message, err=True)
+        else:
+            hint = f" (see {ctx.command_path} --help)" if ctx is not None else ""
+            typer.echo(f"error: {message}{hint}", err=True)
+        sys.exit(getattr(err, "exit_code", 2))
+    except typer.Abort:
+        typer.echo("error: aborted", err=True)
+        sys.exit(1)
+    sys.exit(code if isinstance(code, int) else 0)
+
+
 if __name__ == "__main__":
-    app()
+    main()

@@ -69,6 +69,8 @@ BAD_INPUTS = [
      ["evaluate", "phase-shift", "--run", "r", "--scenario", "s.yaml"], ["s.yaml", "recovery_threshold"]),
     ("csv-folder", {"r/x.txt": "x"}, ["evaluate", "compare", "r", "--csv", "r"], ["--csv", "folder"]),
     ("reproduce-inf", {}, ["reproduce", "--eval-duration", "inf", "--out", "rp"], ["duration", "finite"]),
+    ("seed-not-an-int", {}, ["train", "--seed", "1.5"], ["'--seed'", "cpgctl train --help"]),
+    ("unknown-option", {}, ["train", "--bogus"], ["--bogus"]),
 ]
 
 
