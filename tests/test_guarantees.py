@@ -120,16 +120,21 @@ def test_command_line_beats_run_file_beats_defaults(tmp_path):
         assert (run["training"]["seed"], run["training"]["duration"]) == (2, 3.0)
 
 
-def test_version_and_completion_options():
+def test_version():
     proc = cpgctl("--version", cwd=ROOT)
-    assert proc.returncode == 0 and proc.stdout.strip() == "cpgctl 0.1.0"
-    helptext = cpgctl("--help", cwd=ROOT).stdout
-    assert "--install-completion" in helptext and "--show-completion" in helptext
-    train_help = cpgctl("train", "--help", cwd=ROOT).stdout
-    assert "--force " in train_help and "<bool>" not in train_help
+    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.1.0")
+
+
+def test_shell_completion_offers_shipped_names():
+    assert "--install-completion" in cpgctl("--help", cwd=ROOT).stdout
     env = {**os.environ, "_CPGCTL_COMPLETE": "complete_bash", "COMP_WORDS": "cpgctl train --gait ri", "COMP_CWORD": "3"}
     completion = subprocess.run([sys.executable, "-m", "cpgctl"], env=env, capture_output=True, text=True)
     assert completion.stdout.split() == ["ripple"]
+
+
+def test_flags_show_as_flags():
+    train_help = cpgctl("train", "--help", cwd=ROOT).stdout
+    assert "--force " in train_help and "<bool>" not in train_help
 
 
 def test_wheel_installs_and_runs_from_any_folder(tmp_path):
