@@ -378,7 +378,8 @@ def _message(error: dict) -> str:
         return "unknown key"
     value = error.get("input")
     if isinstance(value, (bool, int, float, str)) and "got" not in msg:
-        msg += f" (got {value!r})"
+        shown = repr(value)
+        msg += f" (got {shown if len(shown) <= 60 else shown[:57] + '...'})"
     return msg
 
 
