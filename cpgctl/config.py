@@ -51,12 +51,12 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
-_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,127}")
 
 
 def _identifier(v: str) -> str:
     if not _NAME.fullmatch(v) or ".." in v:
-        raise ValueError("must be a name of at most 64 letters, digits, '_', '.', '-', starting with a letter "
+        raise ValueError("must be a name of at most 128 letters, digits, '_', '.', '-', starting with a letter "
                          f"or digit, without '..' (it names files), got '{v}'")
     return v
 
@@ -210,7 +210,7 @@ class ArchitectureConfig(_Model):
 # --------------------------------------------------------------------------- scenario (SPEC 7)
 class ScenarioConfig(_Model):
     name: Name
-    """The log is DIR/<name>.h5: no '.', and not one of RESERVED_NAMES."""
+    """The log is DIR/<name>.h5: neither RESERVED_NAMES nor RESERVED_NAMES.<anything> (their partial logs)."""
     kind: Literal["phase-shift", "sensory-cut"]
     duration: Duration = 150.0
     t_shift: between(0, MAX_DURATION) = 44.6
@@ -225,8 +225,8 @@ class ScenarioConfig(_Model):
     @field_validator("name")
     @classmethod
     def _log_name(cls, v: str) -> str:
-        if "." in v or v.lower() in RESERVED_NAMES:
-            raise ValueError(f"must not contain '.' nor be one of {', '.join(RESERVED_NAMES)} "
+        if v.split(".")[0].lower() in RESERVED_NAMES:
+            raise ValueError(f"must not be {' or '.join(RESERVED_NAMES)}, nor start with one and a '.' "
                              f"(the scenario's log is DIR/<name>.h5), got '{v}'")
         return v
 
@@ -337,10 +337,6 @@ KINDS: dict[str, type[_Model]] = {
 }
 
 
-SHIPPED_KINDS = ("gait", "architecture", "scenario", "robot", "network", "training")
-"""The kinds with a folder of shipped configs (a run file is always a path)."""
-
-
 def joint_names() -> list[str]:
     """Joint order everywhere (SPEC 1): coxa(1..6), femur(1..6)."""
     return [f"{kind}({k})" for kind in JOINT_KINDS for k in LEGS]
@@ -360,10 +356,11 @@ def resolve_path(kind: str, name_or_path: str | Path) -> Path:
     """A shipped name or a path to a YAML file, as a path; ConfigError if neither exists."""
     text = str(name_or_path)
     path = Path(text)
-    if path.suffix in (".yaml", ".yml") or path.exists() or kind not in SHIPPED_KINDS:
+    has_shipped = (_config_root() / kind).is_dir()  # a run file is always a path
+    if path.suffix in (".yaml", ".yml") or path.exists() or not has_shipped:
         if not path.is_file():
             what = "not a regular file" if path.exists() else "no such file"
-            allowed = f"a {kind} is a shipped name or a YAML file" if kind in SHIPPED_KINDS else f"a {kind} file is YAML"
+            allowed = f"a {kind} is a shipped name or a YAML file" if has_shipped else f"a {kind} file is YAML"
             raise ConfigError(f"{path}: {what} ({allowed})")
         return path
     shipped_path = _config_root() / kind / f"{text}.yaml"

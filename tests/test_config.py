@@ -149,3 +149,9 @@ def test_reserved_names_are_the_other_logs_of_a_run_folder():
     from cpgctl.train import TRAIN_LOG
 
     assert {f"{n}.h5" for n in RESERVED_NAMES} == {TRAIN_LOG, REFERENCE_LOG}
+
+
+def test_a_scenario_name_may_hold_a_dot(tmp_path):
+    """Sweeps name scenario logs after their overrides (phase-shift-delta0.279)."""
+    path = write(tmp_path, {"name": "phase-shift-delta0.279", "kind": "phase-shift"})
+    assert load("scenario", path).name == "phase-shift-delta0.279"
