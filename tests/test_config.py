@@ -155,3 +155,17 @@ def test_a_scenario_name_may_hold_a_dot(tmp_path):
     """Sweeps name scenario logs after their overrides (phase-shift-delta0.279)."""
     path = write(tmp_path, {"name": "phase-shift-delta0.279", "kind": "phase-shift"})
     assert load("scenario", path).name == "phase-shift-delta0.279"
+
+
+def test_a_sensory_cut_cuts_a_leg(tmp_path):
+    path = write(tmp_path, {"name": "s", "kind": "sensory-cut", "cut_legs": []})
+    with pytest.raises(ConfigError, match="cut_legs"):
+        load("scenario", path)
+
+
+def test_a_gait_period_spans_ten_network_steps(tmp_path):
+    gait = write(tmp_path, {**load("gait", "tripod").model_dump(), "period": 0.3}, "gait.yaml")
+    network = write(tmp_path, {"dt": 0.05}, "network.yaml")
+    robot = write(tmp_path, {"timestep": 0.01, "substeps": 5}, "robot.yaml")
+    with pytest.raises(ConfigError, match=r"gait.period: must be at least 10 network steps \(10 dt = 0.5 s\), got 0.3"):
+        load_run(gait=gait, network=network, robot=robot)
