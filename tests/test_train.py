@@ -155,7 +155,7 @@ def help_rows(args):
 
 
 def test_cli_help_lists_commands():
-    assert help_rows(["--help"]) == {"train", "evaluate", "plot", "reproduce", "bench"}
+    assert help_rows(["--help"]) == {"train", "evaluate", "plot", "reproduce", "bench", "sweep"}
     assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "compare"}
 
 
