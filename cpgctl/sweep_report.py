@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from cpgctl.config import ARCHITECTURES
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, save, set_caption, styled
 from cpgctl.sweep import RESULTS, SweepError
 
@@ -43,8 +44,6 @@ CLAIMS = (
      lambda f, th: f["proposed", "sensory-cut"] < min(f["self-sense", "sensory-cut"], f["circ-sense", "sensory-cut"])),
 )
 ALL = ("all_claims", "all five hold")
-ARCHITECTURES = tuple(ARCH_COLOURS)
-"""The claims' three architectures in the paper's order (Fig. 8 a-c), as the figures colour them."""
 N_BOOT = 2000
 
 
