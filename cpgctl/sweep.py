@@ -163,6 +163,8 @@ def _check_path(path: str, base: dict, source: Path) -> None:
                           f"path, scenario.<field>)")
     node, walked = base[head], head
     for key in rest.split(".") if rest else []:
+        if node is None:  # an optional sub-config left out (None): its fields are validated with each point
+            return
         if not isinstance(node, dict) or key not in node:
             known = f" ({walked} has: {', '.join(map(str, node))})" if isinstance(node, dict) else ""
             raise ConfigError(f"{where}: unknown field{known}")
@@ -172,6 +174,8 @@ def _check_path(path: str, base: dict, source: Path) -> None:
 def _set(data: dict, path: str, value: Any) -> None:
     *heads, last = path.split(".")
     for key in heads:
+        if data[key] is None:  # an optional sub-config left out: the axis gives it its first field
+            data[key] = {}
         data = data[key]
     data[last] = value
 
