@@ -249,6 +249,18 @@ def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Pa
             by_arch = {r["architecture"]: r for _, r in cell.iterrows()}
             body.append([*key, *(_ci_text(by_arch[a]) if a in by_arch else "n/a" for a in archs)])
         lines += _md_table(by + ["scenario", *archs], body)
+        lines += ["", "## Recovered: complete points with a recovery time / complete points (mean recovery time, s)", ""]
+        body = []
+        ok = table[table["status"] == "complete"]
+        for key, cell in ok.groupby(by + ["scenario"], sort=True, dropna=False):
+            row = list(key if isinstance(key, tuple) else (key,))
+            for a in archs:
+                rec = cell.loc[cell["architecture"] == a, "recovery_time"].to_numpy(float)
+                done = rec[np.isfinite(rec)]
+                row.append(f"{len(done)}/{len(rec)}" + (f" ({done.mean():.4g})" if len(done) else "") if len(rec)
+                           else "n/a")
+            body.append(row)
+        lines += _md_table(by + ["scenario", *archs], body)
     trainings = table.drop_duplicates("run")
     present = [(m, text) for m, text in TRAINING_METRICS if m in trainings]
     if present:

@@ -217,6 +217,7 @@ def synthetic_table(finals: dict) -> pd.DataFrame:
             rows.append({"point": len(rows), "run": f"runs/{lam}-{arch}-{seed}", "network.matsuoka.lambda1": lam,
                          "architecture": arch, "seed": seed, "scenario": kind, "scenario_kind": kind,
                          "status": "complete", "reason": None, "final_error": value, "recovery_threshold": 5.0,
+                         "recovery_time": 10.0 + seed if value < 5 else np.nan,
                          "train_status": "complete", "net_speed": 0.05 + 0.01 * seed})
     return pd.DataFrame(rows)
 
@@ -260,6 +261,7 @@ def test_report_writes_markdown_heatmap_and_lines(tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "| 0.5 | phase-shift | 25.5 [25, 26] (2) |" in text
     assert "| 0.5 | proposed | 0.055 [0.05, 0.06] (2) |" in text  # one net speed per training, not per scenario
+    assert "| 0 | phase-shift | 0/2 | 2/2 (10.5) | 2/2 (10.5) |" in text  # recovered (below 5 deg) on both seeds
 
 
 def test_other_sweep_in_the_same_folder_is_refused(tiny):
