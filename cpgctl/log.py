@@ -3,15 +3,26 @@
 A log is one HDF5 file. Its attributes say what it is (``kind``, ``status``, ``seed``, ``dt``,
 ``config``, ``mjcf``, versions); its datasets are series with time along the first axis. The
 writer buffers rows and appends whole chunks, so memory does not grow with the run, and flushes
-the file every chunk so that an interrupted run leaves the rows written so far. ``status`` is
-``running`` while the writer works and becomes ``complete``, ``interrupted`` or ``diverged``
-when it closes; a file still ``running`` after its writer died is read as interrupted.
+every series and the file every chunk so that an interrupted run leaves the rows (weights included)
+written so far. ``status`` is ``running`` while the writer works and becomes ``complete``,
+``interrupted``, ``diverged`` or ``failed`` when it closes; a file still ``running`` after its
+writer died is read as interrupted. Where the file lives and what it is renamed to is the run
+folder's business (``cpgctl.runfolder``).
+
+Datasets use only the filters every HDF5 library ships (deflate and shuffle) and carry Fletcher-32
+checksums, so any HDF5 client reads every value and a corrupted chunk reads as an error, never as
+wrong numbers. Before each flush the writer checks that the file may grow by the flush (free disk
+space and ``RLIMIT_FSIZE``): a full disk stops the run with a closed log marked ``failed``, because
+HDF5 cannot be used, not even closed, after a failed write.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-import json
+import os
+import resource
+import signal
+import sys
 from pathlib import Path
 
 import h5py
@@ -19,24 +30,71 @@ import numpy as np
 
 import cpgctl
 
-STATUSES = ("running", "complete", "interrupted", "diverged")
-COMPRESSION = dict(compression="lzf", shuffle=True)  # lzf: several times faster than gzip at a similar ratio here
+STATUSES = ("running", "complete", "interrupted", "diverged", "failed")
+DEFLATE_LEVEL = 1  # chosen with cpgctl bench: level 1 costs no measurable training time, higher levels add little
+COMPRESSION = dict(compression="gzip", compression_opts=DEFLATE_LEVEL, shuffle=True, fletcher32=True)
+STANDARD_FILTERS = {"gzip", "shuffle", "fletcher32"}
+"""The only filters a log uses: every HDF5 build has them (h5py's names)."""
+_CLOSE_RESERVE = 256 * 1024  # bytes kept free for closing the file (attributes, summary, final state)
 
 
 class LogError(RuntimeError):
     """A log that cannot be read or written; the message is one line for the user."""
 
 
-class Series:
-    """One growing dataset (time along axis 0), appended through a buffer of ``chunk`` rows
-    (filled by :meth:`LogWriter.append`, written by :meth:`flush`)."""
+class DiskFull(LogError):
+    """The log cannot grow by its next flush (free disk space or the file size limit)."""
 
-    def __init__(self, file: h5py.File, name: str, shape: tuple[int, ...], dtype, chunk: int):
+
+def decode_attrs(attrs) -> dict:
+    """HDF5 attributes as a dict, byte strings decoded."""
+    return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in attrs.items()}
+
+
+def room(path: Path) -> float:
+    """Bytes the file at ``path`` may still grow by: free space of its file system and what
+    ``RLIMIT_FSIZE`` leaves (inf when neither limits it)."""
+    st = os.statvfs(path.parent)
+    free = st.f_bavail * st.f_frsize
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    if limit != resource.RLIM_INFINITY:
+        size = path.stat().st_size if path.exists() else 0
+        free = min(free, limit - size)
+    return float(free)
+
+
+def _abandon(path: Path, err: BaseException) -> None:
+    """A write that HDF5 saw fail leaves its library unusable (closing the file, even at exit,
+    crashes): say so in one line and leave at once, the file as it is (read as interrupted)."""
+    first = str(err).splitlines()[0] if str(err) else type(err).__name__
+    sys.stderr.write(f"error: {path}: writing the log failed ({first}); the run stopped\n")
+    sys.stderr.flush()
+    os._exit(1)
+
+
+def _ignore_sigxfsz() -> None:
+    """A write beyond RLIMIT_FSIZE then fails instead of killing the process (the room check
+    normally stops the run before)."""
+    try:
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    except (ValueError, AttributeError):  # not the main thread, or no such signal here
+        pass
+
+
+class Series:
+    """One growing dataset (time along axis 0) of ``chunk``-row chunks, appended through a buffer of
+    ``rows`` rows (filled by :meth:`LogWriter.append`, written by :meth:`flush`)."""
+
+    def __init__(self, file: h5py.File, name: str, shape: tuple[int, ...], dtype, chunk: int, rows: int):
         self.dataset = file.create_dataset(
             name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype, chunks=(chunk, *shape), **COMPRESSION
         )
-        self.buffer = np.empty((chunk, *shape), dtype=dtype)
+        self.buffer = np.empty((rows, *shape), dtype=dtype)
         self.n = 0
+
+    def pending_bytes(self) -> int:
+        """An upper bound of what the next flush adds to the file (a whole chunk, uncompressed)."""
+        return self.buffer.nbytes if self.n else 0
 
     def flush(self) -> None:
         if self.n:
@@ -47,61 +105,107 @@ class Series:
 
 
 class LogWriter:
-    """Writes one log file. ``series`` maps dataset names to (row shape, dtype)."""
+    """Writes one log file. ``series`` maps dataset names to (row shape, dtype); a series appended
+    only every k-th step (``every[name] = k``, e.g. the weights) gets chunks of ``chunk / k`` rows and
+    a buffer one row longer, so that it is flushed with the per-step series and fills its chunks as
+    they do.
+
+    A file that cannot be created is a LogError; a flush the disk has no room for is a
+    :class:`DiskFull` (nothing written, the file still closable)."""
 
     def __init__(self, path: Path, kind: str, attrs: dict, series: dict[str, tuple], chunk: int = 500,
-                 units: dict[str, str] | None = None):
+                 units: dict[str, str] | None = None, every: dict[str, int] | None = None):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.file = h5py.File(self.path, "w")
-        self.file.attrs["kind"] = kind
-        self.file.attrs["status"] = "running"
-        self.file.attrs["cpgctl_version"] = cpgctl.__version__
-        self.file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-        for key, value in attrs.items():
-            self.file.attrs[key] = value
-        self.series = {name: Series(self.file, name, shape, dtype, chunk) for name, (shape, dtype) in series.items()}
-        for name, unit in (units or {}).items():
-            if name in self.series:
-                self.series[name].dataset.attrs["units"] = unit
-        self.file.flush()
+        _ignore_sigxfsz()
+        try:
+            self.file = h5py.File(self.path, "w")
+        except OSError as err:
+            raise LogError(f"{self.path}: cannot be created ({_reason(err)})") from None
+        try:
+            self.file.attrs["kind"] = kind
+            self.file.attrs["status"] = "running"
+            self.file.attrs["cpgctl_version"] = cpgctl.__version__
+            self.file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+            for key, value in attrs.items():
+                self.file.attrs[key] = value
+            every = every or {}
+            self.series = {
+                name: Series(self.file, name, shape, dtype, n := -(-chunk // every.get(name, 1)),
+                             n + (every.get(name, 1) > 1))
+                for name, (shape, dtype) in series.items()
+            }
+            for name, unit in (units or {}).items():
+                if name in self.series:
+                    self.series[name].dataset.attrs["units"] = unit
+            self._check_room(0)
+            self.file.flush()
+        except (OSError, RuntimeError) as err:
+            if isinstance(err, LogError):  # nothing of the run in it yet
+                self.file.close()
+                self.path.unlink(missing_ok=True)
+                raise
+            _abandon(self.path, err)
 
     def append(self, row: dict[str, np.ndarray]) -> None:
-        flushed = False
+        full = False
         for name, value in row.items():  # Series.append inlined: this runs ~17 times a step
             s = self.series[name]
             s.buffer[s.n] = value
             s.n += 1
-            if s.n == len(s.buffer):
-                s.flush()
-                flushed = True
-        if flushed:  # the file's metadata too, so that a killed run (SIGKILL) keeps the rows written so far
-            self.file.flush()
+            full |= s.n == len(s.buffer)
+        if full:  # every series and the file's metadata: a killed run (SIGKILL) keeps the rows and weights so far
+            self.flush()
+
+    def _check_room(self, needed: int) -> None:
+        if room(self.path) < needed + _CLOSE_RESERVE:
+            raise DiskFull(f"{self.path}: no room to write the log (disk full or file size limit)")
 
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
         """A whole dataset at once (e.g. a metric computed at the end)."""
-        if name in self.file:
-            del self.file[name]
-        ds = self.file.create_dataset(name, data=data, **(COMPRESSION if np.ndim(data) else {}))
-        ds.attrs.update(attrs)
+        self._check_room(int(np.asarray(data).nbytes))
+        try:
+            if name in self.file:
+                del self.file[name]
+            ds = self.file.create_dataset(name, data=data, **(COMPRESSION if np.ndim(data) else {}))
+            ds.attrs.update(attrs)
+        except (OSError, RuntimeError) as err:
+            _abandon(self.path, err)
 
     def flush(self) -> None:
-        for s in self.series.values():
-            s.flush()
-        self.file.flush()
+        self._check_room(sum(s.pending_bytes() for s in self.series.values()))
+        try:
+            for s in self.series.values():
+                s.flush()
+            self.file.flush()
+        except (OSError, RuntimeError) as err:
+            _abandon(self.path, err)
 
-    def close(self, status: str, **attrs) -> None:
+    def close(self, status: str, **attrs) -> str:
+        """Flush, set ``status`` and the attributes, close; returns the status written: ``failed``
+        when the last rows found no room on the disk (the rows flushed before are kept)."""
         if status not in STATUSES:
             raise ValueError(f"status must be one of {STATUSES}")
         if not self.file.id.valid:
-            return
-        self.flush()
-        if "time" in self.series:
-            attrs.setdefault("steps", self.series["time"].dataset.shape[0])
-        for key, value in attrs.items():
-            self.file.attrs[key] = value
-        self.file.attrs["status"] = status
-        self.file.close()
+            return status
+        try:
+            self.flush()
+        except DiskFull:
+            status = "failed"
+            attrs.pop("summary", None)
+        try:
+            if "time" in self.series:
+                attrs.setdefault("steps", self.series["time"].dataset.shape[0])
+            for key, value in attrs.items():
+                self.file.attrs[key] = value
+            self.file.attrs["status"] = status
+            self.file.close()
+        except (OSError, RuntimeError) as err:
+            _abandon(self.path, err)
+        return status
+
+
+def _reason(err: OSError) -> str:
+    return err.strerror or str(err).splitlines()[0]
 
 
 def read_status(path: Path) -> str | None:
@@ -139,9 +243,19 @@ def load_arrays(path: Path, names: list[str] | None = None, kind: str | None = N
         if names is None:
             names = []
             f.visititems(lambda n, obj: names.append(n) if isinstance(obj, h5py.Dataset) else None)
-        arrays = {n: f[n][()] for n in names if n in f}
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        arrays = {n: read_dataset(f, n) for n in names if n in f}
+        attrs = decode_attrs(f.attrs)
     if attrs.get("status") == "running":
         attrs["status"] = "interrupted"
     return arrays, attrs
 
+
+
+def read_dataset(f: h5py.File, name: str, rows=None) -> np.ndarray:
+    """Dataset ``name`` of an open log (only ``rows`` along axis 0 if given); LogError (one line)
+    when a chunk fails its checksum or cannot be decompressed."""
+    ds = f[name]
+    try:
+        return ds[()] if (rows is None or ds.ndim == 0) else ds[rows]
+    except OSError:
+        raise LogError(f"{f.filename}: corrupted log (dataset '{name}' fails its checksum or cannot be read)") from None

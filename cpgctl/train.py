@@ -1,44 +1,47 @@
 """Closed-loop training (Sec. V-B, SPEC 6): the controller drives the robot from the first step and
-learns for the whole run; everything is logged to ``<run folder>/train.h5``."""
+learns for the whole run; everything is logged to ``<run folder>/train.h5``.
+
+The run holds its folder's lock from before the first write to the end; the log is written as
+``train.running.h5`` and becomes ``train.h5`` only when complete (then ``config.yaml`` and
+``robot.xml`` are written beside it), else ``train.<status>.h5`` beside an older result, which is
+left as it was (``cpgctl.runfolder``).
+"""
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import h5py
 import mujoco
 import numpy as np
 import yaml
 
-from cpgctl.config import RunConfig
-from cpgctl.controller import ControllerState, PhaseController
+from cpgctl import runfolder
+from cpgctl.config import RobotConfig, RunConfig
+from cpgctl.controller import PhaseController
 from cpgctl.grossberg import eta_at
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, load_arrays, read_status
+from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
+from cpgctl.runfolder import RunExists, check_free, read_state, write_state  # noqa: F401  (their home is runfolder)
 from cpgctl.summary import TRAIN_NAMES, train_summary
 from cpgctl.targets import gait_events, targets
 
-TRAIN_LOG = "train.h5"
-
-
-class RunExists(RuntimeError):
-    """A result is already there and --force was not given."""
+TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX
 
 
 def default_folder(run: RunConfig, root: Path = Path("results")) -> Path:
-    return root / f"{run.gait.name}-{run.architecture.name}-seed{run.training.seed}"
+    return runfolder.default_folder(run.gait.name, run.architecture.name, run.training.seed, root)
 
 
-def check_free(path: Path, force: bool) -> None:
-    """Refuse to replace an existing log unless ``force``."""
-    status = read_status(path)
-    if path.exists() and not force:
-        what = f"status {status}" if status else "not a readable log"
-        raise RunExists(f"{path} exists ({what}); use --force to replace it")
+def make_hexapod(robot: RobotConfig) -> Hexapod:
+    """The simulated robot; LogError (one line) when its model file is missing or does not load."""
+    try:
+        return Hexapod(robot)
+    except ValueError as err:
+        raise LogError(f"robot model '{robot.mjcf}': {str(err).splitlines()[0]}") from None
 
 
 def log_attrs(run: RunConfig, hexapod: Hexapod, kind_attrs: dict) -> dict:
@@ -54,20 +57,6 @@ def log_attrs(run: RunConfig, hexapod: Hexapod, kind_attrs: dict) -> dict:
     }
 
 
-def write_state(writer: LogWriter, group: str, state: ControllerState) -> None:
-    """A controller state in full precision (what evaluation starts from)."""
-    for f in fields(state):
-        writer.write(f"{group}/{f.name}", getattr(state, f.name))
-
-
-def read_state(path: Path, group: str = "final_state") -> ControllerState:
-    arrays, _ = load_arrays(path, [f"{group}/{f.name}" for f in fields(ControllerState)])
-    missing = [f.name for f in fields(ControllerState) if f"{group}/{f.name}" not in arrays]
-    if missing:
-        raise LogError(f"{path}: has no {group} (the run did not finish writing it)")
-    return ControllerState(**{f.name: arrays[f"{group}/{f.name}"] for f in fields(ControllerState)})
-
-
 @dataclass
 class TrainResult:
     path: Path
@@ -77,43 +66,49 @@ class TrainResult:
 
 
 def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None) -> TrainResult:
-    """Train one controller; returns where the log is, how it ended and its summary."""
+    """Train one controller; returns where the log is, how it ended and its summary.
+
+    LogError (one line) for a folder that cannot be written, a missing robot model, a folder in use
+    by another run, or a disk that fills up (the log so far is then kept as ``train.failed.h5``)."""
     folder = Path(folder)
-    path = folder / TRAIN_LOG
-    check_free(path, force)
-    hexapod = Hexapod(run.robot)
-    hexapod.reset()
-    controller = PhaseController.from_run(run)
-    dt = run.network.dt
-    n_steps = int(round(run.training.duration / dt))
-    time = np.arange(n_steps) * dt
-    d_e, d_f = targets(gait_events(run.gait), time)
-    eta = np.array([eta_at(run.network.eta, t) for t in time])
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "config.yaml").write_text(yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
-    (folder / "robot.xml").write_text(hexapod.mjcf_xml)
-    writer = LogWriter(
-        path, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every}), {**STEP_SERIES, **WEIGHT_SERIES},
-        units=UNITS,
-    )
-    write_state(writer, "initial_state", controller.state)
-    status = "interrupted"
-    try:
-        status, steps = run_loop(
-            hexapod, controller, d_e, d_f, eta, writer, run.training.log_every, progress=progress
+    with runfolder.FolderLock(folder):
+        check_free(folder / TRAIN_LOG, force)
+        hexapod = make_hexapod(run.robot)
+        hexapod.reset()
+        controller = PhaseController.from_run(run)
+        dt = run.network.dt
+        n_steps = int(round(run.training.duration / dt))
+        time = np.arange(n_steps) * dt
+        d_e, d_f = targets(gait_events(run.gait), time)
+        eta = np.array([eta_at(run.network.eta, t) for t in time])
+        writer = runfolder.new_log(
+            folder, runfolder.TRAIN, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every}),
+            {**STEP_SERIES, **WEIGHT_SERIES}, units=UNITS,
+            every={name: run.training.log_every for name in WEIGHT_SERIES},
         )
-    finally:
+        status, steps, summary, fault = "interrupted", 0, None, None
+        try:
+            write_state(writer, "initial_state", controller.state)
+            loop_status, steps = run_loop(
+                hexapod, controller, d_e, d_f, eta, writer, run.training.log_every, progress=progress
+            )
+            if loop_status == "complete":
+                write_state(writer, "final_state", controller.state)
+                writer.flush()
+                arrays = {n: read_dataset(writer.file, n) for n in TRAIN_NAMES}
+                summary = train_summary(arrays, json.loads(run.to_json()))
+            status = loop_status
+        except LogError as err:
+            status, fault = "failed", err
+        except Exception:
+            status = "failed"
+            raise
+        finally:
+            extra = {"summary": json.dumps(summary)} if summary is not None else {}
+            path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
+        if fault is not None or status == "failed":
+            raise LogError(f"{fault or path}; the log so far is kept as {path} (status failed)")
         if status == "complete":
-            write_state(writer, "final_state", controller.state)
-        writer.close(status)
-    summary = summarise(path) if status == "complete" else None
-    return TrainResult(path, status, steps, summary)
-
-
-def summarise(path: Path) -> dict:
-    """Compute the training summary of a log and store it in its ``summary`` attribute."""
-    arrays, attrs = load_arrays(path, TRAIN_NAMES, kind="train")
-    summary = train_summary(arrays, json.loads(attrs["config"]))
-    with h5py.File(path, "a") as f:
-        f.attrs["summary"] = json.dumps(summary)
-    return summary
+            runfolder.write_text(folder / runfolder.CONFIG_FILE, yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
+            runfolder.write_text(folder / runfolder.ROBOT_FILE, hexapod.mjcf_xml)
+    return TrainResult(path, status, steps, summary if status == "complete" else None)

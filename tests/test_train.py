@@ -83,7 +83,8 @@ def test_interrupted_run_leaves_readable_log(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         train(load_run(duration=10.0), tmp_path / "run", progress=interrupt)
-    path = tmp_path / "run" / "train.h5"
+    assert not (tmp_path / "run" / "train.h5").exists()  # train.h5 only ever holds a complete log
+    path = tmp_path / "run" / "train.interrupted.h5"
     assert read_status(path) == "interrupted"
     with h5py.File(path) as f:
         assert f.attrs["status"] == "interrupted"
@@ -98,7 +99,7 @@ def test_diverged_run_is_marked(tmp_path):
     path = tmp_path / "robot.yaml"
     path.write_text(yaml.safe_dump(robot))
     result = train(load_run(robot=path, duration=5.0), tmp_path / "run")
-    assert result.status == "diverged"
+    assert result.status == "diverged" and result.path.name == "train.diverged.h5"
     assert read_status(result.path) == "diverged"
 
 
@@ -109,14 +110,14 @@ def test_cli_sigterm_marks_log_interrupted(tmp_path):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     deadline = time.time() + 60
-    while not (out / "train.h5").exists() and time.time() < deadline:
+    while not (out / "train.running.h5").exists() and time.time() < deadline:
         time.sleep(0.2)
     time.sleep(1.5)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130
     assert "Traceback" not in err and "interrupted" in err
-    assert read_status(out / "train.h5") == "interrupted"
+    assert read_status(out / "train.interrupted.h5") == "interrupted"
 
 
 runner = CliRunner()
@@ -156,18 +157,22 @@ def test_cli_help_lists_commands():
 
 
 def test_killed_run_keeps_a_readable_log(tmp_path):
-    """SIGKILL cannot be caught: the log keeps the rows flushed so far and reads as interrupted."""
+    """SIGKILL cannot be caught: the log keeps the rows and weights flushed so far and reads as interrupted."""
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "train", "--duration", "300", "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    log = out / "train.running.h5"
     deadline = time.time() + 60
-    while not (out / "train.h5").exists() and time.time() < deadline:
+    while not log.exists() and time.time() < deadline:
         time.sleep(0.2)
     time.sleep(3.0)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
-    assert read_status(out / "train.h5") == "interrupted"
-    with h5py.File(out / "train.h5") as f:
+    assert read_status(log) == "interrupted"
+    with h5py.File(log) as f:
         n = f["time"].shape[0]
         assert n >= 500 and n % 500 == 0  # whole chunks
         assert f["control/p"].shape[0] == n and np.isfinite(f["control/p"][()]).all()
+        assert list(f["weights/step"][()]) == list(range(0, n, 10))  # the weights of those rows, flushed with them
+    train(load_run(duration=1.0), out)  # the next run keeps the dead one's log as interrupted
+    assert read_status(out / "train.interrupted.h5") == "interrupted" and not log.exists()
