@@ -19,8 +19,8 @@ Protocol
   shorter than the scenario, or made from another start (its ``fingerprint`` attribute hashes
   the run config, the start state, the robot model, the MuJoCo version and the source of the
   modules that compute the loop, so a retrained run or changed physics/controller code remakes
-  it). It is written to a temporary file and renamed when complete, so two evaluations of the
-  same folder never see half a reference.
+  it). Like every log it is written as ``reference.running.h5`` and renamed when complete; the
+  evaluation holds the folder's lock, so no other writer sees half a reference.
 * **Scenario.** The joints coxa(k), femur(k) of the forced legs (k in ``forced_legs``) replay
   the reference: after the controller step t their commanded angle p[t+1] is overwritten with
   p^ref(t+1 - Delta [t+1 >= t_shift]) (the reference log's ``control/p``, float64); the other
@@ -43,14 +43,17 @@ Protocol
 
 Each scenario writes ``DIR/<kind>.h5`` with the step datasets of ``train.h5`` (no weights),
 ``evaluation/error`` (T,) and ``evaluation/p_ref_shifted`` (T, 12), and its summary as the JSON
-attribute ``summary``. An existing scenario log is only replaced with ``force``.
+attribute ``summary``. An existing scenario log is only replaced with ``force``, and only by a
+complete one (a run that stops is kept as ``<name>.<status>.h5``); a scenario name never replaces
+``train.h5``, ``reference.h5`` or any file that is not a scenario log.
 """
 
 from __future__ import annotations
 
+import ast
+import functools
 import hashlib
 import json
-import os
 import warnings
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -60,16 +63,19 @@ import mujoco
 import numpy as np
 import pandas as pd
 
-from cpgctl import metrics
+import cpgctl
+
+from cpgctl import metrics, runfolder
 from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
+from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_dataset, read_status
 from cpgctl.loop import STEP_SERIES, run_loop
 from cpgctl.modulation import Modulation
 from cpgctl.routing import leg_sensors, routing_matrix, unbound_joints
+from cpgctl.runfolder import check_free, read_state
 from cpgctl.targets import gait_events, targets
-from cpgctl.train import TRAIN_LOG, check_free, log_attrs, read_state
+from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
 
 REFERENCE_LOG = "reference.h5"
 SCENARIOS = SCENARIO_KINDS
@@ -78,7 +84,6 @@ PRE_SHIFT_WINDOW = 5.0
 """Seconds before t_shift over which the pre-shift error is averaged (~0 by construction)."""
 ARCHITECTURE_ORDER = ("self-sense", "circ-sense", "proposed")
 """Row order of the comparison table (Fig. 8 a, b, c); other names follow alphabetically."""
-_FINGERPRINT_MODULES = ("controller", "grossberg", "hexapod", "loop", "matsuoka", "modulation", "rbf", "routing")
 _TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift within rounding is shifted
 
 
@@ -144,6 +149,10 @@ def load_trained(run_dir: Path) -> TrainedRun:
     folder = Path(run_dir)
     path = folder / TRAIN_LOG
     if not path.is_file():
+        partial = runfolder.find_log(folder, runfolder.TRAIN)
+        if partial is not None:
+            raise LogError(f"{path}: no complete training ({partial.name} is '{read_status(partial)}'; "
+                           f"retrain with cpgctl train --out {folder} --force)")
         raise LogError(f"{path}: no such log (train the run first: cpgctl train --out {folder})")
     status = read_status(path)
     if status is None:
@@ -188,8 +197,31 @@ def make_controller(run: RunConfig, state: ControllerState) -> PhaseController:
     return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy())
 
 
+def _strip_docstrings(tree: ast.AST) -> ast.AST:
+    """The tree without its docstrings (and other bare string statements): they do not run."""
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(body, list):
+            kept = [n for n in body if not (isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant)
+                                            and isinstance(n.value.value, str))]
+            node.body = kept or [ast.Pass()]
+    return tree
+
+
+@functools.lru_cache(maxsize=1)
+def code_hash() -> str:
+    """sha256 of the syntax tree of every module of the package, docstrings and comments left out:
+    any change to what runs (in any module, new ones included) changes it, a docstring edit does not."""
+    root = Path(cpgctl.__file__).resolve().parent
+    h = hashlib.sha256()
+    for src in sorted(root.rglob("*.py")):
+        h.update(src.relative_to(root).as_posix().encode())
+        h.update(ast.dump(_strip_docstrings(ast.parse(src.read_bytes()))).encode())
+    return h.hexdigest()
+
+
 def fingerprint(run: RunConfig, state: ControllerState, mjcf: str) -> str:
-    """Hash of everything the reference run depends on (config, start state, model, code)."""
+    """Hash of everything the reference run depends on: config, start state, model XML, versions, code."""
     h = hashlib.sha256()
     h.update(run.to_json().encode())
     for f in fields(state):
@@ -198,12 +230,9 @@ def fingerprint(run: RunConfig, state: ControllerState, mjcf: str) -> str:
         h.update(str(a.shape).encode())
         h.update(a.tobytes())
     h.update(mjcf.encode())
-    h.update(mujoco.__version__.encode())
-    here = Path(__file__).resolve().parent
-    for name in _FINGERPRINT_MODULES:
-        src = here / f"{name}.py"
-        h.update(name.encode())
-        h.update(src.read_bytes() if src.is_file() else b"")
+    for version in (cpgctl.__version__, mujoco.__version__, np.__version__):
+        h.update(version.encode())
+    h.update(code_hash().encode())
     return h.hexdigest()
 
 
@@ -218,29 +247,37 @@ def _close_progress(bar) -> None:
         bar.close()
 
 
-def _run_logged(trained: TrainedRun, path: Path, kind: str, attrs: dict, n_steps: int,
+def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
-                desc: str, finish: Callable[[LogWriter, str, int], dict] | None = None) -> tuple[str, int, dict]:
-    """One frozen-weight run from the evaluation start into a log; returns (status, steps, extra attrs)."""
+                desc: str, finish: Callable[[LogWriter, str, int], dict] | None = None) -> tuple[Path, str, int]:
+    """One frozen-weight run from the evaluation start into ``DIR/<name>.h5`` (``<name>.<status>.h5``
+    if it does not complete); returns (path, status, steps). A full disk is a LogError naming the
+    partial log kept."""
     run = trained.run
-    hexapod = Hexapod(run.robot)
     hexapod.reset()
     controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
     d_e, d_f = eval_targets(run, n_steps, trained.train_steps)
     eta = np.zeros(n_steps)
-    writer = LogWriter(path, kind, {**log_attrs(run, hexapod, {}), **attrs}, STEP_SERIES)
+    writer = runfolder.new_log(trained.folder, name, kind, {**log_attrs(run, hexapod, {}), **attrs}, STEP_SERIES)
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
-    status, steps, extra = "interrupted", 0, {}
+    status, steps, extra, fault = "interrupted", 0, {}, None
     try:
         loop_status, steps = run_loop(hexapod, controller, d_e, d_f, eta, writer, None, disturbance, progress=bar)
         if finish is not None:
             writer.flush()
             extra = finish(writer, loop_status, steps)
         status = loop_status
+    except LogError as err:
+        status, fault = "failed", err
+    except Exception:
+        status = "failed"
+        raise
     finally:
         _close_progress(bar)
-        writer.close(status, **extra)
-    return status, steps, extra
+        path, status = runfolder.close_log(writer, name, status, **extra)
+    if fault is not None or status == "failed":
+        raise LogError(f"{fault or path}; the log so far is kept as {path} (status failed)")
+    return path, status, steps
 
 
 # --------------------------------------------------------------------------- reference
@@ -259,17 +296,16 @@ def reference_ok(path: Path, n_steps: int, fp: str) -> bool:
         return False
 
 
-def ensure_reference(trained: TrainedRun, n_steps: int,
-                     progress_factory: ProgressFactory | None = None) -> tuple[np.ndarray, bool]:
-    """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed; (p_ref, reused)."""
+def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
+                     progress_factory: ProgressFactory | None = None) -> tuple[np.ndarray, bool, str]:
+    """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
+    the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
-    hexapod = Hexapod(trained.run.robot)
     state = start_state(trained, Modulation.from_robot(trained.run.robot))
     fp = fingerprint(trained.run, state, hexapod.mjcf_xml)
     reused = reference_ok(path, n_steps, fp)
     if not reused:
         dt = trained.run.network.dt
-        tmp = path.with_name(f".{path.stem}.{os.getpid()}.part.h5")
         attrs = {
             "fingerprint": fp,
             "duration": n_steps * dt,
@@ -277,22 +313,17 @@ def ensure_reference(trained: TrainedRun, n_steps: int,
             "train_created": str(trained.attrs.get("created", "")),
             "start": "final_state of train.h5, p at p_rest, robot standing; eta = 0, undisturbed",
         }
-        try:
-            status, steps, _ = _run_logged(
-                trained, tmp, "reference", attrs, n_steps, None, progress_factory,
-                f"reference {trained.run.architecture.name} seed {trained.run.training.seed}",
+        kept, status, steps = _run_logged(
+            trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
+            f"reference {trained.run.architecture.name} seed {trained.run.training.seed}",
+        )
+        if status != "complete":
+            raise LogError(
+                f"{path}: the undisturbed reference run {status} after {steps} steps "
+                f"({steps * dt:.1f} s), kept as {kept.name}; this controller cannot be evaluated"
             )
-            if status != "complete":
-                raise LogError(
-                    f"{path}: the undisturbed reference run {status} after {steps} steps "
-                    f"({steps * dt:.1f} s); this controller cannot be evaluated"
-                )
-            os.replace(tmp, path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
     arrays, _ = load_arrays(path, ["control/p"], kind="reference")
-    return arrays["control/p"][:n_steps].astype(np.float64), reused
+    return arrays["control/p"][:n_steps].astype(np.float64), reused, fp
 
 
 # --------------------------------------------------------------------------- scenario
@@ -343,20 +374,29 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
              t_shift: float | None = None, duration: float | None = None, force: bool = False,
              progress_factory: ProgressFactory | None = None) -> ScenarioResult:
     """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
-    (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones)."""
+    (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones), holding the folder's lock."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
+    if not Path(run_dir).is_dir():
+        raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
+    with runfolder.FolderLock(run_dir):
+        return _evaluate_locked(Path(run_dir), kind, sc, force, progress_factory)
+
+
+def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
+                     progress_factory: ProgressFactory | None) -> ScenarioResult:
     trained = load_trained(run_dir)
     run = trained.run
-    path = trained.folder / f"{sc.name}.h5"
+    path = runfolder.check_scenario_target(trained.folder, sc.name)
     check_free(path, force)
     dt = run.network.dt
     n_steps = int(round(sc.duration / dt))
     time = np.arange(n_steps) * dt
-    check_hexapod = Hexapod(run.robot)
-    if trained.attrs.get("mjcf") not in (None, check_hexapod.mjcf_xml):
+    hexapod = make_hexapod(run.robot)  # one robot for the reference and the scenario
+    mjcf_matches = trained.attrs.get("mjcf") == hexapod.mjcf_xml
+    if not mjcf_matches and trained.attrs.get("mjcf") is not None:
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
-    p_ref, reused = ensure_reference(trained, n_steps, progress_factory)
+    p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory)
     p_target = metrics.shifted_reference(p_ref, time, sc.t_shift, sc.delta, dt)
     n0 = shift_start(time, sc.t_shift)
     cut = cut_sensor_indices(sc.cut_legs)
@@ -373,12 +413,12 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
         "error_legs": np.asarray(sc.error_legs, dtype=np.int64),
         "recovery_threshold": sc.recovery_threshold,
         "scenario": json.dumps(sc.model_dump(mode="json"), sort_keys=True),
+        "scenario_name": sc.name,
         "train_log": str(trained.folder / TRAIN_LOG),
         "train_created": str(trained.attrs.get("created", "")),
-        "train_mjcf_matches": trained.attrs.get("mjcf") == check_hexapod.mjcf_xml,
+        "train_mjcf_matches": mjcf_matches,
         "reference_log": str(trained.folder / REFERENCE_LOG),
-        "reference_fingerprint": fingerprint(run, start_state(trained, Modulation.from_robot(run.robot)),
-                                             check_hexapod.mjcf_xml),
+        "reference_fingerprint": fp,
     }
     for key in ("cpgctl_version",):
         if key in trained.attrs:
@@ -386,7 +426,7 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
     holder: dict = {}
 
     def finish(writer: LogWriter, status: str, steps: int) -> dict:
-        p = writer.file["control/p"][()].astype(np.float64)
+        p = read_dataset(writer.file, "control/p").astype(np.float64)
         err = metrics.pose_error(p, p_target[:steps], error_joints)
         writer.write("evaluation/error", err, units="degrees", joints=np.asarray(error_joints))
         writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
@@ -394,8 +434,8 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
         holder["summary"] = summary
         return {"summary": json.dumps(summary)}
 
-    status, steps, _ = _run_logged(
-        trained, path, kind, attrs, n_steps, disturbance, progress_factory,
+    path, status, steps = _run_logged(
+        trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, progress_factory,
         f"{kind} {run.architecture.name} seed {run.training.seed}", finish,
     )
     return ScenarioResult(path, status, steps, holder["summary"], reused)
@@ -432,9 +472,11 @@ COMPARE_COLUMNS = ["scenario", "scenario_name", "architecture", "gait", "seed", 
 
 
 def scenario_logs(folder: Path) -> list[Path]:
-    """The scenario logs of a run folder (any scenario name), shipped kinds' order first."""
+    """The complete scenario logs of a run folder (any scenario name, no partial logs), shipped kinds' order first."""
     found = []
     for path in sorted(Path(folder).glob("*.h5")):
+        if runfolder.is_partial(path):
+            continue
         try:
             with open_log(path) as f:
                 kind = f.attrs.get("kind")
@@ -446,19 +488,28 @@ def scenario_logs(folder: Path) -> list[Path]:
 
 
 def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
-    """One row per scenario log x run folder, ordered by scenario, architecture, gait, seed."""
+    """One row per scenario log x run folder, ordered by scenario, architecture, gait, seed.
+
+    LogError naming the log for one without a summary, or made from another training than the
+    folder's train.h5 (its gait, architecture, seed and config are read from the logs themselves)."""
     rows = []
     for run_dir in run_dirs:
         folder = Path(run_dir)
         found = False
+        train_path = folder / TRAIN_LOG
+        train_attrs = runfolder.read_attrs(train_path, kind="train") if train_path.is_file() else None
         for path in scenario_logs(folder):
             found = True
-            with open_log(path) as f:
-                text = f.attrs.get("summary")
-                status = read_status(path)
+            attrs = runfolder.read_attrs(path)
+            text = attrs.get("summary")
             if text is None:
-                raise LogError(f"{path}: status '{status}', has no summary (rerun it with --force)")
+                raise LogError(f"{path}: status '{attrs.get('status')}', has no summary (rerun it with --force)")
+            if train_attrs is None:
+                raise LogError(f"{path}: its folder has no train.h5 to say which training it evaluates")
+            runfolder.check_scenario_of_training(path, attrs, train_attrs)
             s = json.loads(text)
+            runfolder.check_identity(path, attrs, gait=s.get("gait"), architecture=s.get("architecture"),
+                                     seed=s.get("seed"), what="its summary")
             rows.append({c: s.get(c) for c in COMPARE_COLUMNS})
         if not found:
             raise LogError(f"{folder}: no scenario logs (run cpgctl evaluate phase-shift --run {folder})")

@@ -227,19 +227,20 @@ class _Interrupt:
 def test_interrupted_scenario_log(run_copy):
     with pytest.raises(KeyboardInterrupt):
         evaluate(run_copy, "sensory-cut", progress_factory=_Interrupt("sensory-cut"), **SCEN)
-    _, attrs = load_arrays(run_copy / "sensory-cut.h5", ["time"])
+    assert not (run_copy / "sensory-cut.h5").exists()  # <name>.h5 only ever holds a complete log
+    _, attrs = load_arrays(run_copy / "sensory-cut.interrupted.h5", ["time"])
     assert attrs["status"] == "interrupted" and attrs["kind"] == "sensory-cut"
+    assert evaluate(run_copy, "sensory-cut", **SCEN).status == "complete"  # a partial log is no result
     with pytest.raises(RunExists):
         evaluate(run_copy, "sensory-cut", **SCEN)
-    assert evaluate(run_copy, "sensory-cut", force=True, **SCEN).status == "complete"
 
 
 def test_interrupted_reference_is_remade(run_copy):
     (run_copy / REFERENCE_LOG).unlink()
     with pytest.raises(KeyboardInterrupt):
         evaluate(run_copy, "phase-shift", progress_factory=_Interrupt("reference"), **SCEN)
-    assert not (run_copy / "phase-shift.h5").exists()
-    assert not list(run_copy.glob(".reference*"))  # no half-written reference left
+    assert not (run_copy / "phase-shift.h5").exists() and not (run_copy / REFERENCE_LOG).exists()
+    assert load_arrays(run_copy / "reference.interrupted.h5", [])[1]["status"] == "interrupted"
     r = evaluate(run_copy, "phase-shift", **SCEN)
     assert not r.reference_reused and r.summary["pre_shift_error"] < 1e-6
 
