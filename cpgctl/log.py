@@ -158,7 +158,7 @@ class LogWriter:
 
     def _check_room(self, needed: int) -> None:
         if room(self.path) < needed + _CLOSE_RESERVE:
-            raise DiskFull(f"{self.path}: no room to write the log (disk full or file size limit)")
+            raise DiskFull(f"{self.path.parent}: no room left for the log (disk full or file size limit)")
 
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
         """A whole dataset at once (e.g. a metric computed at the end)."""

@@ -2,7 +2,10 @@
 
 Runs go to ``OUT/<gait>-<architecture>-seed<N>/`` (independent runs in parallel processes); the
 figures of seed 0 and ``OUT/report.md`` are drawn from the logs alone. Work whose log is already
-complete is skipped unless ``force``.
+complete is skipped unless ``force``, and redone when the log is not what its folder claims (its
+gait, architecture or seed, read from its attributes, are others; a scenario log was made from
+another training than the folder's train.h5). ``OUT`` is locked for the whole reproduction, each
+run folder by the job that writes it.
 """
 
 from __future__ import annotations
@@ -21,12 +24,12 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import metrics
+from cpgctl import metrics, runfolder
 from cpgctl.config import SCENARIO_KINDS, load, load_run
-from cpgctl.log import load_arrays, read_status
+from cpgctl.log import LogError, load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
+from cpgctl.runfolder import RunExists
 from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS
-from cpgctl.train import RunExists
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
@@ -41,15 +44,19 @@ BACK1 = 12  # sensor index of back(1)
 
 
 def folder_of(out: Path, gait: str, arch: str, seed: int) -> Path:
-    return out / f"{gait}-{arch}-seed{seed}"
+    return runfolder.default_folder(gait, arch, seed, out)
 
 
 # --------------------------------------------------------------------------- jobs (run in worker processes)
 def _check_duration(path: Path, key: str, wanted: float | None, default: float) -> None:
     """Refuse to reuse a complete log made with another duration than the one asked for."""
-    with h5py.File(path) as f:
-        config = json.loads(f.attrs["config"])
-        made = config["training"]["duration"] if key == "training" else float(f["time"][-1] + f.attrs["dt"])
+    attrs = runfolder.read_attrs(path)
+    config = runfolder.run_of(attrs)
+    if key == "training":
+        made = config["training"]["duration"]
+    else:
+        with h5py.File(path) as f:
+            made = float(f["time"][-1] + attrs["dt"])
     want = default if wanted is None else wanted
     if abs(made - want) > 1e-6:
         raise RunExists(f"{path} was made with duration {made:g} s, not {want:g} s; use --force or another --out")
@@ -72,16 +79,24 @@ def worker_job(func):
 @worker_job
 def train_job(gait: str, arch: str, seed: int, folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
     """Train one run unless its complete (or deterministically diverged) log is there; (message, status)."""
-    from cpgctl.train import TRAIN_LOG, train
+    from cpgctl.train import train
 
-    path = folder / TRAIN_LOG
-    status = read_status(path)
-    if not force and status in ("complete", "diverged"):
-        _check_duration(path, "training", duration, load("training", "paper").duration)
-        return f"{folder.name}: train.h5 {status}, kept", status
+    path = runfolder.log_path(folder, runfolder.TRAIN)
+    diverged = runfolder.partial_path(folder, runfolder.TRAIN, "diverged")
+    kept = path if path.is_file() else diverged if diverged.is_file() else None  # divergence is deterministic
+    redo = ""
+    if not force and kept is not None:
+        attrs = runfolder.read_attrs(kept, kind="train")
+        try:
+            runfolder.check_identity(kept, attrs, gait=gait, architecture=arch, seed=seed, what="its folder")
+        except LogError as err:
+            redo = f" (redone: {err})"
+        else:
+            _check_duration(kept, "training", duration, load("training", "paper").duration)
+            return f"{folder.name}: {kept.name} {attrs['status']}, kept", attrs["status"]
     run = load_run(gait=gait, architecture=arch, seed=seed, duration=duration)
     result = train(run, folder, force=True)
-    return f"{folder.name}: trained ({result.status})", result.status
+    return f"{folder.name}: trained ({result.status}){redo}", result.status
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -98,13 +113,20 @@ def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, st
     from cpgctl.evaluate import evaluate
 
     done = []
+    train_attrs = runfolder.read_attrs(runfolder.log_path(folder, runfolder.TRAIN), kind="train")
     for name in ALL_SCENARIOS:
         scenario = load("scenario", name)
-        path = folder / f"{name}.h5"
+        path = runfolder.log_path(folder, name)
         if not force and read_status(path) == "complete":
-            _check_duration(path, "scenario", duration, scenario.duration)
-            done.append(f"{name} kept")
-            continue
+            attrs = runfolder.read_attrs(path)
+            try:
+                runfolder.check_scenario_of_training(path, attrs, train_attrs)
+            except LogError:
+                done.append(f"{name} redone (made from another training)")
+            else:
+                _check_duration(path, "scenario", duration, scenario.duration)
+                done.append(f"{name} kept")
+                continue
         result = evaluate(folder, scenario.kind, scenario=name, duration=duration, t_shift=short_t_shift(duration),
                           force=True)
         done.append(f"{name} {result.summary['final_error']:.1f} deg")
@@ -113,8 +135,10 @@ def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, st
 
 # --------------------------------------------------------------------------- claims (from logs only)
 def _summary(path: Path) -> dict:
-    with h5py.File(path) as f:
-        return json.loads(f.attrs["summary"])
+    attrs = runfolder.read_attrs(path)
+    if "summary" not in attrs:
+        raise LogError(f"{path}: status '{attrs.get('status')}', has no summary")
+    return json.loads(attrs["summary"])
 
 
 def training_claims(folder: Path, gait: str) -> list[dict]:
@@ -300,11 +324,17 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
               jobs: int = 2, force: bool = False) -> Path:
     import time
 
+    start = time.perf_counter()
+    with runfolder.FolderLock(out):
+        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start)
+
+
+def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: float | None, jobs: int, force: bool,
+               start: float) -> Path:
+    import time
+
     from tqdm import tqdm
 
-    start = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     total = seeds * (len(TRAININGS) + len(ARCHITECTURES))
     bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
     ctx = multiprocessing.get_context("spawn")

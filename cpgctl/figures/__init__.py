@@ -18,6 +18,7 @@ metadata):
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from pathlib import Path
 
 from cpgctl.config import ConfigError
@@ -89,6 +90,27 @@ def draw(dirs, figures=None, fmt: str = "png", video: bool = False) -> list[Path
     common = output_folder(runs)
     trained = with_log(runs, "train")
     written: list[Path] = []
+    with ExitStack() as locks:  # one writer per output folder, locked before its first figure
+        out = _locking(locks)
+        _draw(runs, wanted, explicit, common, trained, fmt, video, written, out)
+    return written
+
+
+def _locking(stack: ExitStack):
+    from cpgctl.runfolder import FolderLock
+
+    held: set[Path] = set()
+
+    def out(folder: Path) -> Path:
+        if folder not in held:
+            stack.enter_context(FolderLock(folder))
+            held.add(folder)
+        return folder
+
+    return out
+
+
+def _draw(runs, wanted, explicit, common, trained, fmt, video, written, out) -> None:
     for n in wanted:
         if not available(runs, n):
             if explicit:
@@ -98,14 +120,13 @@ def draw(dirs, figures=None, fmt: str = "png", video: bool = False) -> list[Path
         build = _builder(n)
         if n in ("2", "5", "6") and trained:
             for run in trained:
-                written.append(save(build([run]), run.folder / "figures", f"fig{n}", fmt))
+                written.append(save(build([run]), out(run.folder / "figures"), f"fig{n}", fmt))
         else:
-            written.append(save(build(runs), common, f"fig{n}", fmt))
+            written.append(save(build(runs), out(common), f"fig{n}", fmt))
     if video:
         if not trained:
             raise LogError(f"--video needs a training log (train.h5); none in {', '.join(str(r.folder) for r in runs)}")
         from cpgctl.figures.fig2_robot import write_walk_video
 
         for run in trained:
-            written.append(write_walk_video(run, run.folder / "figures" / "walk.mp4"))
-    return written
+            written.append(write_walk_video(run, out(run.folder / "figures") / "walk.mp4"))

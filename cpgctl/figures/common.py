@@ -17,15 +17,13 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from cpgctl.log import LogError, open_log
+from cpgctl import runfolder
+from cpgctl.config import SCENARIO_KINDS
+from cpgctl.log import LogError, decode_attrs, open_log, read_dataset
 
-#: Log file of each kind inside a run folder.
-LOG_FILES = {
-    "train": "train.h5",
-    "reference": "reference.h5",
-    "phase-shift": "phase-shift.h5",
-    "sensory-cut": "sensory-cut.h5",
-}
+#: Log name of each kind inside a run folder (``<name>.h5``; a partial ``<name>.<status>.h5`` when
+#: no complete one is there, drawn with its status in the caption).
+LOG_NAMES = {kind: kind for kind in (runfolder.TRAIN, runfolder.REFERENCE, *SCENARIO_KINDS)}
 
 #: The paper's colours: extensor blue, flexor green (Fig. 3, Fig. 5).
 EXT = "tab:blue"
@@ -65,8 +63,23 @@ class Run:
 
     def attrs(self, kind: str) -> dict:
         """The attributes of one of its logs (strings decoded)."""
-        with open_log(self.logs[kind], kind) as f:
-            return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        return runfolder.read_attrs(self.logs[kind], kind)
+
+    def check_scenario(self, kind: str, figure: str) -> dict:
+        """The attributes of its scenario log ``kind``, checked by :func:`check_panel_log`."""
+        return check_panel_log(self.folder, self.logs[kind], figure)
+
+
+def check_panel_log(folder: Path, path: Path, figure: str, gait: str = "tripod") -> dict:
+    """The attributes of a scenario log drawn in a panel; LogError naming the log when it is not of
+    ``gait`` (the panels compare the architectures of one gait) or was made from another training
+    than the folder's train.h5."""
+    attrs = runfolder.read_attrs(path)
+    runfolder.check_identity(path, attrs, gait=gait, what=f"a panel of figure {figure}")
+    train = runfolder.log_path(folder, runfolder.TRAIN)
+    if train.is_file():
+        runfolder.check_scenario_of_training(path, attrs, runfolder.read_attrs(train))
+    return attrs
 
 
 def find_runs(dirs) -> list[Run]:
@@ -76,7 +89,7 @@ def find_runs(dirs) -> list[Run]:
         folder = Path(d)
         if not folder.is_dir():
             raise LogError(f"{folder}: no such run folder")
-        logs = {kind: folder / name for kind, name in LOG_FILES.items() if (folder / name).is_file()}
+        logs = {kind: path for kind, name in LOG_NAMES.items() if (path := runfolder.find_log(folder, name))}
         runs.append(Run(folder, logs))
     return runs
 
@@ -100,9 +113,8 @@ def read(path: Path, names: list[str], rows: slice | np.ndarray | None = None, k
         for name in names:
             if name not in f:
                 raise LogError(f"{path}: has no dataset '{name}'")
-            ds = f[name]
-            out[name] = ds[()] if (rows is None or ds.ndim == 0) else ds[rows]
-        out["attrs"] = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+            out[name] = read_dataset(f, name, rows)
+        out["attrs"] = decode_attrs(f.attrs)
     return out
 
 
@@ -161,19 +173,26 @@ def caption_of(fig: Figure) -> str:
 
 
 def save(fig: Figure, folder: Path, name: str, fmt: str) -> Path:
-    """Write ``folder/name.fmt`` with the caption in its metadata, and the caption as ``name.txt``."""
-    folder.mkdir(parents=True, exist_ok=True)
+    """Write ``folder/name.fmt`` with the caption in its metadata, and the caption as ``name.txt``
+    (each under a temporary name, renamed into place)."""
+    runfolder.ensure_folder(folder)
     caption = caption_of(fig)
     path = folder / f"{name}.{fmt}"
+    tmp = folder / f".{name}.{os.getpid()}.tmp.{fmt}"
     title = f"cpgctl {name}"
     metadata = {
         "png": {"Title": title, "Description": caption, "Software": "cpgctl (matplotlib)"},
         "pdf": {"Title": title, "Subject": caption},
         "svg": {"Title": title, "Description": caption},
     }[fmt]
-    with matplotlib.rc_context(STYLE):
-        fig.savefig(path, format=fmt, metadata=metadata, bbox_inches="tight")
-    (folder / f"{name}.txt").write_text(caption + "\n")
+    try:
+        with matplotlib.rc_context(STYLE):
+            fig.savefig(tmp, format=fmt, metadata=metadata, bbox_inches="tight")
+        os.replace(tmp, path)
+    except OSError as err:
+        tmp.unlink(missing_ok=True)
+        raise LogError(f"{path}: cannot be written ({err.strerror or err})") from None
+    runfolder.write_text(folder / f"{name}.txt", caption + "\n")
     return path
 
 

@@ -38,12 +38,14 @@ SMOOTH = 2.23
 
 
 def scenario_runs(runs: list[Run]) -> dict[str, dict[str, Run]]:
-    """{scenario kind: {architecture: run}}: the first run folder of each architecture holding that log."""
+    """{scenario kind: {architecture: run}}: the first run folder of each architecture holding that log,
+    the architecture read from the log; LogError for a log that is not a tripod run or not made from
+    its folder's train.h5 (``Run.check_scenario``)."""
     out: dict[str, dict[str, Run]] = {k: {} for k in SCENARIOS}
     for kind in SCENARIOS:
         for r in runs:
             if r.has(kind):
-                arch = str(r.attrs(kind).get("architecture", r.folder.name))
+                arch = str(r.check_scenario(kind, "8").get("architecture", r.folder.name))
                 out[kind].setdefault(arch, r)
     return out
 

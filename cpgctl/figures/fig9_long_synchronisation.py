@@ -12,7 +12,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from cpgctl import metrics
-from cpgctl.figures.common import ARCH_COLOURS, ARCHITECTURES, as_runs, new_figure, panel, read, set_caption, styled
+from cpgctl.figures.common import (
+    ARCH_COLOURS, ARCHITECTURES, as_runs, check_panel_log, new_figure, panel, read, set_caption, styled,
+)
 from cpgctl.figures.fig8_synchronisation import FINAL_WINDOW, plot_error
 from cpgctl.log import LogError
 
@@ -20,13 +22,14 @@ LONG_LOGS = ("phase-shift-long", "sensory-cut-long", "phase-shift-lead", "sensor
 
 
 def long_logs(dirs) -> dict[str, dict[str, Path]]:
-    """scenario name -> architecture -> log path, for the long scenario logs among the run folders."""
+    """scenario name -> architecture -> log path, for the long scenario logs among the run folders;
+    LogError for a log that is not a tripod run or not made from its folder's train.h5."""
     found: dict[str, dict[str, Path]] = {name: {} for name in LONG_LOGS}
     for run in as_runs(dirs):
         for name in LONG_LOGS:
             path = run.folder / f"{name}.h5"
             if path.is_file():
-                arch = read(path, [])["attrs"].get("architecture")
+                arch = check_panel_log(run.folder, path, "9").get("architecture")
                 found[name].setdefault(arch, path)
     return found
 
