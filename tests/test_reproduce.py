@@ -78,3 +78,19 @@ def test_interrupted_reproduce_marks_logs_and_stops_workers(tmp_path):
     logs = list(tmp_path.glob("*/*.h5"))
     assert logs and all(read_status(p) in ("complete", "interrupted") for p in logs)
     assert any(read_status(p) == "interrupted" for p in logs)
+
+
+def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path):
+    from cpgctl.config import load_run
+    from cpgctl.reproduce import train_job
+    from cpgctl.runfolder import read_attrs
+    from cpgctl.train import train
+
+    folder = tmp_path / "tripod-proposed-seed0"
+    train(load_run(gait="caterpillar", architecture="self-sense", duration=3.0), folder)
+    message, status = train_job("tripod", "proposed", 0, folder, 3.0, False)
+    assert status == "complete" and "redone" in message and "caterpillar/self-sense" in message
+    attrs = read_attrs(folder / "train.h5")
+    assert (attrs["gait"], attrs["architecture"], attrs["seed"]) == ("tripod", "proposed", 0)
+    message, _ = train_job("tripod", "proposed", 0, folder, 3.0, False)
+    assert "kept" in message  # now it is what the folder claims
