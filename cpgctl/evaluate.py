@@ -50,86 +50,38 @@ complete one (a run that stops is kept as ``<name>.<status>.h5``); a scenario na
 
 from __future__ import annotations
 
-import ast
-import functools
-import hashlib
 import json
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Callable
 
-import mujoco
 import numpy as np
 import pandas as pd
-
-import cpgctl
 
 from cpgctl import metrics, runfolder
 from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
 from cpgctl.controller import ControllerState, PhaseController
+from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start  # noqa: F401
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_dataset, read_status
+from cpgctl.log import LogError, LogWriter, open_log, read_dataset, read_status
 from cpgctl.loop import STEP_SERIES, run_loop
 from cpgctl.modulation import Modulation
-from cpgctl.routing import leg_sensors, routing_matrix, unbound_joints
+from cpgctl.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
+from cpgctl.routing import routing_matrix, unbound_joints
 from cpgctl.runfolder import check_free, read_state
 from cpgctl.targets import gait_events, targets
 from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
 
-REFERENCE_LOG = "reference.h5"
 SCENARIOS = SCENARIO_KINDS
 FINAL_WINDOW = metrics.FINAL_WINDOW
 PRE_SHIFT_WINDOW = 5.0
 """Seconds before t_shift over which the pre-shift error is averaged (~0 by construction)."""
 ARCHITECTURE_ORDER = ("self-sense", "circ-sense", "proposed")
 """Row order of the comparison table (Fig. 8 a, b, c); other names follow alphabetically."""
-_TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift within rounding is shifted
 
 
 ProgressFactory = Callable[[int, str], Callable[[int], None]]
-
-
-# --------------------------------------------------------------------------- the disturbance
-class ScenarioDisturbance:
-    """SPEC 7 as a loop ``Disturbance``: forced joints replay ``p_target``, cut sensors read 0.
-
-    p_target: (T, 12) commanded angles, row t = p^ref(t - Delta [t >= t_shift]); after the
-    controller step t, p[t+1] of the forced joints is set to row t+1 (the last step's p[T] is
-    not forced: nothing that is logged depends on it). Sensors ``cut_sensors`` read 0 from step
-    ``cut_from`` on.
-    """
-
-    def __init__(self, p_target: np.ndarray, forced_joints: list[int], cut_sensors: list[int], cut_from: int):
-        self.p_target = np.asarray(p_target, dtype=np.float64)
-        self.forced = np.asarray(forced_joints, dtype=np.intp)
-        self.cut = np.asarray(cut_sensors, dtype=np.intp)
-        self.cut_from = int(cut_from)
-
-    def sense(self, t: int, x: np.ndarray) -> np.ndarray:
-        if self.cut.size and t >= self.cut_from:
-            x = x.copy()
-            x[self.cut] = 0.0
-        return x
-
-    def force(self, t: int, state: ControllerState) -> None:
-        if self.forced.size and t + 1 < len(self.p_target):
-            state.p[self.forced] = self.p_target[t + 1, self.forced]
-
-
-def leg_joints(legs: list[int]) -> list[int]:
-    """Joint indices coxa(k), femur(k) of the legs (k-1 and 6+k-1)."""
-    return [k - 1 for k in legs] + [6 + k - 1 for k in legs]
-
-
-def cut_sensor_indices(legs: list[int]) -> list[int]:
-    """Sensor indices touch(k), desc(k), back(k) of the legs (k-1, 6+k-1, 12+k-1)."""
-    return sorted(i for k in legs for i in leg_sensors(k))
-
-
-def shift_start(time: np.ndarray, t_shift: float) -> int:
-    """First step index whose time is >= t_shift (within rounding, as metrics.shifted_reference)."""
-    return int(np.searchsorted(time, t_shift - _TIME_EPS, side="left"))
 
 
 # --------------------------------------------------------------------------- inputs
@@ -197,45 +149,6 @@ def make_controller(run: RunConfig, state: ControllerState) -> PhaseController:
     return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy())
 
 
-def _strip_docstrings(tree: ast.AST) -> ast.AST:
-    """The tree without its docstrings (and other bare string statements): they do not run."""
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if isinstance(body, list):
-            kept = [n for n in body if not (isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant)
-                                            and isinstance(n.value.value, str))]
-            node.body = kept or [ast.Pass()]
-    return tree
-
-
-@functools.lru_cache(maxsize=1)
-def code_hash() -> str:
-    """sha256 of the syntax tree of every module of the package, docstrings and comments left out:
-    any change to what runs (in any module, new ones included) changes it, a docstring edit does not."""
-    root = Path(cpgctl.__file__).resolve().parent
-    h = hashlib.sha256()
-    for src in sorted(root.rglob("*.py")):
-        h.update(src.relative_to(root).as_posix().encode())
-        h.update(ast.dump(_strip_docstrings(ast.parse(src.read_bytes()))).encode())
-    return h.hexdigest()
-
-
-def fingerprint(run: RunConfig, state: ControllerState, mjcf: str) -> str:
-    """Hash of everything the reference run depends on: config, start state, model XML, versions, code."""
-    h = hashlib.sha256()
-    h.update(run.to_json().encode())
-    for f in fields(state):
-        a = np.ascontiguousarray(getattr(state, f.name), dtype=np.float64)
-        h.update(f.name.encode())
-        h.update(str(a.shape).encode())
-        h.update(a.tobytes())
-    h.update(mjcf.encode())
-    for version in (cpgctl.__version__, mujoco.__version__, np.__version__):
-        h.update(version.encode())
-    h.update(code_hash().encode())
-    return h.hexdigest()
-
-
 def eval_targets(run: RunConfig, n_steps: int, train_steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Gait targets on the training clock continued past its end (logged only; eta = 0)."""
     dt = run.network.dt
@@ -281,21 +194,6 @@ def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, att
 
 
 # --------------------------------------------------------------------------- reference
-def reference_ok(path: Path, n_steps: int, fp: str) -> bool:
-    """A complete reference of at least ``n_steps`` steps made from the same start (``fp``)."""
-    if read_status(path) != "complete":
-        return False
-    try:
-        with open_log(path, kind="reference") as f:
-            return (
-                str(f.attrs.get("fingerprint", "")) == fp
-                and "control/p" in f
-                and f["control/p"].shape[0] >= n_steps
-            )
-    except LogError:
-        return False
-
-
 def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
                      progress_factory: ProgressFactory | None = None) -> tuple[np.ndarray, bool, str]:
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
@@ -322,23 +220,61 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
                 f"{path}: the undisturbed reference run {status} after {steps} steps "
                 f"({steps * dt:.1f} s), kept as {kept.name}; this controller cannot be evaluated"
             )
-    arrays, _ = load_arrays(path, ["control/p"], kind="reference")
-    return arrays["control/p"][:n_steps].astype(np.float64), reused, fp
+    return load_reference(path, n_steps), reused, fp
 
 
 # --------------------------------------------------------------------------- scenario
+@dataclass
+class ScenarioSummary:
+    """The numbers of one scenario log (docs/protocol.md), stored as its JSON attribute ``summary``.
+
+    Errors in degrees, times in seconds; NaN where the run did not complete (final error, recovery)
+    or a window is empty."""
+
+    scenario: str
+    scenario_name: str
+    architecture: str
+    gait: str
+    seed: int
+    status: str
+    duration: float
+    t_shift: float
+    delta: float
+    recovery_threshold: float
+    forced_legs: list[int]
+    cut_legs: list[int]
+    error_legs: list[int]
+    final_error: float
+    recovery_time: float
+    pre_shift_error: float
+    peak_error: float
+    unbound_joints: list[str]
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self))
+
+    @classmethod
+    def from_json(cls, text: str, source: Path | str = "log") -> "ScenarioSummary":
+        """LogError naming ``source`` when the text is not a scenario summary."""
+        try:
+            data = json.loads(text)
+            return cls(**{f.name: data[f.name] for f in fields(cls)})
+        except (TypeError, KeyError, ValueError):
+            raise LogError(f"{source}: has no valid scenario summary (rerun it with --force)") from None
+
+
 @dataclass
 class ScenarioResult:
     path: Path
     status: str
     steps: int
-    summary: dict
+    summary: ScenarioSummary
     reference_reused: bool
 
 
 def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConfig, run: RunConfig,
-                     status: str, unbound: list[str]) -> dict:
-    """The numbers of SPEC 7 for one scenario log."""
+                     status: str, unbound: list[str]) -> ScenarioSummary:
+    """The numbers of docs/protocol.md for one scenario log."""
     n0 = shift_start(time, scenario.t_shift)
     after = np.arange(len(time)) >= n0
     pre = (time >= scenario.t_shift - PRE_SHIFT_WINDOW - _TIME_EPS) & ~after
@@ -348,26 +284,26 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
         metrics.recovery_time(error, time, scenario.t_shift, scenario.recovery_threshold)
         if complete and after.any() else float("nan")
     )
-    return {
-        "scenario": scenario.kind,
-        "scenario_name": scenario.name,
-        "architecture": run.architecture.name,
-        "gait": run.gait.name,
-        "seed": run.training.seed,
-        "status": status,
-        "duration": float(len(time) * run.network.dt),
-        "t_shift": scenario.t_shift,
-        "delta": scenario.delta,
-        "recovery_threshold": scenario.recovery_threshold,
-        "forced_legs": list(scenario.forced_legs),
-        "cut_legs": list(scenario.cut_legs),
-        "error_legs": list(scenario.error_legs),
-        "final_error": final,
-        "recovery_time": recovery,
-        "pre_shift_error": float(np.mean(error[pre])) if pre.any() else float("nan"),
-        "peak_error": float(np.max(error[after])) if after.any() else float("nan"),
-        "unbound_joints": unbound,
-    }
+    return ScenarioSummary(
+        scenario=scenario.kind,
+        scenario_name=scenario.name,
+        architecture=run.architecture.name,
+        gait=run.gait.name,
+        seed=run.training.seed,
+        status=status,
+        duration=float(len(time) * run.network.dt),
+        t_shift=scenario.t_shift,
+        delta=scenario.delta,
+        recovery_threshold=scenario.recovery_threshold,
+        forced_legs=list(scenario.forced_legs),
+        cut_legs=list(scenario.cut_legs),
+        error_legs=list(scenario.error_legs),
+        final_error=float(final),
+        recovery_time=float(recovery),
+        pre_shift_error=float(np.mean(error[pre])) if pre.any() else float("nan"),
+        peak_error=float(np.max(error[after])) if after.any() else float("nan"),
+        unbound_joints=unbound,
+    )
 
 
 def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
@@ -432,7 +368,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
         summary = scenario_summary(err, time[:steps], sc, run, status, unbound)
         holder["summary"] = summary
-        return {"summary": json.dumps(summary)}
+        return {"summary": summary.to_json()}
 
     path, status, steps = _run_logged(
         trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, progress_factory,
@@ -446,24 +382,24 @@ def _fmt(v: float, unit: str = "") -> str:
     return "nan" if v is None or not np.isfinite(v) else f"{v:.2f}{unit}"
 
 
-def format_scenario_summary(s: dict) -> list[str]:
+def format_scenario_summary(s: ScenarioSummary) -> list[str]:
     """Two or three readable lines of a scenario summary."""
-    legs = "legs " + ",".join(str(k) for k in s.get("error_legs", []))
+    legs = "legs " + ",".join(str(k) for k in s.error_legs)
     head = (
-        f"{s['scenario']}: {s['gait']}/{s['architecture']} seed {s['seed']}, Delta {s['delta']:.4g} s "
-        f"from t = {s['t_shift']:.4g} s, {s['duration']:.4g} s run ({s['status']})"
+        f"{s.scenario}: {s.gait}/{s.architecture} seed {s.seed}, Delta {s.delta:.4g} s "
+        f"from t = {s.t_shift:.4g} s, {s.duration:.4g} s run ({s.status})"
     )
     err = (
-        f"pose error (deg RMS, {legs}): before the shift {s['pre_shift_error']:.2g}, "
-        f"peak {_fmt(s['peak_error'])}, final (last {FINAL_WINDOW:.0f} s) {_fmt(s['final_error'])}"
+        f"pose error (deg RMS, {legs}): before the shift {s.pre_shift_error:.2g}, "
+        f"peak {_fmt(s.peak_error)}, final (last {FINAL_WINDOW:.0f} s) {_fmt(s.final_error)}"
     )
-    rec = s["recovery_time"]
+    rec = s.recovery_time
     if rec is None or not np.isfinite(rec):
-        rec_line = f"recovery (error < {s['recovery_threshold']:.3g} deg to the end): never"
+        rec_line = f"recovery (error < {s.recovery_threshold:.3g} deg to the end): never"
     else:
-        rec_line = f"recovery (error < {s['recovery_threshold']:.3g} deg to the end): {rec:.2f} s after the shift"
-    if s.get("unbound_joints"):
-        rec_line += f"; joints without sensory entrainment: {', '.join(s['unbound_joints'])}"
+        rec_line = f"recovery (error < {s.recovery_threshold:.3g} deg to the end): {rec:.2f} s after the shift"
+    if s.unbound_joints:
+        rec_line += f"; joints without sensory entrainment: {', '.join(s.unbound_joints)}"
     return [head, err, rec_line]
 
 
@@ -507,10 +443,10 @@ def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
             if train_attrs is None:
                 raise LogError(f"{path}: its folder has no train.h5 to say which training it evaluates")
             runfolder.check_scenario_of_training(path, attrs, train_attrs)
-            s = json.loads(text)
-            runfolder.check_identity(path, attrs, gait=s.get("gait"), architecture=s.get("architecture"),
-                                     seed=s.get("seed"), what="its summary")
-            rows.append({c: s.get(c) for c in COMPARE_COLUMNS})
+            s = ScenarioSummary.from_json(text, path)
+            runfolder.check_identity(path, attrs, gait=s.gait, architecture=s.architecture, seed=s.seed,
+                                     what="its summary")
+            rows.append({c: getattr(s, c) for c in COMPARE_COLUMNS})
         if not found:
             raise LogError(f"{folder}: no scenario logs (run cpgctl evaluate phase-shift --run {folder})")
     table = pd.DataFrame(rows, columns=COMPARE_COLUMNS)

@@ -129,7 +129,7 @@ def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, st
                 continue
         result = evaluate(folder, scenario.kind, scenario=name, duration=duration, t_shift=short_t_shift(duration),
                           force=True)
-        done.append(f"{name} {result.summary['final_error']:.1f} deg")
+        done.append(f"{name} {result.summary.final_error:.1f} deg")
     return f"{folder.name}: " + ", ".join(done), "complete"
 
 

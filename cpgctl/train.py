@@ -25,7 +25,7 @@ from cpgctl.grossberg import eta_at
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
-from cpgctl.runfolder import RunExists, check_free, read_state, write_state  # noqa: F401  (their home is runfolder)
+from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
 from cpgctl.summary import TRAIN_NAMES, train_summary
 from cpgctl.targets import gait_events, targets
 

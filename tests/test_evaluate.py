@@ -1,6 +1,5 @@
 """Synchronisation scenarios (SPEC 7): protocol, logs, reuse of the reference, CLI errors."""
 
-import json
 import re
 
 import h5py
@@ -13,6 +12,7 @@ from cpgctl.cli import app
 from cpgctl.config import ConfigError, load_run
 from cpgctl.evaluate import (
     REFERENCE_LOG,
+    ScenarioSummary,
     compare_table,
     cut_sensor_indices,
     evaluate,
@@ -93,11 +93,11 @@ def test_forced_legs_replay_shifted_reference(phase_shift):
 def test_summary(phase_shift):
     s = phase_shift.summary
     with h5py.File(phase_shift.path, "r") as f:
-        assert json.loads(f.attrs["summary"]) == json.loads(json.dumps(s))
-    assert s["architecture"] == "proposed" and s["gait"] == "tripod" and s["seed"] == 0
-    assert s["pre_shift_error"] < 1e-6
-    assert np.isfinite(s["final_error"])
-    assert s["recovery_time"] != s["recovery_time"] or s["recovery_time"] >= 0  # NaN = never
+        assert ScenarioSummary.from_json(f.attrs["summary"]).to_json() == s.to_json()
+    assert s.architecture == "proposed" and s.gait == "tripod" and s.seed == 0
+    assert s.pre_shift_error < 1e-6
+    assert np.isfinite(s.final_error)
+    assert s.recovery_time != s.recovery_time or s.recovery_time >= 0  # NaN = never
     lines = format_scenario_summary(s)
     assert 2 <= len(lines) <= 3 and all("\n" not in line for line in lines)
 
@@ -155,7 +155,7 @@ def test_delta_zero_on_copy(run_copy, tmp_path):
     assert r.reference_reused  # copied along with the run
     err, _ = read(r.path, ["evaluation/error"])
     assert np.abs(err["evaluation/error"]).max() < 1e-6
-    assert r.summary["recovery_time"] == 0.0 and r.summary["final_error"] < 1e-6
+    assert r.summary.recovery_time == 0.0 and r.summary.final_error < 1e-6
 
 
 def test_no_overwrite_without_force(phase_shift, run_dir):
@@ -242,7 +242,7 @@ def test_interrupted_reference_is_remade(run_copy):
     assert not (run_copy / "phase-shift.h5").exists() and not (run_copy / REFERENCE_LOG).exists()
     assert load_arrays(run_copy / "reference.interrupted.h5", [])[1]["status"] == "interrupted"
     r = evaluate(run_copy, "phase-shift", **SCEN)
-    assert not r.reference_reused and r.summary["pre_shift_error"] < 1e-6
+    assert not r.reference_reused and r.summary.pre_shift_error < 1e-6
 
 
 def test_stale_reference_is_remade(run_copy):

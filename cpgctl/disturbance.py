@@ -1,0 +1,55 @@
+"""The disturbances of the synchronisation scenarios (Sec. V-C, docs/protocol.md): pure, no I/O.
+
+A :class:`ScenarioDisturbance` is the loop's ``Disturbance`` (``cpgctl.loop``): forced joints
+replay a target pose, cut sensors read 0. The index helpers map legs to joints and sensors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cpgctl.controller import ControllerState
+from cpgctl.routing import leg_sensors
+
+_TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift within rounding is shifted
+
+
+class ScenarioDisturbance:
+    """SPEC 7 as a loop ``Disturbance``: forced joints replay ``p_target``, cut sensors read 0.
+
+    p_target: (T, 12) commanded angles, row t = p^ref(t - Delta [t >= t_shift]); after the
+    controller step t, p[t+1] of the forced joints is set to row t+1 (the last step's p[T] is
+    not forced: nothing that is logged depends on it). Sensors ``cut_sensors`` read 0 from step
+    ``cut_from`` on.
+    """
+
+    def __init__(self, p_target: np.ndarray, forced_joints: list[int], cut_sensors: list[int], cut_from: int):
+        self.p_target = np.asarray(p_target, dtype=np.float64)
+        self.forced = np.asarray(forced_joints, dtype=np.intp)
+        self.cut = np.asarray(cut_sensors, dtype=np.intp)
+        self.cut_from = int(cut_from)
+
+    def sense(self, t: int, x: np.ndarray) -> np.ndarray:
+        if self.cut.size and t >= self.cut_from:
+            x = x.copy()
+            x[self.cut] = 0.0
+        return x
+
+    def force(self, t: int, state: ControllerState) -> None:
+        if self.forced.size and t + 1 < len(self.p_target):
+            state.p[self.forced] = self.p_target[t + 1, self.forced]
+
+
+def leg_joints(legs: list[int]) -> list[int]:
+    """Joint indices coxa(k), femur(k) of the legs (k-1 and 6+k-1)."""
+    return [k - 1 for k in legs] + [6 + k - 1 for k in legs]
+
+
+def cut_sensor_indices(legs: list[int]) -> list[int]:
+    """Sensor indices touch(k), desc(k), back(k) of the legs (k-1, 6+k-1, 12+k-1)."""
+    return sorted(i for k in legs for i in leg_sensors(k))
+
+
+def shift_start(time: np.ndarray, t_shift: float) -> int:
+    """First step index whose time is >= t_shift (within rounding, as metrics.shifted_reference)."""
+    return int(np.searchsorted(time, t_shift - _TIME_EPS, side="left"))
