@@ -293,7 +293,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
               "a lead than a lag.", ""]
     lines += claims_table(aggregate(extended), seeds)
     table = compare_table([folder_of(out, "tripod", a, s) for s in range(seeds) for a in ARCHITECTURES])
-    table.to_csv(out / "compare.csv", index=False)
+    runfolder.write_text(out / "compare.csv", table.to_csv(index=False))
     pivot = table.pivot_table(index="scenario_name", columns="architecture", values="final_error",
                               aggfunc=["mean", "std"] if seeds > 1 else "mean")
     title = "## Final pose error, degrees (mean over the last 20 s" + (
@@ -313,9 +313,9 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
             caption = fig.with_suffix(".txt")
             text = caption.read_text().strip() if caption.is_file() else fig.stem
             lines += [f"![{fig.stem}]({fig.relative_to(out)})", "", f"*{text}*", ""]
-    (out / "claims.json").write_text(json.dumps(per_seed, indent=1, default=float))
+    runfolder.write_text(out / "claims.json", json.dumps(per_seed, indent=1, default=float))
     path = out / "report.md"
-    path.write_text("\n".join(lines) + "\n")
+    runfolder.write_text(path, "\n".join(lines) + "\n")
     return path
 
 
