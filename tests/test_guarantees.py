@@ -224,3 +224,28 @@ def test_figure_8_refuses_a_ripple_run_in_a_panel(tmp_path):
     res = cpgctl("plot", folder, "--figure", "8")
     line = one_line_error(res)
     assert res.returncode == 2 and "ripple" in line and "figure 8" in line
+
+
+def test_a_write_that_fails_anyway_is_one_line_never_a_segfault(tmp_path):
+    """Without the room check (patched out), the write past RLIMIT_FSIZE fails inside HDF5."""
+    code = "import cpgctl.log as log; log.room = lambda path: float('inf'); from cpgctl.cli import app; app()"
+    res = subprocess.run([sys.executable, "-c", code, "train", "--duration", "60", "--out", str(tmp_path / "run")],
+                         capture_output=True, text=True, env=ENV, cwd=ROOT, preexec_fn=_file_size_limit(2_000_000),
+                         timeout=120)
+    assert res.returncode == 1 and "writing the log failed" in one_line_error(res)
+
+
+def test_plot_refuses_an_output_folder_in_use(tmp_path):
+    folder = tmp_path / "run"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time; from cpgctl.runfolder import FolderLock; "
+         "lock = FolderLock(sys.argv[1]).__enter__(); print('held', flush=True); time.sleep(60)", str(folder / "figures")],
+        stdout=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        res = cpgctl("plot", folder, "--figure", "3")
+        assert res.returncode == 2 and f"pid {holder.pid}" in one_line_error(res)
+        assert not (folder / "figures" / "fig3.png").exists()
+    finally:
+        holder.kill()
+        holder.wait()
