@@ -104,7 +104,7 @@ def load_trained(run_dir: Path) -> TrainedRun:
         partial = runfolder.find_log(folder, runfolder.TRAIN)
         if partial is not None:
             raise LogError(f"{path}: no complete training ({partial.name} is '{read_status(partial)}'; "
-                           f"retrain with cpgctl train --out {folder} --force)")
+                           f"train it again: cpgctl train --out {folder})")
         raise LogError(f"{path}: no such log (train the run first: cpgctl train --out {folder})")
     status = read_status(path)
     if status is None:
