@@ -426,8 +426,8 @@ def scenario_logs(folder: Path) -> list[Path]:
 def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
     """One row per scenario log x run folder, ordered by scenario, architecture, gait, seed.
 
-    LogError naming the log for one without a summary, or made from another training than the
-    folder's train.h5 (its gait, architecture, seed and config are read from the logs themselves)."""
+    LogError naming the log for one without a summary, whose summary is not of its gait,
+    architecture and seed, or made from another training than the folder's train.h5."""
     rows = []
     for run_dir in run_dirs:
         folder = Path(run_dir)
@@ -440,9 +440,8 @@ def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
             text = attrs.get("summary")
             if text is None:
                 raise LogError(f"{path}: status '{attrs.get('status')}', has no summary (rerun it with --force)")
-            if train_attrs is None:
-                raise LogError(f"{path}: its folder has no train.h5 to say which training it evaluates")
-            runfolder.check_scenario_of_training(path, attrs, train_attrs)
+            if train_attrs is not None:  # (a folder of scenario logs alone is taken as it is, as by the figures)
+                runfolder.check_scenario_of_training(path, attrs, train_attrs)
             s = ScenarioSummary.from_json(text, path)
             runfolder.check_identity(path, attrs, gait=s.gait, architecture=s.architecture, seed=s.seed,
                                      what="its summary")
