@@ -94,3 +94,19 @@ def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path
     assert (attrs["gait"], attrs["architecture"], attrs["seed"]) == ("tripod", "proposed", 0)
     message, _ = train_job("tripod", "proposed", 0, folder, 3.0, False)
     assert "kept" in message  # now it is what the folder claims
+
+
+def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
+    from cpgctl.config import load_run
+    from cpgctl.reproduce import ALL_SCENARIOS, eval_job
+    from cpgctl.runfolder import read_attrs
+    from cpgctl.train import train
+
+    folder = tmp_path / "tripod-proposed-seed0"
+    train(load_run(duration=3.0), folder)
+    eval_job(folder, 3.0, False)
+    train(load_run(duration=3.0, network="paper"), folder, force=True)  # retrained: a new train.h5
+    message, _ = eval_job(folder, 3.0, False)
+    assert message.count("redone (made from another training)") == len(ALL_SCENARIOS)
+    created = read_attrs(folder / "train.h5")["created"]
+    assert all(read_attrs(folder / f"{name}.h5")["train_created"] == created for name in ALL_SCENARIOS)
