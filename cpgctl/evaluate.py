@@ -62,7 +62,7 @@ import pandas as pd
 from cpgctl import metrics, runfolder
 from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
 from cpgctl.controller import ControllerState, PhaseController
-from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start  # noqa: F401
+from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, open_log, read_dataset, read_status
 from cpgctl.loop import STEP_SERIES, run_loop

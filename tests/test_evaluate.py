@@ -250,3 +250,17 @@ def test_stale_reference_is_remade(run_copy):
         f.attrs["fingerprint"] = "another start"
     assert not evaluate(run_copy, "phase-shift", **SCEN).reference_reused
     assert evaluate(run_copy, "sensory-cut", **SCEN).reference_reused
+
+
+def test_code_fingerprint_ignores_docstrings_and_comments_not_code():
+    import ast
+
+    from cpgctl.reference import _strip_docstrings
+
+    def dump(src):
+        return ast.dump(_strip_docstrings(ast.parse(src)))
+
+    base = 'def f(x):\n    """Doubles."""\n    return 2 * x\n'
+    assert dump(base) == dump('"""Module."""\ndef f(x):\n    """Twice x, reworded."""\n    return 2 * x  # why\n')
+    assert dump(base) != dump('def f(x):\n    """Doubles."""\n    return 3 * x\n')
+    assert dump('def g():\n    """Only a docstring."""\n') == dump("def g():\n    pass\n")
