@@ -60,7 +60,9 @@ import numpy as np
 import pandas as pd
 
 from cpgctl import metrics, runfolder
-from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
+from cpgctl.config import (
+    SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
+)
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.hexapod import Hexapod
@@ -314,6 +316,7 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
     if not Path(run_dir).is_dir():
         raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
+    check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
     with runfolder.FolderLock(run_dir):
         return _evaluate_locked(Path(run_dir), kind, sc, force, progress_factory)
 
@@ -322,6 +325,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
                      progress_factory: ProgressFactory | None) -> ScenarioResult:
     trained = load_trained(run_dir)
     run = trained.run
+    check_scenario(sc, run)  # again: train.h5 may have been replaced before the lock was taken
     path = runfolder.check_scenario_target(trained.folder, sc.name)
     check_free(path, force)
     dt = run.network.dt

@@ -26,7 +26,7 @@ from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
 from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
-from cpgctl.summary import TRAIN_NAMES, train_summary
+from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
 from cpgctl.targets import gait_events, targets
 
 TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX
@@ -62,7 +62,7 @@ class TrainResult:
     path: Path
     status: str
     steps: int
-    summary: dict | None
+    summary: TrainSummary | None
 
 
 def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None) -> TrainResult:
@@ -104,7 +104,7 @@ def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[
             status = "failed"
             raise
         finally:
-            extra = {"summary": json.dumps(summary)} if summary is not None else {}
+            extra = {"summary": summary.to_json()} if summary is not None else {}
             path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
         if fault is not None or status == "failed":
             raise LogError(f"{fault or path}; the log so far is kept as {path} (status failed)")

@@ -1,14 +1,16 @@
-"""What is guaranteed (README), checked as a user meets it: the command line in a subprocess, real
-files, the exit code, a single line on stderr, no traceback, and the bytes of an old result."""
+"""README "What is guaranteed", tried as a user would: `python -m cpgctl` in subprocesses, real files."""
 
 import hashlib
+import json
 import os
 import resource
 import shutil
 import signal
 import subprocess
 import sys
+import sysconfig
 import time
+import zipfile
 from pathlib import Path
 
 import h5py
@@ -16,11 +18,179 @@ import numpy as np
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cpgctl(*args, cwd, python=sys.executable, timeout=120):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    return subprocess.run([str(python), "-m", "cpgctl", *map(str, args)], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def snapshot(folder: Path) -> dict:
+    """Every file under ``folder`` with its bytes: what 'nothing written' compares."""
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+# ---- inputs and installation
+SWING = {1: 0.0, 6: 0.0, 3: 0.0, 2: 0.5, 5: 0.5, 4: 0.5}
+
+
+def gait(**changes):
+    return {"name": "g", "period": 2.23, "swing_duration": 0.5, "swing_start": SWING, **changes}
+
+
+def scenario(**changes):
+    return {"name": "s", "kind": "phase-shift", "duration": 10.0, "t_shift": 2.0, **changes}
+
+
+# (id, files to write: name -> YAML text or bytes, arguments, what the one line must name)
+BAD_INPUTS = [
+    ("duplicate-key", {"g.yaml": "name: g\nperiod: 2.0\nperiod: 3.0\n"}, ["train", "--gait", "g.yaml"],
+     ["g.yaml", "duplicate key 'period'"]),
+    ("binary", {"r.yaml": b"\x89HDF\r\n\x1a\n\xff\xfe\x00\x00"}, ["train", "--config", "r.yaml"], ["r.yaml", "UTF-8"]),
+    ("utf-16", {"r.yaml": "gait: tripod\n".encode("utf-16")}, ["train", "--config", "r.yaml"], ["r.yaml", "UTF-8"]),
+    ("device", {}, ["train", "--config", "/dev/null"], ["/dev/null", "not a regular file"]),
+    ("yaml-list", {"r.yaml": "- gait\n- tripod\n"}, ["train", "--config", "r.yaml"], ["r.yaml", "mapping"]),
+    ("bool-period", {"g.yaml": yaml.safe_dump(gait(period=True))}, ["train", "--gait", "g.yaml"],
+     ["g.yaml", "period", "valid number"]),
+    ("tiny-period", {"g.yaml": yaml.safe_dump(gait(period=1e-300))}, ["train", "--gait", "g.yaml"],
+     ["g.yaml", "period", ">= 0.1 and <= 100"]),
+    ("huge-alpha", {"n.yaml": "matsuoka: {alpha: 1e300}\n"}, ["train", "--network", "n.yaml"],
+     ["n.yaml", "matsuoka.alpha", "<= 100"]),
+    ("inf-eps", {"n.yaml": "eps_sensory: .inf\n"}, ["train", "--network", "n.yaml"], ["n.yaml", "eps_sensory", "finite"]),
+    ("nan-tibia", {"b.yaml": "tibia_stance: .nan\n"}, ["train", "--robot", "b.yaml"], ["b.yaml", "tibia_stance", "finite"]),
+    ("path-name", {"g.yaml": yaml.safe_dump(gait(name="../../x"))}, ["train", "--gait", "g.yaml"], ["g.yaml", "name"]),
+    ("inf-duration", {}, ["train", "--duration", "inf"], ["--duration", "finite"]),
+    ("huge-duration", {}, ["train", "--duration", "1e9"], ["--duration", "100000 s"]),
+    ("short-duration", {}, ["train", "--duration", "0.004"], ["--duration", "one gait period (2.23 s)", "100000 s"]),
+    ("huge-seed", {}, ["train", "--seed", str(10**30)], ["--seed", "4294967295"]),
+    ("inf-delta", {}, ["evaluate", "phase-shift", "--run", "r", "--delta", "inf"], ["delta", "finite"]),
+    ("scenario-named-train", {"s.yaml": yaml.safe_dump(scenario(name="train"))},
+     ["evaluate", "phase-shift", "--run", "r", "--scenario", "s.yaml"], ["s.yaml", "name", "train or reference"]),
+    ("scenario-named-a-partial", {"s.yaml": yaml.safe_dump(scenario(name="Reference.interrupted"))},
+     ["evaluate", "phase-shift", "--run", "r", "--scenario", "s.yaml"], ["s.yaml", "name", "train or reference"]),
+    ("no-error-legs", {"s.yaml": yaml.safe_dump(scenario(error_legs=[]))},
+     ["evaluate", "phase-shift", "--run", "r", "--scenario", "s.yaml"], ["s.yaml", "error_legs"]),
+    ("inf-threshold", {"s.yaml": "name: s\nkind: phase-shift\nrecovery_threshold: .inf\n"},
+     ["evaluate", "phase-shift", "--run", "r", "--scenario", "s.yaml"], ["s.yaml", "recovery_threshold"]),
+    ("csv-folder", {"r/x.txt": "x"}, ["evaluate", "compare", "r", "--csv", "r"], ["--csv", "folder"]),
+    ("reproduce-inf", {}, ["reproduce", "--eval-duration", "inf", "--out", "rp"], ["duration", "finite"]),
+    ("seed-not-an-int", {}, ["train", "--seed", "1.5"], ["'--seed'", "cpgctl train --help"]),
+    ("unknown-option", {}, ["train", "--bogus"], ["--bogus"]),
+]
+
+
+@pytest.mark.parametrize("files, args, names", [case[1:] for case in BAD_INPUTS], ids=[case[0] for case in BAD_INPUTS])
+def test_bad_input_is_one_line_and_writes_nothing(tmp_path, files, args, names):
+    for name, content in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        getattr(tmp_path / name, "write_bytes" if isinstance(content, bytes) else "write_text")(content)
+    before = snapshot(tmp_path)
+    proc = cpgctl(*args, cwd=tmp_path)
+    lines = proc.stderr.strip().splitlines()
+    assert (proc.returncode, len(lines)) == (2, 1), proc.stderr
+    assert "Traceback" not in proc.stderr and all(n in lines[0] for n in names), lines[0]
+    assert snapshot(tmp_path) == before
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("trained")
+    proc = cpgctl("train", "--duration", "3", "--out", "run", cwd=folder)
+    assert proc.returncode == 0, proc.stderr
+    return folder
+
+
+@pytest.mark.parametrize("args, names", [
+    (["--duration", "2"], ["duration", "one gait period (2.23 s)"]),
+    (["--delta", "2.23"], ["delta", "less than one gait period"]),
+], ids=["duration-under-a-period", "delta-a-whole-period"])
+def test_scenario_checked_against_the_trained_gait_before_anything_runs(trained, args, names):
+    before = snapshot(trained)
+    proc = cpgctl("evaluate", "phase-shift", "--run", "run", "--t-shift", "1", *args, cwd=trained)
+    lines = proc.stderr.strip().splitlines()
+    assert (proc.returncode, len(lines)) == (2, 1) and all(n in lines[0] for n in names), proc.stderr
+    assert snapshot(trained) == before  # no reference.h5 either
+
+
+def test_command_line_beats_run_file_beats_defaults(tmp_path):
+    """--gait and --seed beat the run file's; the run file's duration beats the default 400 s; the log records that."""
+    (tmp_path / "run.yaml").write_text("gait: ripple\narchitecture: self-sense\ntraining: {seed: 5, duration: 3.0}\n")
+    proc = cpgctl("train", "--config", "run.yaml", "--gait", "caterpillar", "--seed", "2", "--out", "x", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    with h5py.File(tmp_path / "x" / "train.h5") as f:
+        logged = json.loads(f.attrs["config"])
+    written = yaml.safe_load((tmp_path / "x" / "config.yaml").read_text())
+    for run in (logged, written):
+        assert (run["gait"]["name"], run["architecture"]["name"]) == ("caterpillar", "self-sense")
+        assert (run["training"]["seed"], run["training"]["duration"]) == (2, 3.0)
+
+
+def test_version():
+    proc = cpgctl("--version", cwd=ROOT)
+    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.1.0")
+
+
+def test_shell_completion_offers_shipped_names():
+    assert "--install-completion" in cpgctl("--help", cwd=ROOT).stdout
+    env = {**os.environ, "_CPGCTL_COMPLETE": "complete_bash", "COMP_WORDS": "cpgctl train --gait ri", "COMP_CWORD": "3"}
+    completion = subprocess.run([sys.executable, "-m", "cpgctl"], env=env, capture_output=True, text=True)
+    assert completion.stdout.split() == ["ripple"]
+
+
+def test_flags_show_as_flags():
+    train_help = cpgctl("train", "--help", cwd=ROOT).stdout
+    assert "--force " in train_help and "<bool>" not in train_help
+
+
+def test_wheel_installs_and_runs_from_any_folder(tmp_path):
+    """Build the wheel offline, install it (no deps, no index) into a fresh venv whose dependencies
+    come from this one, then train and plot from an unrelated folder."""
+    src = tmp_path / "src"
+    for name in ("cpgctl", "configs"):
+        shutil.copytree(ROOT / name, src / name, ignore=shutil.ignore_patterns("__pycache__"))
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(ROOT / name, src / name)
+    pip = [sys.executable, "-m", "pip", "-q", "--disable-pip-version-check"]
+    subprocess.run([*pip, "wheel", "--no-deps", "--no-build-isolation", "--no-index", "-w", tmp_path / "dist", src],
+                   check=True, capture_output=True)
+    (wheel,) = (tmp_path / "dist").glob("cpgctl-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    shipped = {f"cpgctl/configs/{p.relative_to(ROOT / 'configs')}" for p in (ROOT / "configs").rglob("*.yaml")}
+    modules = {str(p.relative_to(ROOT)) for p in (ROOT / "cpgctl").rglob("*.py")}
+    assert shipped | modules | {"cpgctl/robots/phantomx.xml"} <= names
+
+    env = tmp_path / "env"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", env], check=True)
+    python = env / "bin" / "python"
+    purelib = subprocess.run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                             check=True, capture_output=True, text=True).stdout.strip()
+    (Path(purelib) / "deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    subprocess.run([*pip, "--python", python, "install", "--no-deps", "--no-index", "--ignore-installed", wheel],
+                   check=True, capture_output=True)
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    where = subprocess.run([python, "-c", "import cpgctl; print(cpgctl.__file__)"], cwd=elsewhere,
+                           check=True, capture_output=True, text=True).stdout.strip()
+    assert Path(where).is_relative_to(env)
+    script = env / "bin" / "cpgctl"
+    proc = subprocess.run([script, "train", "--gait", "ripple", "--duration", "3"], cwd=elsewhere,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    run = elsewhere / "results" / "ripple-proposed-seed0"
+    assert (run / "train.h5").is_file()
+    proc = cpgctl("plot", run, "--figure", "3", cwd=elsewhere, python=python)
+    assert proc.returncode == 0, proc.stderr
+    assert (run / "figures" / "fig3.png").is_file()
+
+
+# ---- results and logs
 ENV = {**os.environ, "TQDM_DISABLE": "1"}  # no progress bars: stderr holds only what the run says
 
 
-def cpgctl(*args, preexec_fn=None, timeout=120):
+def run_cli(*args, preexec_fn=None, timeout=120):
     return subprocess.run([sys.executable, "-m", "cpgctl", *map(str, args)], capture_output=True, text=True,
                           env=ENV, cwd=ROOT, preexec_fn=preexec_fn, timeout=timeout)
 
@@ -50,22 +220,20 @@ def digest(folder: Path) -> dict:
             for p in sorted(folder.iterdir()) if p.is_file() and not p.name.startswith(".")}
 
 
-# ---- results and logs
-
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
+def evaluated(tmp_path_factory):
     """A complete 3 s training and a short phase-shift evaluation of it."""
     folder = tmp_path_factory.mktemp("g") / "tripod-proposed-seed0"
-    assert cpgctl("train", "--duration", 3, "--out", folder).returncode == 0
-    assert cpgctl("evaluate", "phase-shift", "--run", folder, "--duration", 4, "--t-shift", 2).returncode == 0
+    assert run_cli("train", "--duration", 3, "--out", folder).returncode == 0
+    assert run_cli("evaluate", "phase-shift", "--run", folder, "--duration", 4, "--t-shift", 2).returncode == 0
     return folder
 
 
 @pytest.fixture
-def result(trained, tmp_path):
+def result(evaluated, tmp_path):
     """A copy of the trained folder, with the hashes of its files."""
     folder = tmp_path / "run"
-    shutil.copytree(trained, folder)
+    shutil.copytree(evaluated, folder)
     return folder, digest(folder)
 
 
@@ -88,7 +256,7 @@ def test_diverged_force_run_leaves_the_old_result_untouched(result, tmp_path):
     robot = yaml.safe_load((ROOT / "configs/robot/phantomx.yaml").read_text())
     robot["flip_tilt"] = 1e-6  # any tilt counts as flipped: the run diverges at once
     (tmp_path / "flip.yaml").write_text(yaml.safe_dump(robot))
-    res = cpgctl("train", "--duration", 5, "--robot", tmp_path / "flip.yaml", "--out", folder, "--force")
+    res = run_cli("train", "--duration", 5, "--robot", tmp_path / "flip.yaml", "--out", folder, "--force")
     assert "diverged" in one_line_error(res) and "train.diverged.h5" in res.stderr
     after = digest(folder)
     assert {k: after[k] for k in before} == before
@@ -102,7 +270,7 @@ def test_a_second_writer_is_refused_and_names_the_holder(result, second):
     first = start("train", "--duration", 300, "--seed", 2, "--force", "--out", folder)
     try:
         wait_for(folder / "train.running.h5")
-        res = cpgctl(*second, folder)
+        res = run_cli(*second, folder)
         line = one_line_error(res)
         assert res.returncode == 2 and str(folder.resolve()) in line and f"pid {first.pid}" in line
         assert "train" in line.split(f"pid {first.pid}")[1]  # the holder's command
@@ -121,7 +289,7 @@ def _file_size_limit(limit: int):
 
 def test_full_disk_is_one_line_and_a_failed_readable_log(tmp_path):
     folder = tmp_path / "run"
-    res = cpgctl("train", "--duration", 60, "--out", folder, preexec_fn=_file_size_limit(2_000_000))
+    res = run_cli("train", "--duration", 60, "--out", folder, preexec_fn=_file_size_limit(2_000_000))
     line = one_line_error(res)
     assert "no room left" in line and "train.failed.h5" in line
     assert not (folder / "train.h5").exists() and not (folder / "config.yaml").exists()
@@ -135,7 +303,7 @@ def test_a_scenario_named_train_never_replaces_the_training_log(result, tmp_path
     folder, before = result
     scenario = yaml.safe_load((ROOT / "configs/scenario/phase-shift.yaml").read_text())
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**scenario, "name": "train"}))
-    res = cpgctl("evaluate", "phase-shift", "--run", folder, "--scenario", tmp_path / "s.yaml",
+    res = run_cli("evaluate", "phase-shift", "--run", folder, "--scenario", tmp_path / "s.yaml",
                  "--duration", 4, "--t-shift", 2, "--force")
     assert res.returncode == 2 and "train" in one_line_error(res)
     assert digest(folder) == before
@@ -144,7 +312,7 @@ def test_a_scenario_named_train_never_replaces_the_training_log(result, tmp_path
 def test_out_that_is_a_file_or_under_a_file(tmp_path):
     (tmp_path / "f").write_text("mine\n")
     for out in (tmp_path / "f", tmp_path / "f" / "run"):
-        res = cpgctl("train", "--duration", 3, "--out", out)
+        res = run_cli("train", "--duration", 3, "--out", out)
         assert res.returncode == 2 and str(tmp_path / "f") in one_line_error(res)
     assert (tmp_path / "f").read_text() == "mine\n"
 
@@ -154,7 +322,7 @@ def test_out_read_only(tmp_path):
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o555)
-    res = cpgctl("train", "--duration", 3, "--out", ro / "run")
+    res = run_cli("train", "--duration", 3, "--out", ro / "run")
     assert res.returncode == 2 and str(ro) in one_line_error(res)
 
 
@@ -162,7 +330,7 @@ def test_missing_model_file(tmp_path):
     robot = yaml.safe_load((ROOT / "configs/robot/phantomx.yaml").read_text())
     robot["mjcf"] = "no-such-model.xml"
     (tmp_path / "robot.yaml").write_text(yaml.safe_dump(robot))
-    res = cpgctl("train", "--duration", 3, "--robot", tmp_path / "robot.yaml", "--out", tmp_path / "run")
+    res = run_cli("train", "--duration", 3, "--robot", tmp_path / "robot.yaml", "--out", tmp_path / "run")
     assert res.returncode == 2 and "no-such-model.xml" in one_line_error(res)
     assert not (tmp_path / "run" / "train.h5").exists()
 
@@ -176,13 +344,13 @@ def test_corrupted_final_state_is_a_clean_error(result):
         byte = f.read(1)
         f.seek(-1, os.SEEK_CUR)
         f.write(bytes([byte[0] ^ 0xFF]))
-    res = cpgctl("evaluate", "sensory-cut", "--run", folder, "--duration", 4, "--t-shift", 2)
+    res = run_cli("evaluate", "sensory-cut", "--run", folder, "--duration", 4, "--t-shift", 2)
     line = one_line_error(res)
     assert "corrupted" in line and "final_state/m_sens" in line
     assert not (folder / "sensory-cut.h5").exists()
 
 
-def test_logs_use_only_standard_filters_with_checksums(trained):
+def test_logs_use_only_standard_filters_with_checksums(evaluated):
     chunked = []
 
     def visit(name, obj):
@@ -193,24 +361,24 @@ def test_logs_use_only_standard_filters_with_checksums(trained):
 
     for log in ("train.h5", "phase-shift.h5", "reference.h5"):
         chunked.clear()
-        with h5py.File(trained / log) as f:
+        with h5py.File(evaluated / log) as f:
             f.visititems(visit)
         assert "control/p" in chunked and len(chunked) > 15, log
     if shutil.which("h5dump"):
-        out = subprocess.run(["h5dump", "-d", "/control/p", "-s", "1,0", "-c", "1,3", str(trained / "train.h5")],
+        out = subprocess.run(["h5dump", "-d", "/control/p", "-s", "1,0", "-c", "1,3", str(evaluated / "train.h5")],
                              capture_output=True, text=True).stdout
         printed = [float(v) for v in out.split("(1,0):")[1].split("}")[0].split(",")]
-        with h5py.File(trained / "train.h5") as f:
+        with h5py.File(evaluated / "train.h5") as f:
             np.testing.assert_allclose(printed, f["control/p"][1, :3], rtol=1e-5)  # a standard client reads the values
 
 
 def test_compare_and_figure_8_refuse_a_log_of_another_training(result, tmp_path):
     folder, _ = result
     other = tmp_path / "other"
-    assert cpgctl("train", "--duration", 3, "--gait", "ripple", "--out", other).returncode == 0
+    assert run_cli("train", "--duration", 3, "--gait", "ripple", "--out", other).returncode == 0
     shutil.copy(other / "train.h5", folder / "train.h5")  # the folder retrained: its phase-shift.h5 is stale
     for args in (["evaluate", "compare", folder, "--csv", tmp_path / "c.csv"], ["plot", folder, "--figure", "8"]):
-        res = cpgctl(*args)
+        res = run_cli(*args)
         line = one_line_error(res)
         assert res.returncode == 2 and str(folder / "phase-shift.h5") in line and "another training" in line
     assert not (tmp_path / "c.csv").exists()
@@ -218,10 +386,10 @@ def test_compare_and_figure_8_refuse_a_log_of_another_training(result, tmp_path)
 
 def test_figure_8_refuses_a_ripple_run_in_a_panel(tmp_path):
     folder = tmp_path / "ripple-self-sense-seed0"
-    assert cpgctl("train", "--duration", 3, "--gait", "ripple", "--architecture", "self-sense",
+    assert run_cli("train", "--duration", 3, "--gait", "ripple", "--architecture", "self-sense",
                   "--out", folder).returncode == 0
-    assert cpgctl("evaluate", "phase-shift", "--run", folder, "--duration", 4, "--t-shift", 2).returncode == 0
-    res = cpgctl("plot", folder, "--figure", "8")
+    assert run_cli("evaluate", "phase-shift", "--run", folder, "--duration", 4, "--t-shift", 2).returncode == 0
+    res = run_cli("plot", folder, "--figure", "8")
     line = one_line_error(res)
     assert res.returncode == 2 and "ripple" in line and "figure 8" in line
 
@@ -243,7 +411,7 @@ def test_plot_refuses_an_output_folder_in_use(tmp_path):
         stdout=subprocess.PIPE, text=True, cwd=ROOT)
     try:
         assert holder.stdout.readline().strip() == "held"
-        res = cpgctl("plot", folder, "--figure", "3")
+        res = run_cli("plot", folder, "--figure", "3")
         assert res.returncode == 2 and f"pid {holder.pid}" in one_line_error(res)
         assert not (folder / "figures" / "fig3.png").exists()
     finally:

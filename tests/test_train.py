@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -139,7 +140,7 @@ def test_cli_unknown_gait_name(tmp_path):
 
 
 def test_cli_existing_result_needs_force(short_run):
-    result = runner.invoke(app, ["train", "--duration", "1", "--seed", "1", "--out", str(short_run.path.parent)])
+    result = runner.invoke(app, ["train", "--duration", "3", "--seed", "1", "--out", str(short_run.path.parent)])
     assert result.exit_code == 2 and "--force" in result.output and "Traceback" not in result.output
 
 
@@ -148,12 +149,15 @@ def test_cli_impossible_value(tmp_path):
     assert result.exit_code == 2 and "--duration" in result.output
 
 
+def help_rows(args):
+    """Names in the first column of the help's command table (a word elsewhere in the text does not count)."""
+    commands = runner.invoke(app, args).output.split("Commands", 1)[1]
+    return set(re.findall(r"^(?:│ |  )([a-z][a-z-]*)\s{2,}\S", commands, re.MULTILINE))  # rich or plain click
+
+
 def test_cli_help_lists_commands():
-    result = runner.invoke(app, ["--help"])
-    for cmd in ("train", "evaluate", "plot", "reproduce", "bench"):
-        assert cmd in result.output
-    result = runner.invoke(app, ["evaluate", "--help"])
-    assert "phase-shift" in result.output and "sensory-cut" in result.output
+    assert help_rows(["--help"]) == {"train", "evaluate", "plot", "reproduce", "bench"}
+    assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "compare"}
 
 
 def test_killed_run_keeps_a_readable_log(tmp_path):
@@ -174,5 +178,5 @@ def test_killed_run_keeps_a_readable_log(tmp_path):
         assert n >= 500 and n % 500 == 0  # whole chunks
         assert f["control/p"].shape[0] == n and np.isfinite(f["control/p"][()]).all()
         assert list(f["weights/step"][()]) == list(range(0, n, 10))  # the weights of those rows, flushed with them
-    train(load_run(duration=1.0), out)  # the next run keeps the dead one's log as interrupted
+    train(load_run(duration=3.0), out)  # the next run keeps the dead one's log as interrupted
     assert read_status(out / "train.interrupted.h5") == "interrupted" and not log.exists()

@@ -32,8 +32,6 @@ FLEX = "tab:green"
 LEG_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink")
 #: One colour per architecture (Fig. 8).
 ARCH_COLOURS = {"self-sense": "tab:orange", "circ-sense": "tab:purple", "proposed": "tab:blue"}
-#: The paper's order of the architectures (Fig. 7, Fig. 8).
-ARCHITECTURES = ("self-sense", "circ-sense", "proposed")
 #: The paper's order of the gaits (Fig. 3, Fig. 4).
 GAITS = ("tripod", "caterpillar", "ripple")
 
@@ -118,11 +116,6 @@ def read(path: Path, names: list[str], rows: slice | np.ndarray | None = None, k
     return out
 
 
-def has_dataset(path: Path, name: str) -> bool:
-    with open_log(path) as f:
-        return name in f
-
-
 def n_rows(path: Path, name: str = "time") -> int:
     with open_log(path) as f:
         if name not in f:
@@ -135,10 +128,6 @@ def run_config(attrs: dict) -> dict:
     if "config" not in attrs:
         raise LogError("log has no 'config' attribute")
     return json.loads(attrs["config"])
-
-
-def dt_of(attrs: dict) -> float:
-    return float(attrs.get("dt", 0.01))
 
 
 def rows_between(t0: float, t1: float, dt: float, total: int) -> slice:
