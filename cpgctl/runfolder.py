@@ -27,13 +27,12 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
+from cpgctl.config import RESERVED_NAMES
 from cpgctl.controller import ControllerState
 from cpgctl.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 
-TRAIN = "train"
-REFERENCE = "reference"
-RESERVED = (TRAIN, REFERENCE)
-"""Log names that are not scenario names."""
+TRAIN, REFERENCE = RESERVED_NAMES
+"""The log names that are not scenario names (config.RESERVED_NAMES)."""
 SUFFIX = ".h5"
 PARTIAL = ("running", "interrupted", "diverged", "failed")
 """Statuses whose log is kept beside the result as ``<name>.<status>.h5``."""
@@ -178,7 +177,7 @@ def check_scenario_target(folder: Path, name: str) -> Path:
     from cpgctl.config import SCENARIO_KINDS
 
     path = log_path(folder, name)
-    if name in RESERVED or path.parent != Path(folder) or is_partial(path):
+    if name.split(".")[0] in RESERVED_NAMES or path.parent != Path(folder) or is_partial(path):
         raise LogError(f"scenario name '{name}': would overwrite {path}, which is not a scenario log; rename the scenario")
     if path.exists():
         try:
