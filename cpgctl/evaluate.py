@@ -19,8 +19,8 @@ Protocol
   shorter than the scenario, or made from another start (its ``fingerprint`` attribute hashes
   the run config, the start state, the robot model, the MuJoCo version and the source of the
   modules that compute the loop, so a retrained run or changed physics/controller code remakes
-  it). It is written to a temporary file and renamed when complete, so two evaluations of the
-  same folder never see half a reference.
+  it). Like every log it is written as ``reference.running.h5`` and renamed when complete; the
+  evaluation holds the folder's lock, so no other writer sees half a reference.
 * **Scenario.** The joints coxa(k), femur(k) of the forced legs (k in ``forced_legs``) replay
   the reference: after the controller step t their commanded angle p[t+1] is overwritten with
   p^ref(t+1 - Delta [t+1 >= t_shift]) (the reference log's ``control/p``, float64); the other
@@ -43,89 +43,47 @@ Protocol
 
 Each scenario writes ``DIR/<kind>.h5`` with the step datasets of ``train.h5`` (no weights),
 ``evaluation/error`` (T,) and ``evaluation/p_ref_shifted`` (T, 12), and its summary as the JSON
-attribute ``summary``. An existing scenario log is only replaced with ``force``.
+attribute ``summary``. An existing scenario log is only replaced with ``force``, and only by a
+complete one (a run that stops is kept as ``<name>.<status>.h5``); a scenario name never replaces
+``train.h5``, ``reference.h5`` or any file that is not a scenario log.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
-import os
 import warnings
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Callable
 
-import mujoco
 import numpy as np
 import pandas as pd
 
-from cpgctl import metrics
-from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, joint_names, load, validate
-from cpgctl.config import check_scenario
+from cpgctl import metrics, runfolder
+from cpgctl.config import (
+    SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
+)
 from cpgctl.controller import ControllerState, PhaseController
+from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
+from cpgctl.log import LogError, LogWriter, open_log, read_dataset, read_status
 from cpgctl.loop import STEP_SERIES, run_loop
 from cpgctl.modulation import Modulation
-from cpgctl.routing import leg_sensors, routing_matrix, unbound_joints
+from cpgctl.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
+from cpgctl.routing import routing_matrix, unbound_joints
+from cpgctl.runfolder import check_free, read_state
 from cpgctl.targets import gait_events, targets
-from cpgctl.train import TRAIN_LOG, check_free, log_attrs, read_state
+from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
 
-REFERENCE_LOG = "reference.h5"
 SCENARIOS = SCENARIO_KINDS
 FINAL_WINDOW = metrics.FINAL_WINDOW
 PRE_SHIFT_WINDOW = 5.0
 """Seconds before t_shift over which the pre-shift error is averaged (~0 by construction)."""
 ARCHITECTURE_ORDER = ("self-sense", "circ-sense", "proposed")
 """Row order of the comparison table (Fig. 8 a, b, c); other names follow alphabetically."""
-_FINGERPRINT_MODULES = ("controller", "grossberg", "hexapod", "loop", "matsuoka", "modulation", "rbf", "routing")
-_TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift within rounding is shifted
 
 
 ProgressFactory = Callable[[int, str], Callable[[int], None]]
-
-
-# --------------------------------------------------------------------------- the disturbance
-class ScenarioDisturbance:
-    """SPEC 7 as a loop ``Disturbance``: forced joints replay ``p_target``, cut sensors read 0.
-
-    p_target: (T, 12) commanded angles, row t = p^ref(t - Delta [t >= t_shift]); after the
-    controller step t, p[t+1] of the forced joints is set to row t+1 (the last step's p[T] is
-    not forced: nothing that is logged depends on it). Sensors ``cut_sensors`` read 0 from step
-    ``cut_from`` on.
-    """
-
-    def __init__(self, p_target: np.ndarray, forced_joints: list[int], cut_sensors: list[int], cut_from: int):
-        self.p_target = np.asarray(p_target, dtype=np.float64)
-        self.forced = np.asarray(forced_joints, dtype=np.intp)
-        self.cut = np.asarray(cut_sensors, dtype=np.intp)
-        self.cut_from = int(cut_from)
-
-    def sense(self, t: int, x: np.ndarray) -> np.ndarray:
-        if self.cut.size and t >= self.cut_from:
-            x = x.copy()
-            x[self.cut] = 0.0
-        return x
-
-    def force(self, t: int, state: ControllerState) -> None:
-        if self.forced.size and t + 1 < len(self.p_target):
-            state.p[self.forced] = self.p_target[t + 1, self.forced]
-
-
-def leg_joints(legs: list[int]) -> list[int]:
-    """Joint indices coxa(k), femur(k) of the legs (k-1 and 6+k-1)."""
-    return [k - 1 for k in legs] + [6 + k - 1 for k in legs]
-
-
-def cut_sensor_indices(legs: list[int]) -> list[int]:
-    """Sensor indices touch(k), desc(k), back(k) of the legs (k-1, 6+k-1, 12+k-1)."""
-    return sorted(i for k in legs for i in leg_sensors(k))
-
-
-def shift_start(time: np.ndarray, t_shift: float) -> int:
-    """First step index whose time is >= t_shift (within rounding, as metrics.shifted_reference)."""
-    return int(np.searchsorted(time, t_shift - _TIME_EPS, side="left"))
 
 
 # --------------------------------------------------------------------------- inputs
@@ -145,6 +103,10 @@ def load_trained(run_dir: Path) -> TrainedRun:
     folder = Path(run_dir)
     path = folder / TRAIN_LOG
     if not path.is_file():
+        partial = runfolder.find_log(folder, runfolder.TRAIN)
+        if partial is not None:
+            raise LogError(f"{path}: no complete training ({partial.name} is '{read_status(partial)}'; "
+                           f"train it again: cpgctl train --out {folder})")
         raise LogError(f"{path}: no such log (train the run first: cpgctl train --out {folder})")
     status = read_status(path)
     if status is None:
@@ -189,25 +151,6 @@ def make_controller(run: RunConfig, state: ControllerState) -> PhaseController:
     return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy())
 
 
-def fingerprint(run: RunConfig, state: ControllerState, mjcf: str) -> str:
-    """Hash of everything the reference run depends on (config, start state, model, code)."""
-    h = hashlib.sha256()
-    h.update(run.to_json().encode())
-    for f in fields(state):
-        a = np.ascontiguousarray(getattr(state, f.name), dtype=np.float64)
-        h.update(f.name.encode())
-        h.update(str(a.shape).encode())
-        h.update(a.tobytes())
-    h.update(mjcf.encode())
-    h.update(mujoco.__version__.encode())
-    here = Path(__file__).resolve().parent
-    for name in _FINGERPRINT_MODULES:
-        src = here / f"{name}.py"
-        h.update(name.encode())
-        h.update(src.read_bytes() if src.is_file() else b"")
-    return h.hexdigest()
-
-
 def eval_targets(run: RunConfig, n_steps: int, train_steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Gait targets on the training clock continued past its end (logged only; eta = 0)."""
     dt = run.network.dt
@@ -219,58 +162,50 @@ def _close_progress(bar) -> None:
         bar.close()
 
 
-def _run_logged(trained: TrainedRun, path: Path, kind: str, attrs: dict, n_steps: int,
+def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
-                desc: str, finish: Callable[[LogWriter, str, int], dict] | None = None) -> tuple[str, int, dict]:
-    """One frozen-weight run from the evaluation start into a log; returns (status, steps, extra attrs)."""
+                desc: str, finish: Callable[[LogWriter, str, int], dict] | None = None) -> tuple[Path, str, int]:
+    """One frozen-weight run from the evaluation start into ``DIR/<name>.h5`` (``<name>.<status>.h5``
+    if it does not complete); returns (path, status, steps). A full disk is a LogError naming the
+    partial log kept."""
     run = trained.run
-    hexapod = Hexapod(run.robot)
     hexapod.reset()
     controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
     d_e, d_f = eval_targets(run, n_steps, trained.train_steps)
     eta = np.zeros(n_steps)
-    writer = LogWriter(path, kind, {**log_attrs(run, hexapod, {}), **attrs}, STEP_SERIES)
+    writer = runfolder.new_log(trained.folder, name, kind, {**log_attrs(run, hexapod, {}), **attrs}, STEP_SERIES)
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
-    status, steps, extra = "interrupted", 0, {}
+    status, steps, extra, fault = "interrupted", 0, {}, None
     try:
         loop_status, steps = run_loop(hexapod, controller, d_e, d_f, eta, writer, None, disturbance, progress=bar)
         if finish is not None:
             writer.flush()
             extra = finish(writer, loop_status, steps)
         status = loop_status
+    except LogError as err:
+        status, fault = "failed", err
+    except Exception:
+        status = "failed"
+        raise
     finally:
         _close_progress(bar)
-        writer.close(status, **extra)
-    return status, steps, extra
+        path, status = runfolder.close_log(writer, name, status, **extra)
+    if fault is not None or status == "failed":
+        raise LogError(f"{fault or path}; the log so far is kept as {path} (status failed)")
+    return path, status, steps
 
 
 # --------------------------------------------------------------------------- reference
-def reference_ok(path: Path, n_steps: int, fp: str) -> bool:
-    """A complete reference of at least ``n_steps`` steps made from the same start (``fp``)."""
-    if read_status(path) != "complete":
-        return False
-    try:
-        with open_log(path, kind="reference") as f:
-            return (
-                str(f.attrs.get("fingerprint", "")) == fp
-                and "control/p" in f
-                and f["control/p"].shape[0] >= n_steps
-            )
-    except LogError:
-        return False
-
-
-def ensure_reference(trained: TrainedRun, n_steps: int,
-                     progress_factory: ProgressFactory | None = None) -> tuple[np.ndarray, bool]:
-    """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed; (p_ref, reused)."""
+def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
+                     progress_factory: ProgressFactory | None = None) -> tuple[np.ndarray, bool, str]:
+    """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
+    the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
-    hexapod = Hexapod(trained.run.robot)
     state = start_state(trained, Modulation.from_robot(trained.run.robot))
     fp = fingerprint(trained.run, state, hexapod.mjcf_xml)
     reused = reference_ok(path, n_steps, fp)
     if not reused:
         dt = trained.run.network.dt
-        tmp = path.with_name(f".{path.stem}.{os.getpid()}.part.h5")
         attrs = {
             "fingerprint": fp,
             "duration": n_steps * dt,
@@ -278,37 +213,70 @@ def ensure_reference(trained: TrainedRun, n_steps: int,
             "train_created": str(trained.attrs.get("created", "")),
             "start": "final_state of train.h5, p at p_rest, robot standing; eta = 0, undisturbed",
         }
-        try:
-            status, steps, _ = _run_logged(
-                trained, tmp, "reference", attrs, n_steps, None, progress_factory,
-                f"reference {trained.run.architecture.name} seed {trained.run.training.seed}",
+        kept, status, steps = _run_logged(
+            trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
+            f"reference {trained.run.architecture.name} seed {trained.run.training.seed}",
+        )
+        if status != "complete":
+            raise LogError(
+                f"{path}: the undisturbed reference run {status} after {steps} steps "
+                f"({steps * dt:.1f} s), kept as {kept.name}; this controller cannot be evaluated"
             )
-            if status != "complete":
-                raise LogError(
-                    f"{path}: the undisturbed reference run {status} after {steps} steps "
-                    f"({steps * dt:.1f} s); this controller cannot be evaluated"
-                )
-            os.replace(tmp, path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
-    arrays, _ = load_arrays(path, ["control/p"], kind="reference")
-    return arrays["control/p"][:n_steps].astype(np.float64), reused
+    return load_reference(path, n_steps), reused, fp
 
 
 # --------------------------------------------------------------------------- scenario
+@dataclass
+class ScenarioSummary:
+    """The numbers of one scenario log (docs/protocol.md), stored as its JSON attribute ``summary``.
+
+    Errors in degrees, times in seconds; NaN where the run did not complete (final error, recovery)
+    or a window is empty."""
+
+    scenario: str
+    scenario_name: str
+    architecture: str
+    gait: str
+    seed: int
+    status: str
+    duration: float
+    t_shift: float
+    delta: float
+    recovery_threshold: float
+    forced_legs: list[int]
+    cut_legs: list[int]
+    error_legs: list[int]
+    final_error: float
+    recovery_time: float
+    pre_shift_error: float
+    peak_error: float
+    unbound_joints: list[str]
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self))
+
+    @classmethod
+    def from_json(cls, text: str, source: Path | str = "log") -> "ScenarioSummary":
+        """LogError naming ``source`` when the text is not a scenario summary."""
+        try:
+            data = json.loads(text)
+            return cls(**{f.name: data[f.name] for f in fields(cls)})
+        except (TypeError, KeyError, ValueError):
+            raise LogError(f"{source}: has no valid scenario summary (rerun it with --force)") from None
+
+
 @dataclass
 class ScenarioResult:
     path: Path
     status: str
     steps: int
-    summary: dict
+    summary: ScenarioSummary
     reference_reused: bool
 
 
 def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConfig, run: RunConfig,
-                     status: str, unbound: list[str]) -> dict:
-    """The numbers of SPEC 7 for one scenario log."""
+                     status: str, unbound: list[str]) -> ScenarioSummary:
+    """The numbers of docs/protocol.md for one scenario log."""
     n0 = shift_start(time, scenario.t_shift)
     after = np.arange(len(time)) >= n0
     pre = (time >= scenario.t_shift - PRE_SHIFT_WINDOW - _TIME_EPS) & ~after
@@ -318,47 +286,57 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
         metrics.recovery_time(error, time, scenario.t_shift, scenario.recovery_threshold)
         if complete and after.any() else float("nan")
     )
-    return {
-        "scenario": scenario.kind,
-        "scenario_name": scenario.name,
-        "architecture": run.architecture.name,
-        "gait": run.gait.name,
-        "seed": run.training.seed,
-        "status": status,
-        "duration": float(len(time) * run.network.dt),
-        "t_shift": scenario.t_shift,
-        "delta": scenario.delta,
-        "recovery_threshold": scenario.recovery_threshold,
-        "forced_legs": list(scenario.forced_legs),
-        "cut_legs": list(scenario.cut_legs),
-        "error_legs": list(scenario.error_legs),
-        "final_error": final,
-        "recovery_time": recovery,
-        "pre_shift_error": float(np.mean(error[pre])) if pre.any() else float("nan"),
-        "peak_error": float(np.max(error[after])) if after.any() else float("nan"),
-        "unbound_joints": unbound,
-    }
+    return ScenarioSummary(
+        scenario=scenario.kind,
+        scenario_name=scenario.name,
+        architecture=run.architecture.name,
+        gait=run.gait.name,
+        seed=run.training.seed,
+        status=status,
+        duration=float(len(time) * run.network.dt),
+        t_shift=scenario.t_shift,
+        delta=scenario.delta,
+        recovery_threshold=scenario.recovery_threshold,
+        forced_legs=list(scenario.forced_legs),
+        cut_legs=list(scenario.cut_legs),
+        error_legs=list(scenario.error_legs),
+        final_error=float(final),
+        recovery_time=float(recovery),
+        pre_shift_error=float(np.mean(error[pre])) if pre.any() else float("nan"),
+        peak_error=float(np.max(error[after])) if after.any() else float("nan"),
+        unbound_joints=unbound,
+    )
 
 
 def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
              t_shift: float | None = None, duration: float | None = None, force: bool = False,
              progress_factory: ProgressFactory | None = None) -> ScenarioResult:
     """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
-    (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones)."""
+    (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones), holding the folder's lock."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
+    if not Path(run_dir).is_dir():
+        raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
+    check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
+    with runfolder.FolderLock(run_dir):
+        return _evaluate_locked(Path(run_dir), kind, sc, force, progress_factory)
+
+
+def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
+                     progress_factory: ProgressFactory | None) -> ScenarioResult:
     trained = load_trained(run_dir)
     run = trained.run
-    check_scenario(sc, run)
-    path = trained.folder / f"{sc.name}.h5"
+    check_scenario(sc, run)  # again: train.h5 may have been replaced before the lock was taken
+    path = runfolder.check_scenario_target(trained.folder, sc.name)
     check_free(path, force)
     dt = run.network.dt
     n_steps = int(round(sc.duration / dt))
     time = np.arange(n_steps) * dt
-    check_hexapod = Hexapod(run.robot)
-    if trained.attrs.get("mjcf") not in (None, check_hexapod.mjcf_xml):
+    hexapod = make_hexapod(run.robot)  # one robot for the reference and the scenario
+    mjcf_matches = trained.attrs.get("mjcf") == hexapod.mjcf_xml
+    if not mjcf_matches and trained.attrs.get("mjcf") is not None:
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
-    p_ref, reused = ensure_reference(trained, n_steps, progress_factory)
+    p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory)
     p_target = metrics.shifted_reference(p_ref, time, sc.t_shift, sc.delta, dt)
     n0 = shift_start(time, sc.t_shift)
     cut = cut_sensor_indices(sc.cut_legs)
@@ -375,12 +353,12 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
         "error_legs": np.asarray(sc.error_legs, dtype=np.int64),
         "recovery_threshold": sc.recovery_threshold,
         "scenario": json.dumps(sc.model_dump(mode="json"), sort_keys=True),
+        "scenario_name": sc.name,
         "train_log": str(trained.folder / TRAIN_LOG),
         "train_created": str(trained.attrs.get("created", "")),
-        "train_mjcf_matches": trained.attrs.get("mjcf") == check_hexapod.mjcf_xml,
+        "train_mjcf_matches": mjcf_matches,
         "reference_log": str(trained.folder / REFERENCE_LOG),
-        "reference_fingerprint": fingerprint(run, start_state(trained, Modulation.from_robot(run.robot)),
-                                             check_hexapod.mjcf_xml),
+        "reference_fingerprint": fp,
     }
     for key in ("cpgctl_version",):
         if key in trained.attrs:
@@ -388,16 +366,16 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
     holder: dict = {}
 
     def finish(writer: LogWriter, status: str, steps: int) -> dict:
-        p = writer.file["control/p"][()].astype(np.float64)
+        p = read_dataset(writer.file, "control/p").astype(np.float64)
         err = metrics.pose_error(p, p_target[:steps], error_joints)
         writer.write("evaluation/error", err, units="degrees", joints=np.asarray(error_joints))
         writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
         summary = scenario_summary(err, time[:steps], sc, run, status, unbound)
         holder["summary"] = summary
-        return {"summary": json.dumps(summary)}
+        return {"summary": summary.to_json()}
 
-    status, steps, _ = _run_logged(
-        trained, path, kind, attrs, n_steps, disturbance, progress_factory,
+    path, status, steps = _run_logged(
+        trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, progress_factory,
         f"{kind} {run.architecture.name} seed {run.training.seed}", finish,
     )
     return ScenarioResult(path, status, steps, holder["summary"], reused)
@@ -408,24 +386,24 @@ def _fmt(v: float, unit: str = "") -> str:
     return "nan" if v is None or not np.isfinite(v) else f"{v:.2f}{unit}"
 
 
-def format_scenario_summary(s: dict) -> list[str]:
+def format_scenario_summary(s: ScenarioSummary) -> list[str]:
     """Two or three readable lines of a scenario summary."""
-    legs = "legs " + ",".join(str(k) for k in s.get("error_legs", []))
+    legs = "legs " + ",".join(str(k) for k in s.error_legs)
     head = (
-        f"{s['scenario']}: {s['gait']}/{s['architecture']} seed {s['seed']}, Delta {s['delta']:.4g} s "
-        f"from t = {s['t_shift']:.4g} s, {s['duration']:.4g} s run ({s['status']})"
+        f"{s.scenario}: {s.gait}/{s.architecture} seed {s.seed}, Delta {s.delta:.4g} s "
+        f"from t = {s.t_shift:.4g} s, {s.duration:.4g} s run ({s.status})"
     )
     err = (
-        f"pose error (deg RMS, {legs}): before the shift {s['pre_shift_error']:.2g}, "
-        f"peak {_fmt(s['peak_error'])}, final (last {FINAL_WINDOW:.0f} s) {_fmt(s['final_error'])}"
+        f"pose error (deg RMS, {legs}): before the shift {s.pre_shift_error:.2g}, "
+        f"peak {_fmt(s.peak_error)}, final (last {FINAL_WINDOW:.0f} s) {_fmt(s.final_error)}"
     )
-    rec = s["recovery_time"]
+    rec = s.recovery_time
     if rec is None or not np.isfinite(rec):
-        rec_line = f"recovery (error < {s['recovery_threshold']:.3g} deg to the end): never"
+        rec_line = f"recovery (error < {s.recovery_threshold:.3g} deg to the end): never"
     else:
-        rec_line = f"recovery (error < {s['recovery_threshold']:.3g} deg to the end): {rec:.2f} s after the shift"
-    if s.get("unbound_joints"):
-        rec_line += f"; joints without sensory entrainment: {', '.join(s['unbound_joints'])}"
+        rec_line = f"recovery (error < {s.recovery_threshold:.3g} deg to the end): {rec:.2f} s after the shift"
+    if s.unbound_joints:
+        rec_line += f"; joints without sensory entrainment: {', '.join(s.unbound_joints)}"
     return [head, err, rec_line]
 
 
@@ -434,9 +412,11 @@ COMPARE_COLUMNS = ["scenario", "scenario_name", "architecture", "gait", "seed", 
 
 
 def scenario_logs(folder: Path) -> list[Path]:
-    """The scenario logs of a run folder (any scenario name), shipped kinds' order first."""
+    """The complete scenario logs of a run folder (any scenario name, no partial logs), shipped kinds' order first."""
     found = []
     for path in sorted(Path(folder).glob("*.h5")):
+        if runfolder.is_partial(path):
+            continue
         try:
             with open_log(path) as f:
                 kind = f.attrs.get("kind")
@@ -448,20 +428,28 @@ def scenario_logs(folder: Path) -> list[Path]:
 
 
 def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
-    """One row per scenario log x run folder, ordered by scenario, architecture, gait, seed."""
+    """One row per scenario log x run folder, ordered by scenario, architecture, gait, seed.
+
+    LogError naming the log for one without a summary, whose summary is not of its gait,
+    architecture and seed, or made from another training than the folder's train.h5."""
     rows = []
     for run_dir in run_dirs:
         folder = Path(run_dir)
         found = False
+        train_path = folder / TRAIN_LOG
+        train_attrs = runfolder.read_attrs(train_path, kind="train") if train_path.is_file() else None
         for path in scenario_logs(folder):
             found = True
-            with open_log(path) as f:
-                text = f.attrs.get("summary")
-                status = read_status(path)
+            attrs = runfolder.read_attrs(path)
+            text = attrs.get("summary")
             if text is None:
-                raise LogError(f"{path}: status '{status}', has no summary (rerun it with --force)")
-            s = json.loads(text)
-            rows.append({c: s.get(c) for c in COMPARE_COLUMNS})
+                raise LogError(f"{path}: status '{attrs.get('status')}', has no summary (rerun it with --force)")
+            if train_attrs is not None:  # (a folder of scenario logs alone is taken as it is, as by the figures)
+                runfolder.check_scenario_of_training(path, attrs, train_attrs)
+            s = ScenarioSummary.from_json(text, path)
+            runfolder.check_identity(path, attrs, gait=s.gait, architecture=s.architecture, seed=s.seed,
+                                     what="its summary")
+            rows.append({c: getattr(s, c) for c in COMPARE_COLUMNS})
         if not found:
             raise LogError(f"{folder}: no scenario logs (run cpgctl evaluate phase-shift --run {folder})")
     table = pd.DataFrame(rows, columns=COMPARE_COLUMNS)
