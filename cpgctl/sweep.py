@@ -306,8 +306,9 @@ def _point(index: int, values: dict[str, Any], base: dict, scenario_bases: list,
 
 
 # --------------------------------------------------------------------------- tasks (run on the workers)
-class Stopped(Exception):
-    """The sweep was stopped (Ctrl-C on the client); raised inside a run so that it closes its log."""
+class Stopped(KeyboardInterrupt):
+    """The sweep was stopped (Ctrl-C on the client); raised inside a run, which closes its log as
+    interrupted as on a Ctrl-C of its own (a KeyboardInterrupt, not an error: not 'failed')."""
 
 
 class StopCheck:
@@ -336,10 +337,9 @@ class StopCheck:
 
 
 def _attrs(path: Path) -> dict:
-    from cpgctl.log import open_log
+    from cpgctl.runfolder import read_attrs
 
-    with open_log(path) as f:
-        return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+    return read_attrs(path)
 
 
 def _summary(path: Path) -> dict | None:
@@ -377,20 +377,18 @@ def train_task(run_json: str, folder: str, stop: str | None) -> dict:
 
     Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
     for an exception, 'interrupted' when the sweep was stopped."""
-    from cpgctl.log import read_status
-    from cpgctl.train import TRAIN_LOG, train
+    from cpgctl.runfolder import TRAIN
+    from cpgctl.train import train
 
-    path = Path(folder) / TRAIN_LOG
     check = StopCheck(stop)
     start = time.perf_counter()
     try:
-        status = read_status(path)
-        attrs = _attrs(path) if status in ("complete", "diverged") else {}
+        path = _kept_log(Path(folder), TRAIN)
+        attrs = _attrs(path) if path is not None else {}
         if attrs.get("config") == run_json:
             kept = _times(Path(folder)).get("train", {})
-            return dict(status=status, reason=_train_reason(status, int(attrs.get("steps", 0))),
-                        summary=_summary(path),
-                        wall_time=kept.get("wall_time"), host=kept.get("host"))
+            return dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
+                        summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"))
         check()
         result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check)
         wall = time.perf_counter() - start
@@ -405,13 +403,20 @@ def train_task(run_json: str, folder: str, stop: str | None) -> dict:
                     wall_time=time.perf_counter() - start, host=socket.gethostname())
 
 
-def _scenario_done(path: Path, scenario: ScenarioConfig, train_created: str) -> dict | None:
-    """The summary of a kept scenario log, or None if it has to be (re)made."""
+def _kept_log(folder: Path, name: str) -> Path | None:
+    """The log ``name`` of a run folder (complete, or kept beside it as diverged) if it is complete or
+    diverged (deterministic, so kept), else None (missing, interrupted, failed: to be made again)."""
     from cpgctl.log import read_status
+    from cpgctl.runfolder import find_log
 
-    if read_status(path) not in ("complete", "diverged"):
-        return None
-    attrs = _attrs(path)
+    path = find_log(folder, name)
+    return path if path is not None and read_status(path) in ("complete", "diverged") else None
+
+
+def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str) -> dict | None:
+    """The summary of a kept scenario log made from this training with this config, or None."""
+    path = _kept_log(folder, scenario.name)
+    attrs = _attrs(path) if path is not None else {}
     same = (attrs.get("scenario") == json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
             and attrs.get("train_created") == train_created and attrs.get("summary"))
     return json.loads(attrs["summary"]) if same else None
@@ -423,20 +428,19 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
     ``previous`` is the point before it on the same folder (only an ordering); returns
     {"train": trained, "scenarios": [one result mapping per scenario]}."""
     from cpgctl.evaluate import evaluate
-    from cpgctl.train import TRAIN_LOG
+    from cpgctl.runfolder import TRAIN, log_path
 
     del previous
     out = []
     check = StopCheck(stop)
     for item in scenarios:
         sc = ScenarioConfig.model_validate(item)
-        path = Path(folder) / f"{sc.name}.h5"
         start = time.perf_counter()
         row = dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
                    host=socket.gethostname())
         if trained["status"] == "complete":
             try:
-                kept = _scenario_done(path, sc, str(_attrs(Path(folder) / TRAIN_LOG).get("created", "")))
+                kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")))
                 if kept is not None:
                     times = _times(Path(folder)).get(sc.name, {})
                     row.update(status=kept["status"], summary=kept, wall_time=times.get("wall_time"),

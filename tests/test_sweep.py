@@ -115,6 +115,7 @@ def test_same_table_on_a_dask_scheduler_with_two_workers(tiny):
 
 def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
     from cpgctl.log import read_status
+    from cpgctl.runfolder import is_partial
 
     path = write(tmp_path / "long.yaml", "training: {duration: 200}\nscenarios: [phase-shift]\n"
                  "axes: {scenario.duration: [8], scenario.t_shift: [3]}\nseeds: [0]\n")
@@ -122,7 +123,7 @@ def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "sweep", "run", str(path), "--out", str(out),
                              "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
-    while not list(out.glob("runs/*/train.h5")) and time.time() < deadline:
+    while not list(out.glob("runs/*/train.running.h5")) and time.time() < deadline:
         time.sleep(0.05)
     time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
@@ -130,12 +131,12 @@ def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
     assert proc.returncode == 130 and "Traceback" not in err, err
     table = pd.read_parquet(out / "results.parquet")
     assert list(table["status"]) == ["interrupted"]
-    (log,) = out.glob("runs/*/train.h5")
+    (log,) = out.glob("runs/*/train.interrupted.h5")
     with h5py.File(log) as f:
         assert f.attrs["status"] == "interrupted"  # closed by its worker, not left 'running'
     resumed = run_sweep(load_sweep(path), out, workers=1, progress=False)
     assert list(resumed["status"]) == ["complete"]
-    assert all(read_status(p) == "complete" for p in out.glob("runs/*/*.h5"))
+    assert all(read_status(p) == "complete" for p in out.glob("runs/*/*.h5") if not is_partial(p))
 
 
 def test_failing_and_diverging_points_are_recorded(tmp_path):
@@ -154,7 +155,7 @@ zip: [[robot.mjcf, robot.flip_tilt]]
     assert res.exit_code == 1, res.output
     table = pd.read_parquet(tmp_path / "out" / "results.parquet")
     assert list(table["status"]) == ["complete", "failed", "diverged"]
-    assert table["reason"][1].startswith("training: XML parse error")
+    assert table["reason"][1].startswith("training: ") and "broken.xml': XML parse error" in table["reason"][1]
     assert table["reason"][2].startswith("training diverged")
     assert np.isfinite(table["final_error"][0]) and np.isnan(table["final_error"][1:]).all()
     # a rerun keeps the complete and the (deterministically) diverged training, retries the failed one
