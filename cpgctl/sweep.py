@@ -357,10 +357,10 @@ def _times(folder: Path) -> dict:
 
 
 def _record_time(folder: Path, log: str, wall: float) -> None:
+    from cpgctl.runfolder import write_text
+
     times = {**_times(folder), log: {"wall_time": wall, "host": socket.gethostname()}}
-    tmp = folder / f".sweep-times.{os.getpid()}.json"
-    tmp.write_text(json.dumps(times, indent=1))
-    os.replace(tmp, folder / "sweep-times.json")
+    write_text(folder / "sweep-times.json", json.dumps(times, indent=1))
 
 
 def _reason(err: BaseException) -> str:
@@ -428,7 +428,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
     ``previous`` is the point before it on the same folder (only an ordering); returns
     {"train": trained, "scenarios": [one result mapping per scenario]}."""
     from cpgctl.evaluate import evaluate
-    from cpgctl.runfolder import TRAIN, log_path
+    from cpgctl.runfolder import TRAIN, log_path, write_text
 
     del previous
     out = []
@@ -449,7 +449,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
                     check()
                     spec = Path(folder) / "scenarios" / f"{sc.name}.yaml"
                     spec.parent.mkdir(exist_ok=True)
-                    spec.write_text(yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
+                    write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
                     result = evaluate(Path(folder), sc.kind, scenario=spec, force=True,
                                       progress_factory=check.factory)
                     row.update(status=result.status, summary=_summary(result.path),
@@ -580,6 +580,8 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     from distributed import Event, as_completed, wait
     from tqdm import tqdm
 
+    from cpgctl.runfolder import write_text
+
     out = Path(out).resolve()
     check_folder(sweep, out, force)
     say = say or (lambda line: tqdm.write(line, file=sys.stderr))
@@ -593,7 +595,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     try:
         runs = out / "runs"
         runs.mkdir(parents=True, exist_ok=True)
-        (out / "sweep.yaml").write_text(sweep.source.read_text())
+        write_text(out / "sweep.yaml", sweep.source.read_text())
         if scheduler is not None and not client.scheduler_info().get("workers"):
             say(f"sweep: no workers on {scheduler} yet; the points wait for one (dask worker {scheduler})")
         trains, last = {}, {}

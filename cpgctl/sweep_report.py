@@ -28,6 +28,7 @@ import yaml
 
 from cpgctl.config import ARCHITECTURES
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, save, set_caption, styled
+from cpgctl.runfolder import write_text
 from cpgctl.sweep import RESULTS, SweepError
 
 #: (column, text, function of {(architecture, scenario kind): final error} and {kind: threshold}).
@@ -287,8 +288,5 @@ def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Pa
         for path in figures:
             lines += [f"![{path.stem}]({path.relative_to(out)})", "",
                       f"*{path.with_suffix('.txt').read_text().strip()}*", ""]
-    report = out / "report.md"
-    tmp = out / ".report.md.part"
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(report)
-    return report
+    write_text(out / "report.md", "\n".join(lines) + "\n")
+    return out / "report.md"
