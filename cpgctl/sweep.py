@@ -586,6 +586,9 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     check_folder(sweep, out, force)
     say = say or (lambda line: tqdm.write(line, file=sys.stderr))
     client, cluster = connect(scheduler, workers)
+    where = scheduler or f"a local cluster of {len(client.scheduler_info()['workers'])} worker processes"
+    say(f"sweep {sweep.name}: {len(sweep.points)} points, {len({p.folder for p in sweep.points})} trainings, "
+        f"into {out}, on {where}")
     logging.getLogger("distributed.client").setLevel(logging.CRITICAL)  # what goes wrong is in the table
     stop = f"cpgctl-sweep-stop-{uuid.uuid4().hex}"
     rows: dict[int, list[dict]] = {}

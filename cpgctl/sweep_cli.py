@@ -67,8 +67,6 @@ def run(
     spec = load_sweep(sweep)
     folder = out or Path("results/sweep") / spec.name
     check_folder(spec, folder, force)
-    typer.echo(f"sweep {spec.name}: {len(spec.points)} points, "
-               f"{len({p.folder for p in spec.points})} trainings, into {folder}", err=True)
     counts = point_counts(run_sweep(spec, folder, scheduler=scheduler, workers=workers, force=force))
     typer.echo(f"wrote {folder / 'results.parquet'} and results.csv: "
                + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
