@@ -3,6 +3,10 @@
 Layers: sensory CPG (18) -> sensory RBF (18 x 12) -> motor CPG (12) -> motor RBF (12 e + 12 f),
 then the phase control modulation into commanded joint angles p (degrees). The architecture
 is only the routing matrix W (see ``routing``); there is no per-architecture branch here.
+
+A controller holds B members (B = 1 is a single run) with the batch axis first. Members may differ
+in every parameter (network, routing, calibration); each member's arithmetic is the same as alone:
+every operation is elementwise or a reduction inside one member, never across the batch.
 """
 
 from __future__ import annotations
@@ -12,51 +16,86 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from cpgctl.config import NetworkConfig, RunConfig
-from cpgctl.grossberg import grossberg_step
-from cpgctl.matsuoka import euler_step
-from cpgctl.modulation import Modulation, advance, phase_control, velocity
-from cpgctl.rbf import phi
+from cpgctl.grossberg import grossberg_update
+from cpgctl.matsuoka import Coefficients, derivative
+from cpgctl.modulation import Modulation, phase_control, velocity
+from cpgctl.rbf import sq_norm
 from cpgctl.routing import routing_matrix
+
+N_SENS, N_MOT = 18, 12
+N_RBF = N_SENS * N_MOT + 2 * N_MOT
+"""The 240 RBF neurons as one population: sensory (i, j) in row-major order, then motor (j, e/f)."""
+RBF_CPG = np.concatenate([np.repeat(np.arange(N_SENS), N_MOT), N_SENS + np.repeat(np.arange(N_MOT), 2)])
+"""(240,) the CPG (of the 30: 18 sensory, then 12 motor) each RBF neuron reads."""
+RBF_TARGET = np.concatenate([np.tile(np.arange(N_MOT), N_SENS), np.arange(2 * N_MOT).reshape(2, N_MOT).T.ravel()])
+"""(240,) the target (of d = [d^e, d^f], 24) that trains each RBF neuron: d^e_j for sensory (i, j)."""
 
 
 @dataclass
 class ControllerState:
-    """Everything that evolves: CPG states, RBF weights and the commanded angles."""
+    """Everything that evolves: CPG states, RBF weights and the commanded angles; a batch carries
+    a leading axis B on every array."""
 
     y_sens: np.ndarray  # (18, 4) sensory CPGs (u1, u2, v1, v2)
     m_sens: np.ndarray  # (18, 12, 4) sensory RBF weights m^sens_{i,j}
     y_mot: np.ndarray  # (12, 4) motor CPGs
-    m_mot: np.ndarray  # (12, 2, 4) motor RBF weights: [:, 0] extensor m^e, [:, 1] flexor m^f
+    m_mot: np.ndarray  # (12, 2, 4) motor RBF weights: [..., 0, :] extensor m^e, [..., 1, :] flexor m^f
     p: np.ndarray  # (12,) commanded angles, degrees
 
     @property
     def m_e(self) -> np.ndarray:
         """(12, 4) extensor RBF weights m^e_j."""
-        return self.m_mot[:, 0]
+        return self.m_mot[..., 0, :]
 
     @property
     def m_f(self) -> np.ndarray:
         """(12, 4) flexor RBF weights m^f_j."""
-        return self.m_mot[:, 1]
+        return self.m_mot[..., 1, :]
 
     def copy(self) -> "ControllerState":
         return ControllerState(**{f.name: getattr(self, f.name).copy() for f in fields(self)})
 
+    def member(self, b: int) -> "ControllerState":
+        """Member b of a batched state (views)."""
+        return ControllerState(**{f.name: getattr(self, f.name)[b] for f in fields(self)})
+
 
 @dataclass
 class StepRecord:
-    """Values of one step t, all computed from the states at the start of step t (SPEC 4)."""
+    """Values of one step t of every member (B, ...), all computed from the states at the start of step
+    t (SPEC 4). Views of the controller's record buffer: valid until its next step."""
 
-    x: np.ndarray  # (18,) sensors
-    y_sens: np.ndarray  # (18, 4)
-    a_sens: np.ndarray  # (18, 12) sensory RBF activations
-    c: np.ndarray  # (12,) motor CPG input, eq. (2)
-    y_mot: np.ndarray  # (12, 4)
-    a_e: np.ndarray  # (12,)
-    a_f: np.ndarray  # (12,)
-    a: np.ndarray  # (12,) combined phase control, eq. (4)-(5)
-    nu: np.ndarray  # (12,) velocity, eq. (6)
-    p: np.ndarray  # (12,) commanded angle p[t], degrees
+    x: np.ndarray  # (B, 18) sensors
+    y_sens: np.ndarray  # (B, 18, 4)
+    a_sens: np.ndarray  # (B, 18, 12) sensory RBF activations
+    c: np.ndarray  # (B, 12) motor CPG input, eq. (2)
+    y_mot: np.ndarray  # (B, 12, 4)
+    a_e: np.ndarray  # (B, 12)
+    a_f: np.ndarray  # (B, 12)
+    a: np.ndarray  # (B, 12) combined phase control, eq. (4)-(5)
+    nu: np.ndarray  # (B, 12) velocity, eq. (6)
+    p: np.ndarray  # (B, 12) commanded angle p[t], degrees
+
+
+#: Layout of a record row (B, RECORD_SIZE): name -> (start, row shape). x and c are adjacent: they are
+#: the 30 CPGs' inputs. a_rbf holds the 240 activations, a_e / a_f interleaved at its end.
+RECORD = {"x": (0, (18,)), "c": (18, (12,)), "y": (30, (30, 4)), "a_rbf": (150, (N_RBF,)), "a": (390, (12,)),
+          "nu": (402, (12,)), "p": (414, (12,))}
+RECORD_SIZE = 426
+
+
+def record_field(rec: np.ndarray, name: str) -> np.ndarray:
+    """A logged quantity as a view of record rows rec (..., RECORD_SIZE): the names of ``StepRecord``."""
+    if name in ("y_sens", "y_mot", "a_sens", "a_e", "a_f"):
+        start = RECORD["y"][0] if name.startswith("y") else RECORD["a_rbf"][0]
+        view = {
+            "y_sens": (start, 72, (18, 4)), "y_mot": (start + 72, 48, (12, 4)),
+            "a_sens": (start, 216, (18, 12)), "a_e": (start + 216, 24, (12, 2)), "a_f": (start + 216, 24, (12, 2)),
+        }[name]
+        out = rec[..., view[0]:view[0] + view[1]].reshape(*rec.shape[:-1], *view[2])
+        return out[..., {"a_e": 0, "a_f": 1}[name]] if name in ("a_e", "a_f") else out
+    start, shape = RECORD[name]
+    return rec[..., start:start + int(np.prod(shape))].reshape(*rec.shape[:-1], *shape)
 
 
 def initial_state(net: NetworkConfig, modulation: Modulation, rng: np.random.Generator) -> ControllerState:
@@ -72,13 +111,52 @@ def initial_state(net: NetworkConfig, modulation: Modulation, rng: np.random.Gen
 
 
 class PhaseController:
-    """Holds the state and applies one network step of SPEC 4 (steps 2-4)."""
+    """Holds the state of B members and applies one network step of SPEC 4 (steps 2-4) to all.
 
-    def __init__(self, net: NetworkConfig, w: np.ndarray, modulation: Modulation, state: ControllerState):
-        self.net = net
-        self.w = w
-        self.modulation = modulation
-        self.state = state
+    ``PhaseController(net, w, modulation, state)`` is one member (B = 1); :meth:`stack` joins members.
+    The state lives in three arrays, y (B, 30, 4) (18 sensory then 12 motor CPGs), m (B, 240, 4) (the
+    RBF weights, see ``RBF_CPG``) and p (B, 12); ``state`` is a ControllerState of views of them.
+    """
+
+    def __init__(self, net: NetworkConfig | list[NetworkConfig], w: np.ndarray, modulation: Modulation,
+                 state: ControllerState):
+        self.nets = [net] if isinstance(net, NetworkConfig) else list(net)
+        self.w = np.asarray(w, float).reshape(-1, N_SENS, N_MOT)
+        self.modulation = Modulation.stack([modulation]) if np.ndim(modulation.theta1) == 0 else modulation
+        b = len(self.nets)
+        self.y = np.empty((b, 30, 4))
+        self.m = np.empty((b, N_RBF, 4))
+        self.p = np.empty((b, 12))
+        self.state = ControllerState(
+            y_sens=self.y[:, :N_SENS], m_sens=self.m[:, :216].reshape(b, 18, 12, 4), y_mot=self.y[:, N_SENS:],
+            m_mot=self.m[:, 216:].reshape(b, 12, 2, 4), p=self.p,
+        )
+        for f in fields(state):
+            getattr(self.state, f.name)[...] = getattr(state, f.name)
+        self.coef = Coefficients([n.matsuoka for n in self.nets])
+        self.dt = np.array([n.dt for n in self.nets])
+        self.neg_eps = np.array([[-n.eps_sensory] * 216 + [-n.eps_motor] * 24 for n in self.nets])
+        self.rec = np.zeros((b, RECORD_SIZE))
+        self.record = StepRecord(**{name: record_field(self.rec, name) for name in
+                                    ("x", "y_sens", "a_sens", "c", "y_mot", "a_e", "a_f", "a", "nu", "p")})
+        self._x, self._c, self._y = (record_field(self.rec, n) for n in ("x", "c", "y"))
+        self._inputs = self.rec[:, 0:30]  # x then c: the inputs of the 30 CPGs
+        self._a = record_field(self.rec, "a_rbf")
+        self._diff = np.empty((b, N_RBF, 4))
+        self._dy = np.empty((b, 30, 4))
+        self._yh = np.empty((b, 30, 8))
+        self._d = np.empty((b, 24))
+        self._d_rbf = np.empty((b, N_RBF))
+
+    @property
+    def batch(self) -> int:
+        return len(self.nets)
+
+    @property
+    def net(self) -> NetworkConfig:
+        """The network config of a single-member controller."""
+        (net,) = self.nets
+        return net
 
     @classmethod
     def from_run(cls, run: RunConfig, seed: int | None = None) -> "PhaseController":
@@ -87,36 +165,60 @@ class PhaseController:
         state = initial_state(run.network, modulation, np.random.default_rng(seed))
         return cls(run.network, routing_matrix(run.architecture), modulation, state)
 
-    def activations(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """a^sens (18, 12), c (12,) of eq. (2) routed by W, a^e (12,), a^f (12,) at the current state."""
-        s = self.state
-        a_sens = phi(s.y_sens[:, None, :], s.m_sens, self.net.eps_sensory)
-        c = np.einsum("ij,ij->j", self.w, a_sens)
-        # the 24 motor RBF neurons (extensor, flexor of each joint) as one (12, 2) population
-        a_mot = phi(s.y_mot[:, None, :], s.m_mot, self.net.eps_motor)
-        return a_sens, c, a_mot[:, 0], a_mot[:, 1]
+    @classmethod
+    def stack(cls, members: list["PhaseController"]) -> "PhaseController":
+        """One controller of all members' members, in order (their current states)."""
+        state = ControllerState(**{f.name: np.concatenate([getattr(c.state, f.name) for c in members])
+                                   for f in fields(ControllerState)})
+        mods = [c.modulation for c in members]
+        modulation = Modulation(**{f.name: np.concatenate([getattr(m, f.name) for m in mods]) for f in fields(Modulation)})
+        return cls([n for c in members for n in c.nets], np.concatenate([c.w for c in members]), modulation, state)
 
-    def step(self, x: np.ndarray, d_e: np.ndarray, d_f: np.ndarray, eta: float) -> StepRecord:
-        """Advance by one Euler step dt from sensors x (18,) and targets d^e, d^f (12,).
+    def member_state(self, b: int) -> ControllerState:
+        """A copy of member b's state (no batch axis)."""
+        return self.state.member(b).copy()
 
-        eta = 0 freezes the weights (evaluation). Returns the values of this step (before update).
+    def activate(self, x: np.ndarray) -> StepRecord:
+        """SPEC 4 steps 2-3 from sensors x (B, 18): every activation, the phase control and the velocity
+        at the current state, into ``record`` (the state is not changed)."""
+        rec, mod = self.record, self.modulation
+        self._x[...] = x
+        self._y[...] = self.y  # y_sens and y_mot: one block of the record
+        rec.p[...] = self.p
+        np.take(self.y, RBF_CPG, axis=1, out=self._diff)
+        self._diff -= self.m  # y - m of every RBF neuron
+        sq_norm(self._diff, out=self._a)
+        self._a *= self.neg_eps  # -eps |y - m|^2
+        np.exp(self._a, out=self._a)
+        np.einsum("bij,bij->bj", self.w, rec.a_sens, out=self._c)  # eq. (2)
+        phase_control(rec.a_e, rec.a_f, self._x[:, :6], mod, out=rec.a)
+        velocity(rec.a, self.p, mod, out=rec.nu)
+        return rec
+
+    def advance(self, d_e: np.ndarray, d_f: np.ndarray, eta: np.ndarray) -> None:
+        """SPEC 4 step 4: one explicit Euler step dt of every state with the values of :meth:`activate`.
+
+        d_e, d_f: (B, 12) targets; eta: (B,) learning rates (0 freezes a member's weights).
         """
-        s, net, dt = self.state, self.net, self.net.dt
-        a_sens, c, a_e, a_f = self.activations(x)
-        a = phase_control(a_e, a_f, x[:6], self.modulation)
-        nu = velocity(a, s.p, self.modulation)
-        record = StepRecord(x, s.y_sens, a_sens, c, s.y_mot, a_e, a_f, a, nu, s.p)
+        eta = np.asarray(eta, float)
+        if eta.any():  # a member with eta = 0 adds exactly 0 to its weights
+            self._d[:, :12], self._d[:, 12:] = d_e, d_f
+            grossberg_update(self.m, self._diff, np.take(self._d, RBF_TARGET, axis=1, out=self._d_rbf), self.dt * eta)
         # all 30 CPGs (18 sensory driven by x, 12 motor driven by c) advance as one array
-        y = euler_step(np.concatenate((s.y_sens, s.y_mot)), np.concatenate((x, c)), net.matsuoka, dt)
-        if eta:
-            s.m_sens = grossberg_step(s.m_sens, s.y_sens[:, None, :], d_e[None, :], eta, dt)
-            d_mot = np.empty((12, 2))
-            d_mot[:, 0], d_mot[:, 1] = d_e, d_f
-            s.m_mot = grossberg_step(s.m_mot, s.y_mot[:, None, :], d_mot, eta, dt)
-        s.y_sens, s.y_mot = y[:18], y[18:]
-        s.p = advance(s.p, nu, self.modulation)
-        return record
+        dy = derivative(self.y, self._inputs, self.coef, out=self._dy, scratch=self._yh)
+        dy *= self.dt[:, None, None]
+        self.y += dy
+        self.p += self.modulation.gain * self.record.nu
 
-    def is_finite(self) -> bool:
-        s = self.state
-        return all(np.isfinite(getattr(s, f.name)).all() for f in fields(s))
+    def step(self, x: np.ndarray, d_e: np.ndarray, d_f: np.ndarray, eta) -> StepRecord:
+        """SPEC 4 steps 2-4 from sensors x (B, 18) and targets d^e, d^f (B, 12); eta (B,) or a float.
+
+        Returns the values of this step (before the update), views valid until the next step.
+        """
+        rec = self.activate(x)
+        self.advance(d_e, d_f, np.broadcast_to(np.asarray(eta, float), (self.batch,)))
+        return rec
+
+    def is_finite(self) -> np.ndarray:
+        """(B,) every state of member b is finite."""
+        return np.isfinite(self.y).all(axis=(1, 2)) & np.isfinite(self.m).all(axis=(1, 2)) & np.isfinite(self.p).all(axis=1)

@@ -65,7 +65,9 @@ from cpgctl.config import SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
-from cpgctl.loop import STEP_SERIES, run_loop
+from cpgctl.batch import Job, run_jobs
+from cpgctl.loop import Member
+from cpgctl.schema import EVALUATION_SERIES, step_series
 from cpgctl.modulation import Modulation
 from cpgctl.routing import leg_sensors, routing_matrix, unbound_joints
 from cpgctl.targets import gait_events, targets
@@ -78,7 +80,7 @@ PRE_SHIFT_WINDOW = 5.0
 """Seconds before t_shift over which the pre-shift error is averaged (~0 by construction)."""
 ARCHITECTURE_ORDER = ("self-sense", "circ-sense", "proposed")
 """Row order of the comparison table (Fig. 8 a, b, c); other names follow alphabetically."""
-_FINGERPRINT_MODULES = ("controller", "grossberg", "hexapod", "loop", "matsuoka", "modulation", "rbf", "routing")
+_FINGERPRINT_MODULES = ("batch", "controller", "grossberg", "hexapod", "loop", "matsuoka", "modulation", "rbf", "routing")
 _TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift within rounding is shifted
 
 
@@ -107,9 +109,9 @@ class ScenarioDisturbance:
             x[self.cut] = 0.0
         return x
 
-    def force(self, t: int, state: ControllerState) -> None:
+    def force(self, t: int, p: np.ndarray) -> None:
         if self.forced.size and t + 1 < len(self.p_target):
-            state.p[self.forced] = self.p_target[t + 1, self.forced]
+            p[self.forced] = self.p_target[t + 1, self.forced]
 
 
 def leg_joints(legs: list[int]) -> list[int]:
@@ -220,22 +222,23 @@ def _close_progress(bar) -> None:
 
 def _run_logged(trained: TrainedRun, path: Path, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
-                desc: str, finish: Callable[[LogWriter, str, int], dict] | None = None) -> tuple[str, int, dict]:
+                desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
+                log: str = "full") -> tuple[str, int, dict]:
     """One frozen-weight run from the evaluation start into a log; returns (status, steps, extra attrs)."""
     run = trained.run
     hexapod = Hexapod(run.robot)
-    hexapod.reset()
     controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
-    d_e, d_f = eval_targets(run, n_steps, trained.train_steps)
-    eta = np.zeros(n_steps)
-    writer = LogWriter(path, kind, {**log_attrs(run, hexapod, {}), **attrs}, STEP_SERIES)
+    series = step_series(log, kind)
+    writer = LogWriter(path, kind, {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     status, steps, extra = "interrupted", 0, {}
     try:
-        loop_status, steps = run_loop(hexapod, controller, d_e, d_f, eta, writer, None, disturbance, progress=bar)
+        member = Member(writer, series, n_steps, disturbance=disturbance, keep_p=True)
+        (outcome,) = run_jobs([Job(run, controller, member, offset=trained.train_steps)], progress=bar)
+        loop_status, steps = outcome.status, outcome.steps
         if finish is not None:
             writer.flush()
-            extra = finish(writer, loop_status, steps)
+            extra = finish(writer, loop_status, steps, outcome.p)
         status = loop_status
     finally:
         _close_progress(bar)
@@ -259,8 +262,8 @@ def reference_ok(path: Path, n_steps: int, fp: str) -> bool:
         return False
 
 
-def ensure_reference(trained: TrainedRun, n_steps: int,
-                     progress_factory: ProgressFactory | None = None) -> tuple[np.ndarray, bool]:
+def ensure_reference(trained: TrainedRun, n_steps: int, progress_factory: ProgressFactory | None = None,
+                     log: str = "full") -> tuple[np.ndarray, bool]:
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed; (p_ref, reused)."""
     path = trained.folder / REFERENCE_LOG
     hexapod = Hexapod(trained.run.robot)
@@ -280,7 +283,7 @@ def ensure_reference(trained: TrainedRun, n_steps: int,
         try:
             status, steps, _ = _run_logged(
                 trained, tmp, "reference", attrs, n_steps, None, progress_factory,
-                f"reference {trained.run.architecture.name} seed {trained.run.training.seed}",
+                f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
             )
             if status != "complete":
                 raise LogError(
@@ -341,7 +344,7 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
 
 def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
              t_shift: float | None = None, duration: float | None = None, force: bool = False,
-             progress_factory: ProgressFactory | None = None) -> ScenarioResult:
+             progress_factory: ProgressFactory | None = None, log: str = "full") -> ScenarioResult:
     """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
     (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones)."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
@@ -356,7 +359,7 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
     if trained.attrs.get("mjcf") not in (None, check_hexapod.mjcf_xml):
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
-    p_ref, reused = ensure_reference(trained, n_steps, progress_factory)
+    p_ref, reused = ensure_reference(trained, n_steps, progress_factory, log=log)
     p_target = metrics.shifted_reference(p_ref, time, sc.t_shift, sc.delta, dt)
     n0 = shift_start(time, sc.t_shift)
     cut = cut_sensor_indices(sc.cut_legs)
@@ -385,18 +388,18 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
             attrs[f"train_{key}"] = trained.attrs[key]
     holder: dict = {}
 
-    def finish(writer: LogWriter, status: str, steps: int) -> dict:
-        p = writer.file["control/p"][()].astype(np.float64)
+    def finish(writer: LogWriter, status: str, steps: int, p: np.ndarray) -> dict:
         err = metrics.pose_error(p, p_target[:steps], error_joints)
         writer.write("evaluation/error", err, units="degrees", joints=np.asarray(error_joints))
-        writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
+        if "evaluation/p_ref_shifted" in EVALUATION_SERIES[log]:
+            writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
         summary = scenario_summary(err, time[:steps], sc, run, status, unbound)
         holder["summary"] = summary
         return {"summary": json.dumps(summary)}
 
     status, steps, _ = _run_logged(
         trained, path, kind, attrs, n_steps, disturbance, progress_factory,
-        f"{kind} {run.architecture.name} seed {run.training.seed}", finish,
+        f"{kind} {run.architecture.name} seed {run.training.seed}", finish, log=log,
     )
     return ScenarioResult(path, status, steps, holder["summary"], reused)
 

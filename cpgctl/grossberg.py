@@ -19,6 +19,16 @@ def grossberg_step(m: np.ndarray, y: np.ndarray, d: np.ndarray | float, eta: flo
     return m + (dt * eta) * np.asarray(d)[..., None] * (y - m)
 
 
+def grossberg_update(m: np.ndarray, diff: np.ndarray, d: np.ndarray, rate: np.ndarray) -> None:
+    """Eq. (1) in place for B members: m += rate * d * (y - m), the same arithmetic as ``grossberg_step``.
+
+    m, diff = y - m: (B, n, D); d: (B, n) targets; rate = dt * eta: (B,). ``diff`` is overwritten.
+    """
+    rd = d * rate[:, None]
+    diff *= rd[..., None]
+    m += diff
+
+
 def eta_at(schedule: EtaConfig, t: float) -> float:
     """Learning rate eta(t) at time t (s): constant eta0 (the paper: 1), or eta0 / (1 + t / tau)."""
     if schedule.kind == "constant":

@@ -8,13 +8,20 @@ positive = descend (foot down), tibia 0 = the stance.
 Every name in the model is resolved once, in :class:`Hexapod`'s constructor, into index arrays;
 the per-step calls are a few numpy gathers. Angles at this API are radians; the robot config keeps
 degrees (``p_rest``, ``tibia_stance``, ``flip_tilt``).
+
+:class:`Hexapod` is one robot on one MjData (tests, rendering, the standing pose); :class:`HexapodBatch`
+is the physics of the closed loop: B robots of one config stepped together by ``mujoco.batch.Batch``
+on a thread pool (bit-identical to one MjData each), read as (B, ...) arrays. It is the CPU backend
+of the loop's ``Physics`` interface; a GPU backend (MJX, MuJoCo Warp) would offer the same methods.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import mujoco
+import mujoco.batch
 import numpy as np
 
 from cpgctl.config import LEGS, RobotConfig
@@ -43,6 +50,23 @@ def build_spec(robot: RobotConfig) -> mujoco.MjSpec:
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-robot.servo_force, robot.servo_force]
     return spec
+
+
+def sense(touch: np.ndarray, femur_qvel: np.ndarray, coxa_qpos: np.ndarray, back_threshold: float,
+          out: np.ndarray) -> np.ndarray:
+    """The 18 sensors (..., 18) in {0., 1.} of SPEC 1 into ``out``, from the touch sensors' contact counts
+    (..., 6), the femur velocities (..., 6, rad/s) and the coxa angles (..., 6, rad)."""
+    np.greater(touch, 0, out=out[..., 0:6])
+    np.greater(femur_qvel, DESC_DEADBAND, out=out[..., 6:12])
+    np.greater(coxa_qpos, back_threshold, out=out[..., 12:18])
+    return out
+
+
+def tilt_deg(quat: np.ndarray) -> np.ndarray:
+    """Angle between the torso z-axis and world z, degrees, from quaternions (..., 4) (w, x, y, z)."""
+    x, y = quat[..., 1], quat[..., 2]
+    zz = 1.0 - 2.0 * (x * x + y * y)  # world-z component of the torso z-axis (unit quaternion)
+    return np.degrees(np.arccos(np.clip(zz, -1.0, 1.0)))
 
 
 class Hexapod:
@@ -87,12 +111,10 @@ class Hexapod:
         if root < 0 or m.jnt_type[root] != mujoco.mjtJoint.mjJNT_FREE:
             raise ValueError(f"{robot.mjcf}: body 'torso' must have a freejoint")
         self._root_qadr = int(m.jnt_qposadr[root])
-        self._root_vadr = int(m.jnt_dofadr[root])
 
         self.rest = np.radians(np.repeat([robot.p_rest.coxa, robot.p_rest.femur], 6))  # (12,) rad
         self.tibia_stance = np.radians(robot.tibia_stance)  # rad
         self._back_threshold = np.radians(robot.p_rest.coxa)  # rad
-        self._sensors = np.zeros(18)
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -128,11 +150,9 @@ class Hexapod:
         desc: femur angular velocity > DESC_DEADBAND (descending); back: coxa angle > p_rest.coxa (behind rest).
         A new array each call.
         """
-        d, s = self.data, self._sensors
-        s[0:6] = d.sensordata[self._touch_adr] > 0
-        s[6:12] = d.qvel[self._femur_vadr] > DESC_DEADBAND
-        s[12:18] = d.qpos[self._coxa_qadr] > self._back_threshold
-        return s.copy()
+        d = self.data
+        return sense(d.sensordata[self._touch_adr], d.qvel[self._femur_vadr], d.qpos[self._coxa_qadr],
+                     self._back_threshold, np.empty(18))
 
     def joint_angles(self) -> np.ndarray:
         """(12,) measured angles, radians, coxa(1..6), femur(1..6)."""
@@ -154,14 +174,7 @@ class Hexapod:
 
     def tilt(self) -> float:
         """Angle between the torso z-axis and world z, degrees."""
-        _, x, y, _ = self.data.qpos[self._root_qadr + 3 : self._root_qadr + 7]
-        zz = 1.0 - 2.0 * (x * x + y * y)  # world-z component of the torso z-axis (unit quaternion)
-        return float(np.degrees(np.arccos(min(1.0, max(-1.0, zz)))))
-
-    def yaw(self) -> float:
-        """Heading of the torso x-axis in the world xy-plane, degrees in (-180, 180]."""
-        w, x, y, z = self.data.qpos[self._root_qadr + 3 : self._root_qadr + 7]
-        return float(np.degrees(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))))
+        return float(tilt_deg(self.data.qpos[self._root_qadr + 3 : self._root_qadr + 7]))
 
     def flipped(self) -> bool:
         """True when the torso tilts more than robot.flip_tilt degrees."""
@@ -176,3 +189,79 @@ class Hexapod:
         """Simulated time, seconds."""
         return float(self.data.time)
 
+
+
+POSE_SIZE = 25
+"""A pose row: q (12, rad), contact (6), base_pos (3, m), quat (4) (``HexapodBatch.pose``)."""
+
+
+class HexapodBatch:
+    """B hexapods of one robot config, stepped together on ``nthread`` threads (default: one per core).
+
+    Per step: :meth:`read` fills ``x`` (B, 18) sensors and ``pose`` (B, 25) = q (12), contact (6),
+    base_pos (3), quat (4) in one gather from the simulations' state rows; :meth:`command` sets the servo
+    targets from commanded angles in degrees (B, 12); :meth:`step` advances the given members by one
+    network step (robot.substeps physics steps). Starts at the standing pose (:meth:`Hexapod.reset`).
+    """
+
+    def __init__(self, robot: RobotConfig, n: int = 1, nthread: int | None = None):
+        self.template = Hexapod(robot)
+        self.robot, self.n = robot, n
+        self.model, self.mjcf_xml = self.template.model, self.template.mjcf_xml
+        nthread = min(n, os.cpu_count() or 1) if nthread is None else nthread
+        self.sims = mujoco.batch.Batch(self.model, n, nthread=nthread if n > 1 else 1)
+        self._sensordata = self.sims.bind("sensordata")  # bound before the first call (outputs refresh per call)
+        self._ctrl = self.sims.bind("ctrl")
+        h = self.template
+        state = self.sims.state
+
+        def offset(name):  # column of a state field inside the state rows
+            return (self.sims.bind(name).ctypes.data - state.ctypes.data) // state.itemsize
+
+        qpos, qvel = offset("qpos"), offset("qvel")
+        self._qpos, self._qvel = self.sims.bind("qpos"), self.sims.bind("qvel")
+        r = h._root_qadr
+        self._gather = np.concatenate([qvel + h._femur_vadr, qpos + h._coxa_qadr, qpos + h._qadr,
+                                       qpos + np.arange(r, r + 7)])  # (6 + 6 + 12 + 7,)
+        self._raw = np.empty((n, len(self._gather)))
+        self.x = np.empty((n, 18))
+        self.pose = np.empty((n, POSE_SIZE))
+        self.q, self.contact = self.pose[:, 0:12], self.pose[:, 12:18]
+        self.base_pos, self.quat = self.pose[:, 18:21], self.pose[:, 21:25]
+        self._touch_adr, self._act = h._touch_adr, h._act
+        self._rad = np.empty((n, 12))
+        self.reset()
+
+    def reset(self) -> None:
+        """Every member at the standing pose, at rest."""
+        self.template.reset()
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        row = np.empty(mujoco.mj_stateSize(self.model, spec))
+        mujoco.mj_getState(self.model, self.template.data, row, spec)
+        self.sims.state[:] = row
+        self.sims.forward()
+
+    def read(self) -> None:
+        """Fill ``x`` and ``pose`` from the current state (the sensors of the last physics step)."""
+        np.take(self.sims.state, self._gather, axis=1, out=self._raw)
+        self.pose[:, 0:12] = self._raw[:, 12:24]
+        self.pose[:, 18:25] = self._raw[:, 24:31]
+        sense(self._sensordata[:, self._touch_adr], self._raw[:, 0:6], self._raw[:, 6:12],
+              self.template._back_threshold, self.x)
+        self.contact[...] = self.x[:, 0:6]
+
+    def command(self, p_deg: np.ndarray) -> None:
+        """Servo targets from commanded angles p (B, 12), degrees, coxa(1..6), femur(1..6)."""
+        self._ctrl[:, self._act] = np.radians(p_deg, out=self._rad)
+
+    def step(self, members: np.ndarray | None = None) -> None:
+        """Advance the members (indices; None: all) by one network step: robot.substeps physics steps."""
+        self.sims.step(members, nstep=self.robot.substeps)
+
+    def healthy(self) -> np.ndarray:
+        """(B,) the member's qpos and qvel are finite and its torso tilts at most robot.flip_tilt degrees."""
+        qpos, qvel = self._qpos, self._qvel
+        finite = np.isfinite(qpos).all(axis=1) & np.isfinite(qvel).all(axis=1)
+        r = self.template._root_qadr
+        with np.errstate(invalid="ignore"):
+            return finite & ~(tilt_deg(qpos[:, r + 3:r + 7]) > self.robot.flip_tilt)

@@ -78,6 +78,16 @@ class LogWriter:
         if flushed:  # the file's metadata too, so that a killed run (SIGKILL) keeps the rows written so far
             self.file.flush()
 
+    def extend(self, blocks: dict[str, np.ndarray]) -> None:
+        """Append a block of rows to each named series (time along axis 0), then flush the file."""
+        for name, block in blocks.items():
+            s = self.series[name]
+            s.flush()
+            start = s.dataset.shape[0]
+            s.dataset.resize(start + len(block), axis=0)
+            s.dataset[start:] = block
+        self.file.flush()
+
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
         """A whole dataset at once (e.g. a metric computed at the end)."""
         if name in self.file:

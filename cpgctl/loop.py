@@ -1,66 +1,91 @@
-"""The closed loop over time (SPEC 4), shared by training and the synchronisation scenarios.
+"""The closed loop over time (SPEC 4) of B runs at once, shared by training and the synchronisation scenarios.
 
-A thin sequencer: read sensors -> (disturb) -> controller step -> (force) -> command ->
-physics -> record. No maths here; the controller, the robot and the disturbance own theirs.
+A thin sequencer, the same for B = 1 (a single run) and a batch: read sensors -> (disturb) ->
+controller activations -> record -> controller update -> (force) -> command -> physics. No maths
+here; the controller, the physics, the drive (targets, eta) and the disturbances own theirs.
+
+Members of a batch are independent: each has its own log, length, disturbance and weight logging,
+and stops on its own (complete, or diverged), so that its log is the one it would have alone.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable, Protocol
 
 import numpy as np
 
-from cpgctl.controller import ControllerState, PhaseController
-from cpgctl.hexapod import Hexapod
+from cpgctl.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
 from cpgctl.log import LogWriter
+from cpgctl.targets import Drive
 
-F32, F64 = np.float32, np.float64
+CHUNK = 500
+"""Rows buffered per member before they are written (and the file flushed)."""
+CHECK_EVERY = 100
+"""Steps between checks for a non-finite state or a flipped robot (and progress reports)."""
 
-#: Datasets with one row per network step t (a state is logged as it was at the start of step t).
-STEP_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
-    "time": ((), F64),
-    "sensors/x": ((18,), F32),
-    "sensory_cpg/y": ((18, 4), F32),
-    "sensory_rbf/a": ((18, 12), np.float16),  # activations in [0, 1]: half precision keeps the log small
-    "motor_cpg/c": ((12,), F32),
-    "motor_cpg/y": ((12, 4), F32),
-    "motor_rbf/a_e": ((12,), F32),
-    "motor_rbf/a_f": ((12,), F32),
-    "targets/d_e": ((12,), F32),
-    "targets/d_f": ((12,), F32),
-    "control/a": ((12,), F32),
-    "control/nu": ((12,), F32),
-    "control/p": ((12,), F64),
-    "robot/q": ((12,), F32),
-    "robot/contact": ((6,), F32),
-    "robot/base_pos": ((3,), F32),
-    "robot/quat": ((4,), F32),
-}
 
-#: Units of the step datasets that carry physical units (an attribute ``units`` on each).
-UNITS = {"time": "s", "control/p": "deg", "control/nu": "deg/step / G", "robot/q": "rad", "robot/base_pos": "m",
-         "robot/quat": "(w, x, y, z)"}
+class Physics(Protocol):
+    """B robots advanced together (``hexapod.HexapodBatch`` on CPU threads; a GPU backend offers the same)."""
 
-#: Weights m[t] at the start of step t, every ``log_every`` steps and after the final update.
-WEIGHT_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
-    "weights/step": ((), np.int64),
-    "weights/sensory_m": ((18, 12, 4), F32),
-    "weights/motor_m_e": ((12, 4), F32),
-    "weights/motor_m_f": ((12, 4), F32),
-}
+    n: int
+    x: np.ndarray  # (B, 18) sensors, filled by read()
+    pose: np.ndarray  # (B, hexapod.POSE_SIZE): q (12), contact (6), base_pos (3), quat (4), filled by read()
+
+    def read(self) -> None:
+        """Fill ``x`` and ``pose`` from the current state."""
+
+    def command(self, p_deg: np.ndarray) -> None:
+        """Servo targets from commanded angles (B, 12), degrees."""
+
+    def step(self, members: np.ndarray | None) -> None:
+        """Advance the members (indices; None: all) by one network step."""
+
+    def healthy(self) -> np.ndarray:
+        """(B,) the member's state is finite and its robot has not flipped."""
 
 
 class Disturbance(Protocol):
-    """What a scenario changes in the loop (SPEC 7); training has none."""
+    """What a scenario changes in one member's loop (SPEC 7); training has none."""
 
     def sense(self, t: int, x: np.ndarray) -> np.ndarray:
-        """The sensors x[t] as the controller sees them (e.g. a sensory cut)."""
+        """The sensors x[t] (18,) as the controller sees them (e.g. a sensory cut)."""
 
-    def force(self, t: int, state: ControllerState) -> None:
-        """Overwrite the commanded angles p[t+1] of forced joints in ``state`` (replay)."""
+    def force(self, t: int, p: np.ndarray) -> None:
+        """Overwrite, in place, the commanded angles p[t+1] (12,) of forced joints (replay)."""
+
+
+@dataclass
+class Member:
+    """One run of a batch: where and what it logs, how long it runs."""
+
+    writer: LogWriter | None
+    series: dict[str, tuple[tuple[int, ...], type]]  # step series (schema.step_series)
+    n_steps: int
+    log_every: int | None = None  # weight rows every log_every steps and after the final update; None: none
+    disturbance: Disturbance | None = None
+    keep_p: bool = False  # keep p[t] (T, 12) in float64 for the caller (a scenario's pose error)
+    finish: Callable[["Outcome"], None] | None = None  # called once the member stopped, its rows written
+
+
+@dataclass
+class Outcome:
+    status: str  # 'complete' or 'diverged'
+    steps: int
+    final_state: ControllerState  # after the last update (a copy)
+    p: np.ndarray | None  # (steps, 12) degrees, when keep_p
+
+
+_RECORD = {"sensors/x": "x", "sensory_cpg/y": "y_sens", "sensory_rbf/a": "a_sens", "motor_cpg/c": "c",
+           "motor_cpg/y": "y_mot", "motor_rbf/a_e": "a_e", "motor_rbf/a_f": "a_f", "control/a": "a",
+           "control/nu": "nu", "control/p": "p"}
+_POSE = {"robot/q": slice(0, 12), "robot/contact": slice(12, 18), "robot/base_pos": slice(18, 21),
+         "robot/quat": slice(21, 25)}
+_DRIVE = {"targets/d_e": slice(0, 12), "targets/d_f": slice(12, 24)}
 
 
 def weight_row(t: int, state: ControllerState) -> dict[str, np.ndarray]:
+    """One row of the weight series: the weights m[t] of one member (no batch axis)."""
     return {
         "weights/step": t,
         "weights/sensory_m": state.m_sens,
@@ -69,61 +94,125 @@ def weight_row(t: int, state: ControllerState) -> dict[str, np.ndarray]:
     }
 
 
-def run_loop(
-    hexapod: Hexapod,
-    controller: PhaseController,
-    d_e: np.ndarray,
-    d_f: np.ndarray,
-    eta: np.ndarray,
-    writer: LogWriter,
-    log_every: int | None = None,
-    disturbance: Disturbance | None = None,
-    progress: Callable[[int], None] | None = None,
-) -> tuple[str, int]:
-    """Run len(d_e) network steps. d_e, d_f: (T, 12) targets; eta: (T,) learning rates.
+class Recorder:
+    """Rows of every member in preallocated (CHUNK, B, ...) buffers of the three sources of a row (the
+    controller's record, the robot's pose, the drive's targets), written to each member's log per chunk
+    in its series' dtypes."""
 
-    ``log_every`` None logs no weights. Returns (status, steps done): status 'complete', or
-    'diverged' when a state turns non-finite or the robot flips. KeyboardInterrupt propagates
-    (the caller closes the log as interrupted).
+    def __init__(self, members: list[Member], controller: PhaseController, physics: Physics, drive: Drive,
+                 chunk: int = CHUNK):
+        b = len(members)
+        self.members, self.controller, self.physics, self.drive = members, controller, physics, drive
+        self.rec = np.empty((chunk, b, RECORD_SIZE))
+        self.pose = np.empty((chunk, b, physics.pose.shape[1]))
+        self.d = np.empty((chunk, b, drive.d.shape[1]))
+        self.n = 0  # rows in the buffers
+        self.t0 = 0  # step of the buffers' first row
+        self.written = [0] * b  # rows of member b already written
+        self.end = [m.n_steps for m in members]  # rows member b logs
+        self.p: list[list[np.ndarray]] = [[] for _ in members]
+
+    def record(self) -> None:
+        self.rec[self.n] = self.controller.rec
+        self.pose[self.n] = self.physics.pose
+        self.d[self.n] = self.drive.d
+        self.n += 1
+        if self.n == len(self.rec):
+            self.flush()
+
+    def column(self, name: str, b: int, rows: slice) -> np.ndarray:
+        """Dataset ``name`` of member b for buffer rows ``rows``, in float64 (time in seconds)."""
+        if name == "time":
+            return (self.t0 + np.arange(rows.start, rows.stop)) * self.controller.dt[b]
+        if name in _RECORD:
+            return record_field(self.rec[rows, b], _RECORD[name])
+        if name in _POSE:
+            return self.pose[rows, b, _POSE[name]]
+        return self.d[rows, b, _DRIVE[name]]
+
+    def flush_member(self, b: int) -> None:
+        m = self.members[b]
+        rows = slice(self.written[b] - self.t0, min(self.end[b] - self.t0, self.n))
+        if rows.stop <= rows.start:
+            return
+        if m.writer is not None:
+            m.writer.extend({name: self.column(name, b, rows).astype(dtype) for name, (_, dtype) in m.series.items()})
+        if m.keep_p:
+            self.p[b].append(self.column("control/p", b, rows).copy())
+        self.written[b] += rows.stop - rows.start
+
+    def flush(self) -> None:
+        for b in range(len(self.members)):
+            self.flush_member(b)
+        self.t0 += self.n
+        self.n = 0
+
+
+def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, members: list[Member],
+             progress: Callable[[int], None] | None = None) -> list[Outcome]:
+    """Run every member for its n_steps network steps (or until it diverges); returns their outcomes.
+
+    A member stops 'diverged' when, at a check (every CHECK_EVERY steps and at its last step), its state
+    is non-finite or its robot flipped; its log then ends with the row of that step. A member's
+    ``finish`` is called as soon as it stops. KeyboardInterrupt propagates after the rows recorded so
+    far are written (the caller closes the logs of the members still running as interrupted).
     """
-    dt = controller.net.dt
-    n_steps = len(d_e)
-    for t in range(n_steps):
-        x = hexapod.sensors()
-        if disturbance is not None:
-            x = disturbance.sense(t, x)
-        q, contact, base, quat = hexapod.joint_angles(), hexapod.contact(), hexapod.base_pos(), hexapod.base_quat()
-        if log_every and t % log_every == 0:
-            writer.append(weight_row(t, controller.state))
-        rec = controller.step(x, d_e[t], d_f[t], eta[t])
-        if disturbance is not None:
-            disturbance.force(t, controller.state)
-        hexapod.command(np.radians(controller.state.p))
-        hexapod.step()
-        writer.append({
-            "time": t * dt,
-            "sensors/x": rec.x,
-            "sensory_cpg/y": rec.y_sens,
-            "sensory_rbf/a": rec.a_sens,
-            "motor_cpg/c": rec.c,
-            "motor_cpg/y": rec.y_mot,
-            "motor_rbf/a_e": rec.a_e,
-            "motor_rbf/a_f": rec.a_f,
-            "targets/d_e": d_e[t],
-            "targets/d_f": d_f[t],
-            "control/a": rec.a,
-            "control/nu": rec.nu,
-            "control/p": rec.p,
-            "robot/q": q,
-            "robot/contact": contact,
-            "robot/base_pos": base,
-            "robot/quat": quat,
-        })
-        if t % 100 == 0 or t == n_steps - 1:
-            if progress is not None:
-                progress(t)
-            if not (controller.is_finite() and hexapod.is_finite()) or hexapod.flipped():
-                return "diverged", t + 1
-    if log_every:
-        writer.append(weight_row(n_steps, controller.state))
-    return "complete", n_steps
+    n = len(members)
+    ends = np.array([m.n_steps for m in members])
+    recorder = Recorder(members, controller, physics, drive)
+    outcomes: list[Outcome | None] = [None] * n
+    active = np.ones(n, dtype=bool)
+    disturbed = [(b, m.disturbance) for b, m in enumerate(members) if m.disturbance is not None]
+    weights = [(b, m.writer, m.log_every) for b, m in enumerate(members) if m.writer is not None and m.log_every]
+    x = np.empty_like(physics.x)
+    stepping = None  # physics members: None = all
+
+    def stop(b: int, status: str, steps: int) -> None:
+        active[b] = False
+        recorder.end[b] = steps
+        recorder.flush_member(b)
+        state = controller.member_state(b)
+        if status == "complete" and members[b].writer is not None and members[b].log_every:
+            members[b].writer.append(weight_row(steps, state))
+        p = np.concatenate(recorder.p[b]) if members[b].keep_p and recorder.p[b] else None
+        outcomes[b] = Outcome(status, steps, state, p)
+        if members[b].finish is not None:
+            members[b].finish(outcomes[b])
+
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging member must not stop the others
+            for t in range(int(ends.max(initial=0))):
+                physics.read()
+                x[...] = physics.x
+                for b, dist in disturbed:
+                    if active[b]:
+                        x[b] = dist.sense(t, x[b])
+                drive.at(t)
+                controller.activate(x)
+                for b, writer, every in weights:
+                    if active[b] and t % every == 0:
+                        writer.append(weight_row(t, controller.state.member(b)))
+                recorder.record()
+                controller.advance(drive.d_e, drive.d_f, drive.eta)
+                for b, dist in disturbed:
+                    if active[b]:
+                        dist.force(t, controller.p[b])
+                physics.command(controller.p)
+                physics.step(stepping)
+                due = active & ((t % CHECK_EVERY == 0) | (ends == t + 1))
+                if due.any():
+                    if progress is not None:
+                        progress(t)
+                    ok = controller.is_finite() & physics.healthy()
+                    for b in np.flatnonzero(due):
+                        if not ok[b]:
+                            stop(b, "diverged", t + 1)
+                        elif ends[b] == t + 1:
+                            stop(b, "complete", t + 1)
+                    if not active.any():
+                        break
+                    if not active.all():
+                        stepping = np.flatnonzero(active)
+    finally:
+        recorder.flush()
+    return outcomes

@@ -1,7 +1,7 @@
 """Matsuoka neural oscillator, the CPG of the paper: eq. (7)-(10), Sec. V-A.
 
 State y = (u1, u2, v1, v2) along the last axis; any leading shape is a population of
-independent oscillators (18 sensory CPGs are one (18, 4) array).
+independent oscillators (18 sensory CPGs are one (18, 4) array, B runs' 30 CPGs one (B, 30, 4)).
 """
 
 from __future__ import annotations
@@ -38,6 +38,37 @@ def _coefficients(p: MatsuokaConfig) -> tuple[np.ndarray, np.ndarray, float]:
     return k, bias, p.lambda2 / g
 
 
+class Coefficients:
+    """Eq. (7)-(10) of B oscillator populations with their own parameters, batch axis first:
+    k (B, 8, 4), bias (B, 1, 4), gain = lambda2 / gamma (B, 1), lambda1 (B, 1)."""
+
+    def __init__(self, params: list[MatsuokaConfig]):
+        parts = [_coefficients(p) for p in params]
+        self.k = np.stack([k for k, _, _ in parts])
+        self.bias = np.stack([b for _, b, _ in parts])[:, None, :]
+        self.gain = np.array([[g] for _, _, g in parts])
+        self.lambda1 = np.array([[p.lambda1] for p in params])
+
+
+def derivative(y: np.ndarray, c: np.ndarray, coef: Coefficients, out: np.ndarray | None = None,
+               scratch: np.ndarray | None = None) -> np.ndarray:
+    """dy/dt of eq. (7)-(10) for B populations: y (B, n, 4), inputs c (B, n); returns (B, n, 4).
+
+    One matrix product per population (numpy runs one BLAS call per batch member, so a member's
+    arithmetic is the same in any batch). ``scratch`` (B, n, 8) spares an allocation.
+    """
+    yh = np.empty(y.shape[:-1] + (8,)) if scratch is None else scratch
+    yh[..., :4] = y
+    np.maximum(y, 0.0, out=yh[..., 4:])
+    out = np.matmul(yh, coef.k, out=out)
+    out += coef.bias
+    drive = c - coef.lambda1
+    np.maximum(drive, 0.0, out=drive)
+    drive *= coef.gain
+    out[..., U2] += drive
+    return out
+
+
 def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig) -> np.ndarray:
     """dy/dt of eq. (7)-(10):
 
@@ -47,7 +78,7 @@ def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig)
         gamma du2/dt = -u2 - alpha h(u1) - beta v2 + 1 + lambda2 h(c - lambda1)
 
     y: (..., 4) states (u1, u2, v1, v2); c: (...) input c(t) entraining u2. Returns (..., 4).
-    Evaluated as one matrix product (see ``_coefficients``) because it runs 30 times a step.
+    Evaluated as one matrix product (see ``_coefficients``).
     """
     k, bias, gain = _coefficients(p)
     dy = np.concatenate([y, relu(y)], axis=-1) @ k + bias

@@ -20,7 +20,8 @@ def per_joint(values) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Modulation:
-    """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2."""
+    """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats); stacked for a
+    batch (``stack``) each gains a leading batch axis."""
 
     sigma_e: np.ndarray
     sigma_f: np.ndarray
@@ -28,6 +29,18 @@ class Modulation:
     p_rest: np.ndarray
     theta1: float
     theta2: float
+
+    @classmethod
+    def stack(cls, mods: list["Modulation"]) -> "Modulation":
+        """B members' constants with the batch axis first: (B, 12) arrays, theta1 and theta2 (B, 1)."""
+        return cls(
+            sigma_e=np.stack([m.sigma_e for m in mods]),
+            sigma_f=np.stack([m.sigma_f for m in mods]),
+            gain=np.stack([m.gain for m in mods]),
+            p_rest=np.stack([m.p_rest for m in mods]),
+            theta1=np.array([[m.theta1] for m in mods]),
+            theta2=np.array([[m.theta2] for m in mods]),
+        )
 
     @classmethod
     def from_robot(cls, robot: RobotConfig) -> "Modulation":
@@ -44,21 +57,35 @@ class Modulation:
 FEMUR = slice(6, 12)
 
 
-def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modulation) -> np.ndarray:
-    """Combined phase control a (12,), eq. (4)-(5).
+def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modulation,
+                  out: np.ndarray | None = None) -> np.ndarray:
+    """Combined phase control a (..., 12), eq. (4)-(5), into ``out`` if given.
 
-    a_e, a_f: (12,) motor RBF activations; touch: (6,) foot contacts of legs 1..6. The femur
+    a_e, a_f: (..., 12) motor RBF activations; touch: (..., 6) foot contacts of legs 1..6. The femur
     extensor (descend) is inhibited by touch: h(a^e - x_touch).
     """
-    ext = a_e.copy()
-    ext[FEMUR] = np.maximum(a_e[FEMUR] - touch, 0.0)
-    return ext * mod.sigma_e + a_f * mod.sigma_f
+    if out is None:
+        out = np.empty_like(a_e)
+    ext = out
+    ext[...] = a_e
+    np.subtract(a_e[..., FEMUR], touch, out=ext[..., FEMUR])
+    np.maximum(ext[..., FEMUR], 0.0, out=ext[..., FEMUR])
+    ext *= mod.sigma_e
+    ext += a_f * mod.sigma_f
+    return ext
 
 
-def velocity(a: np.ndarray, p: np.ndarray, mod: Modulation) -> np.ndarray:
-    """nu (12,), eq. (6): a [1 - min(theta1 |p_rest - p|, 1)] + theta2 (p_rest - p); p in degrees."""
+def velocity(a: np.ndarray, p: np.ndarray, mod: Modulation, out: np.ndarray | None = None) -> np.ndarray:
+    """nu (..., 12), eq. (6): a [1 - min(theta1 |p_rest - p|, 1)] + theta2 (p_rest - p); p in degrees."""
     off = mod.p_rest - p
-    return a * (1.0 - np.minimum(mod.theta1 * np.abs(off), 1.0)) + mod.theta2 * off
+    damp = np.abs(off)
+    damp *= mod.theta1
+    np.minimum(damp, 1.0, out=damp)
+    np.subtract(1.0, damp, out=damp)
+    out = np.multiply(a, damp, out=out)
+    off *= mod.theta2
+    out += off
+    return out
 
 
 def advance(p: np.ndarray, nu: np.ndarray, mod: Modulation) -> np.ndarray:

@@ -5,10 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 
-def phi(y: np.ndarray, m: np.ndarray, eps: float) -> np.ndarray:
+def sq_norm(diff: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """|diff|^2 over the last axis: (..., D) -> (...)."""
+    return np.einsum("...d,...d->...", diff, diff, out=out)
+
+
+def phi(y: np.ndarray, m: np.ndarray, eps) -> np.ndarray:
     """Activation of RBF neurons with weights m (..., D) at CPG states y (broadcastable, ..., D).
 
-    Returns (...): closeness of y to m, in (0, 1].
+    eps: a float, or an array broadcasting against (...). Returns (...): closeness of y to m, in (0, 1].
     """
-    diff = y - m
-    return np.exp(-eps * np.einsum("...d,...d->...", diff, diff))
+    return np.exp(-eps * sq_norm(y - m))

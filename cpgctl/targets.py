@@ -52,7 +52,7 @@ def gait_events(gait: GaitConfig) -> Events:
 
 
 def in_window(phase: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
-    """1.0 where a cycle fraction lies in [start, end) mod 1, else 0.0 (broadcasting)."""
+    """1.0 where a cycle fraction lies in [start, end) mod 1, else 0.0 (broadcasting); ``Drive`` does the same per step."""
     return (((phase - start) % 1.0) < ((end - start) % 1.0)).astype(float)
 
 
@@ -66,3 +66,31 @@ def targets(events: Events, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarr
     phase = cycle_phase(t, events.period)[..., None]
     return in_window(phase, events.start_e, events.end_e), in_window(phase, events.start_f, events.end_f)
 
+
+
+class Drive:
+    """The targets d^e, d^f (B, 12) and learning rates eta (B,) of B members at network step t.
+
+    Member b's clock is (offset[b] + t) * dt[b] seconds (training: offset 0; an evaluation continues the
+    training clock); eta(t) = eta0 / (1 + time / tau), with tau = inf for a constant rate (eta0 exactly)
+    and eta0 = 0 for frozen weights, as ``grossberg.eta_at``. Tabulated for n_steps at the start (the
+    targets are 0 or 1: kept as uint8), so that a step only copies rows.
+    """
+
+    def __init__(self, events: list[Events], *, dt, offset, eta0, tau, n_steps: int):
+        b = len(events)
+        self.table = np.empty((n_steps, b, 24), dtype=np.uint8)
+        self.eta_table = np.empty((n_steps, b))
+        for k, ev in enumerate(events):
+            time = (offset[k] + np.arange(n_steps)) * dt[k]
+            d_e, d_f = targets(ev, time)
+            self.table[:, k, :12], self.table[:, k, 12:] = d_e, d_f
+            self.eta_table[:, k] = eta0[k] / (1.0 + time / tau[k])
+        self.d = np.empty((b, 24))
+        self.d_e, self.d_f = self.d[:, :12], self.d[:, 12:]
+        self.eta = np.empty(b)
+
+    def at(self, t: int) -> None:
+        """Fill ``d_e``, ``d_f`` and ``eta`` for step t."""
+        np.copyto(self.d, self.table[t])
+        self.eta[...] = self.eta_table[t]

@@ -13,14 +13,14 @@ import mujoco
 import numpy as np
 import yaml
 
+from cpgctl.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RunConfig
 from cpgctl.controller import ControllerState, PhaseController
-from cpgctl.grossberg import eta_at
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, read_status
-from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
+from cpgctl.loop import Member, Outcome
+from cpgctl.schema import UNITS, WEIGHT_SERIES, step_series, weight_every
 from cpgctl.summary import TRAIN_NAMES, train_summary
-from cpgctl.targets import gait_events, targets
 
 TRAIN_LOG = "train.h5"
 
@@ -76,38 +76,54 @@ class TrainResult:
     summary: dict | None
 
 
-def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None) -> TrainResult:
+def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None,
+          log: str = "full") -> TrainResult:
     """Train one controller; returns where the log is, how it ended and its summary."""
+    return train_many([(run, folder)], force=force, progress=progress, log=log)[0]
+
+
+def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dict, key: int) -> Job:
     folder = Path(folder)
     path = folder / TRAIN_LOG
     check_free(path, force)
     hexapod = Hexapod(run.robot)
-    hexapod.reset()
     controller = PhaseController.from_run(run)
-    dt = run.network.dt
-    n_steps = int(round(run.training.duration / dt))
-    time = np.arange(n_steps) * dt
-    d_e, d_f = targets(gait_events(run.gait), time)
-    eta = np.array([eta_at(run.network.eta, t) for t in time])
+    n_steps = int(round(run.training.duration / run.network.dt))
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "config.yaml").write_text(yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
     (folder / "robot.xml").write_text(hexapod.mjcf_xml)
+    series = step_series(log, "train")
     writer = LogWriter(
-        path, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every}), {**STEP_SERIES, **WEIGHT_SERIES},
-        units=UNITS,
+        path, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every, "log_level": log}),
+        {**series, **WEIGHT_SERIES}, units=UNITS,
     )
-    write_state(writer, "initial_state", controller.state)
-    status = "interrupted"
-    try:
-        status, steps = run_loop(
-            hexapod, controller, d_e, d_f, eta, writer, run.training.log_every, progress=progress
-        )
-    finally:
-        if status == "complete":
-            write_state(writer, "final_state", controller.state)
-        writer.close(status)
-    summary = summarise(path) if status == "complete" else None
-    return TrainResult(path, status, steps, summary)
+    write_state(writer, "initial_state", controller.member_state(0))
+
+    def finish(outcome: Outcome) -> None:
+        if outcome.status == "complete":
+            write_state(writer, "final_state", outcome.final_state)
+        writer.close(outcome.status)
+        summary = summarise(path) if outcome.status == "complete" else None
+        results[key] = TrainResult(path, outcome.status, outcome.steps, summary)
+
+    member = Member(writer, series, n_steps, weight_every(log, run.training.log_every, n_steps), finish=finish)
+    return Job(run, controller, member, eta=run.network.eta)
+
+
+def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
+               progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH) -> list[TrainResult]:
+    """Train several controllers, ``batch`` at a time on one physics batch (same robot config each)."""
+    results: dict[int, TrainResult] = {}
+    for group in chunks(list(enumerate(items)), batch):
+        jobs = []
+        try:
+            for key, (run, folder) in group:
+                jobs.append(_train_job(run, folder, force, log, results, key))
+            run_jobs(jobs, progress=progress)
+        finally:
+            for job in jobs:  # members that did not finish (Ctrl-C, an error): readable, marked interrupted
+                job.member.writer.close("interrupted")
+    return [results[k] for k in range(len(items))]
 
 
 def summarise(path: Path) -> dict:

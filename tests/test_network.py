@@ -124,12 +124,13 @@ def test_gait_event_override(tmp_path):
 
 def reference_step(ctrl, x, d_e, d_f, eta):
     """A plain per-neuron loop of SPEC 4 steps 2-4, written independently of the vectorised code."""
-    s, net, mod, dt = ctrl.state, ctrl.net, ctrl.modulation, ctrl.net.dt
+    s, net, dt, w = ctrl.state.member(0), ctrl.net, ctrl.net.dt, ctrl.w[0]
+    mod = Modulation.from_robot(load("robot", "phantomx"))
     a_sens = np.zeros((18, 12))
     for i in range(18):
         for j in range(12):
             a_sens[i, j] = np.exp(-net.eps_sensory * np.sum((s.y_sens[i] - s.m_sens[i, j]) ** 2))
-    c = np.array([sum(ctrl.w[i, j] * a_sens[i, j] for i in range(18)) for j in range(12)])
+    c = np.array([sum(w[i, j] * a_sens[i, j] for i in range(18)) for j in range(12)])
     a_e = np.array([np.exp(-net.eps_motor * np.sum((s.y_mot[j] - s.m_e[j]) ** 2)) for j in range(12)])
     a_f = np.array([np.exp(-net.eps_motor * np.sum((s.y_mot[j] - s.m_f[j]) ** 2)) for j in range(12)])
     a = np.zeros(12)
@@ -158,18 +159,18 @@ def test_vectorised_step_equals_reference_loop(arch):
     run = load_run(architecture=arch)
     ctrl = PhaseController.from_run(run, seed=4)
     rng = np.random.default_rng(1)
-    ctrl.state.y_sens = rng.normal(0, 0.3, (18, 4))
-    ctrl.state.y_mot = rng.normal(0, 0.3, (12, 4))
-    ctrl.state.p = rng.normal(0, 30, 12)
+    ctrl.state.y_sens[0] = rng.normal(0, 0.3, (18, 4))
+    ctrl.state.y_mot[0] = rng.normal(0, 0.3, (12, 4))
+    ctrl.state.p[0] = rng.normal(0, 30, 12)
     for _ in range(5):
         x = rng.integers(0, 2, 18).astype(float)
         d_e, d_f = rng.integers(0, 2, 12).astype(float), rng.integers(0, 2, 12).astype(float)
         ref = reference_step(ctrl, x, d_e, d_f, 1.0)
         rec = ctrl.step(x, d_e, d_f, 1.0)
         for name in ("a_sens", "c", "a_e", "a_f", "a", "nu"):
-            np.testing.assert_allclose(getattr(rec, name), ref[name], rtol=1e-12, atol=1e-14, err_msg=name)
+            np.testing.assert_allclose(getattr(rec, name)[0], ref[name], rtol=1e-12, atol=1e-14, err_msg=name)
         for name in ("y_sens", "y_mot", "m_sens", "m_e", "m_f", "p"):
-            np.testing.assert_allclose(getattr(ctrl.state, name), ref[name], rtol=1e-12, atol=1e-14, err_msg=name)
+            np.testing.assert_allclose(getattr(ctrl.state, name)[0], ref[name], rtol=1e-12, atol=1e-14, err_msg=name)
 
 
 def run_steps(seed, n=300):
@@ -181,7 +182,7 @@ def run_steps(seed, n=300):
         x = (rng.random(18) < 0.5).astype(float)
         d_e, d_f = targets(gait_events(run.gait), t * 0.01)
         rec = ctrl.step(x, d_e, d_f, 1.0)
-        out.append(rec.p)
+        out.append(rec.p[0].copy())  # the record is overwritten by the next step
     return np.array(out), ctrl
 
 
@@ -192,7 +193,7 @@ def test_step_is_deterministic_and_finite():
     np.testing.assert_array_equal(p1, p2)
     np.testing.assert_array_equal(c1.state.m_sens, c2.state.m_sens)
     assert not np.array_equal(p1, p3)
-    assert np.isfinite(p1).all() and c1.is_finite()
+    assert np.isfinite(p1).all() and c1.is_finite().all()
 
 
 def test_frozen_weights_do_not_move():

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from cpgctl.cli import app
 from cpgctl.config import load_run
 from cpgctl.log import read_status
-from cpgctl.loop import STEP_SERIES, WEIGHT_SERIES
+from cpgctl.schema import STEP_SERIES, WEIGHT_SERIES
 from cpgctl.train import RunExists, train
 
 DURATION = 3.0

@@ -1,0 +1,93 @@
+"""The log schema: which series a run log holds, with their row shapes, dtypes and units, at each log level.
+
+A step series has one row per network step t, a state logged as it was at the start of step t
+(SPEC 4); the weight series have one row every ``log_every`` steps and one after the final update.
+
+Log levels (``--log``):
+
+* ``full``: every series below, weights every ``log_every`` steps (every figure, every summary).
+* ``compact``: ``full`` without the series that are derived from others or that only Fig. 2c uses:
+  sensors/x, motor_cpg/c, control/a, control/nu, robot/q. Every summary and figures 1 and 3-9.
+* ``summary``: what the summaries, the report and the sweep tables need. A training log keeps the
+  training summary's series (overlap, walking, contacts), the CPG states of the report's claims and
+  control/p (float32), with the weights at the start and after the final update only; a scenario log
+  keeps time, control/p (float32), robot/contact, robot/base_pos, robot/quat and its pose error; a
+  reference log keeps control/p in float64 (the replayed p^ref). Fig. 8 and 9 draw from it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+F32, F64 = np.float32, np.float64
+
+LEVELS = ("full", "compact", "summary")
+
+#: Datasets with one row per network step t (a state is logged as it was at the start of step t).
+STEP_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
+    "time": ((), F64),
+    "sensors/x": ((18,), F32),
+    "sensory_cpg/y": ((18, 4), F32),
+    "sensory_rbf/a": ((18, 12), np.float16),  # activations in [0, 1]: half precision keeps the log small
+    "motor_cpg/c": ((12,), F32),
+    "motor_cpg/y": ((12, 4), F32),
+    "motor_rbf/a_e": ((12,), F32),
+    "motor_rbf/a_f": ((12,), F32),
+    "targets/d_e": ((12,), F32),
+    "targets/d_f": ((12,), F32),
+    "control/a": ((12,), F32),
+    "control/nu": ((12,), F32),
+    "control/p": ((12,), F64),
+    "robot/q": ((12,), F32),
+    "robot/contact": ((6,), F32),
+    "robot/base_pos": ((3,), F32),
+    "robot/quat": ((4,), F32),
+}
+
+#: Units of the step datasets that carry physical units (an attribute ``units`` on each).
+UNITS = {"time": "s", "control/p": "deg", "control/nu": "deg/step / G", "robot/q": "rad", "robot/base_pos": "m",
+         "robot/quat": "(w, x, y, z)"}
+
+#: Weights m[t] at the start of step t, every ``log_every`` steps and after the final update.
+WEIGHT_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
+    "weights/step": ((), np.int64),
+    "weights/sensory_m": ((18, 12, 4), F32),
+    "weights/motor_m_e": ((12, 4), F32),
+    "weights/motor_m_f": ((12, 4), F32),
+}
+
+COMPACT_DROPS = ("sensors/x", "motor_cpg/c", "control/a", "control/nu", "robot/q")
+#: The training summary's series (``summary.TRAIN_NAMES``) and the CPG states of the report's claims.
+TRAIN_SUMMARY_SERIES = ("time", "sensory_cpg/y", "sensory_rbf/a", "motor_cpg/y", "motor_rbf/a_e", "motor_rbf/a_f",
+                        "targets/d_e", "targets/d_f", "control/p", "robot/contact", "robot/base_pos", "robot/quat")
+SCENARIO_SUMMARY_SERIES = ("time", "control/p", "robot/contact", "robot/base_pos", "robot/quat")
+#: Per-scenario datasets written at the end of a scenario at each level (evaluate).
+EVALUATION_SERIES = {"full": ("evaluation/error", "evaluation/p_ref_shifted"),
+                     "compact": ("evaluation/error", "evaluation/p_ref_shifted"), "summary": ("evaluation/error",)}
+
+
+def check_level(level: str) -> str:
+    if level not in LEVELS:
+        raise ValueError(f"log level '{level}': must be one of {', '.join(LEVELS)}")
+    return level
+
+
+def step_series(level: str, kind: str) -> dict[str, tuple[tuple[int, ...], type]]:
+    """The step series of a log of ``kind`` (train, reference or a scenario kind) at ``level``."""
+    check_level(level)
+    if level == "full":
+        return dict(STEP_SERIES)
+    if level == "compact":
+        return {n: s for n, s in STEP_SERIES.items() if n not in COMPACT_DROPS}
+    names = TRAIN_SUMMARY_SERIES if kind == "train" else SCENARIO_SUMMARY_SERIES
+    series = {n: STEP_SERIES[n] for n in names}
+    if kind != "reference":  # p^ref is replayed exactly; elsewhere p only draws and checks
+        series["control/p"] = ((12,), F32)
+    return series
+
+
+def weight_every(level: str, log_every: int | None, n_steps: int) -> int | None:
+    """Steps between weight rows: ``log_every`` (None: no weights), or only the first and final rows at summary."""
+    if log_every is None:
+        return None
+    return max(n_steps, 1) if check_level(level) == "summary" else log_every
