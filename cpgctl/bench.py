@@ -1,12 +1,14 @@
-"""Benchmark: a training run against the bare physics of the same model and substeps, in one run.
+"""Benchmark: trainings against the bare physics of the same model, motions and cores, in one run.
 
-Ratios, not absolute times, because shared machines drift (STYLE 15). The bare physics replays
-the commanded angles of the timed training through the same model (command + step only), so both
-simulate the same motion and the same contacts.
+Ratios, not absolute times, because shared machines drift (STYLE 15). The bare physics replays the
+commanded angles of the timed trainings through the same model (command + step only), so both
+simulate the same motion and the same contacts: one run on one MjData (``mj_step``), and a batch of
+runs on ``mujoco.batch`` over every core, as the batched trainings use.
 """
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -16,12 +18,12 @@ import numpy as np
 
 from cpgctl.config import load_run
 from cpgctl.controller import PhaseController
-from cpgctl.hexapod import Hexapod
-from cpgctl.train import train
+from cpgctl.hexapod import Hexapod, HexapodBatch
+from cpgctl.train import train_many
 
 
 def bare_replay_seconds(robot, p_deg: np.ndarray) -> float:
-    """Wall seconds to command ``p_deg`` (T, 12) and step the physics, nothing else."""
+    """Wall seconds to command ``p_deg`` (T, 12) and step the physics of one robot, nothing else."""
     hexapod = Hexapod(robot)
     hexapod.reset()
     p = np.radians(p_deg)
@@ -32,33 +34,63 @@ def bare_replay_seconds(robot, p_deg: np.ndarray) -> float:
     return time.perf_counter() - start
 
 
-def controller_step_us(n: int = 5000) -> float:
-    """Microseconds per controller step (SPEC 4 steps 2-4) on random binary sensors."""
-    ctrl = PhaseController.from_run(load_run())
+def bare_batch_seconds(robot, p_deg: np.ndarray) -> float:
+    """Wall seconds to command ``p_deg`` (T, B, 12) and step the B robots' physics together, nothing else."""
+    physics = HexapodBatch(robot, p_deg.shape[1])
+    start = time.perf_counter()
+    for t in range(len(p_deg)):
+        physics.command(p_deg[t])
+        physics.step()
+    return time.perf_counter() - start
+
+
+def controller_step_us(batch: int = 1, n: int = 2000) -> float:
+    """Microseconds per controller step (SPEC 4 steps 2-4) of ``batch`` members on random binary sensors."""
+    ctrl = PhaseController.stack([PhaseController.from_run(load_run(), seed=s) for s in range(batch)])
     rng = np.random.default_rng(0)
-    x = (rng.random((n, 18)) < 0.5).astype(float)
-    d = (rng.random((n, 12)) < 0.2).astype(float)
+    x = (rng.random((n, batch, 18)) < 0.5).astype(float)
+    d = (rng.random((n, batch, 12)) < 0.2).astype(float)
+    eta = np.ones(batch)
     start = time.perf_counter()
     for t in range(n):
-        ctrl.step(x[t], d[t], d[t], 1.0)
+        ctrl.step(x[t], d[t], d[t], eta)
     return (time.perf_counter() - start) / n * 1e6
 
 
-def run_bench(duration: float = 20.0) -> list[str]:
+def _trainings(duration: float, seeds: range, tmp: Path, log: str) -> tuple[float, np.ndarray]:
+    """Wall seconds of the trainings (one batch) and their commanded angles (T, B, 12)."""
+    items = [(load_run(duration=duration, seed=s), tmp / f"seed{s}") for s in seeds]
+    start = time.perf_counter()
+    results = train_many(items, force=True, log=log, batch=len(items))
+    wall = time.perf_counter() - start
+    p = []
+    for r in results:
+        with h5py.File(r.path) as f:
+            p.append(f["control/p"][()].astype(np.float64))
+    return wall, np.stack(p, axis=1)
+
+
+def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> list[str]:
     run = load_run(duration=duration)
     with tempfile.TemporaryDirectory() as tmp:
-        start = time.perf_counter()
-        result = train(run, Path(tmp) / "bench", force=True)
-        train_wall = time.perf_counter() - start
-        with h5py.File(result.path) as f:
-            p = f["control/p"][()]
-    bare_wall = bare_replay_seconds(run.robot, p)
-    steps = len(p)
-    step_us = controller_step_us()
+        one_wall, p1 = _trainings(duration, range(1), Path(tmp) / "one", log)
+        many_wall, pn = _trainings(duration, range(batch), Path(tmp) / "many", log)
+    bare_one = bare_replay_seconds(run.robot, p1[:, 0])
+    bare_many = bare_batch_seconds(run.robot, pn)
+    steps = len(p1)
+    load = os.getloadavg()[0]
+
+    def row(what, wall, sim, bare=None, goal=None):
+        ratio = f"{wall / bare:5.2f}x bare physics" + (f" (goal <= {goal})" if goal else "") if bare else ""
+        return f"{what:32s} {wall:7.2f} s wall {sim / wall:6.0f}x real time   {ratio}"
+
     return [
-        f"simulated {duration:g} s = {steps} network steps of {run.robot.substeps} x {run.robot.timestep * 1e3:g} ms physics",
-        f"training (controller + physics + HDF5 log): {train_wall:.2f} s wall, {duration / train_wall:.0f}x real time",
-        f"bare physics of the same motion:            {bare_wall:.2f} s wall, {duration / bare_wall:.0f}x real time",
-        f"ratio training / bare physics: {train_wall / bare_wall:.2f} (goal < 1.5)",
-        f"controller step: {step_us:.1f} us; physics per network step: {bare_wall / steps * 1e6:.1f} us",
+        f"simulated {duration:g} s per run = {steps} network steps of {run.robot.substeps} x "
+        f"{run.robot.timestep * 1e3:g} ms physics; log level {log}; {os.cpu_count()} cores, load average {load:.1f}",
+        row("bare physics, 1 run", bare_one, duration),
+        row("training, 1 run", one_wall, duration, bare_one, 1.3),
+        row(f"bare physics, {batch} runs (batch)", bare_many, batch * duration),
+        row(f"training, {batch} runs (batch)", many_wall, batch * duration, bare_many, 1.15),
+        f"controller step: {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us per run "
+        f"({batch} runs); physics per network step: {bare_one / steps * 1e6:.1f} us",
     ]

@@ -86,6 +86,7 @@ def train(
     duration: Optional[float] = typer.Option(None, help="Simulated seconds (default 400)."),
     out: Optional[Path] = typer.Option(None, help="Run folder (default results/<gait>-<architecture>-seed<N>)."),
     force: bool = typer.Option(False, "--force", help="Replace an existing train.h5."),
+    log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs)."),
 ) -> None:
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
     from cpgctl.config import load_run
@@ -96,12 +97,13 @@ def train(
         fail(f"--duration: must be > 0 seconds, got {duration}")
     if seed is not None and seed < 0:
         fail(f"--seed: must be >= 0, got {seed}")
+    _check_log(log)
     run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
     folder = out or default_folder(run)
     steps = int(round(run.training.duration / run.network.dt))
     bar = Progress(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}")
     try:
-        result = run_training(run, folder, force=force, progress=bar)
+        result = run_training(run, folder, force=force, progress=bar, log=log)
     finally:
         bar.close()
     if result.status != "complete":
@@ -111,13 +113,22 @@ def train(
         typer.echo(line)
 
 
+def _check_log(log: str) -> None:
+    from cpgctl.schema import LEVELS
+
+    if log not in LEVELS:
+        fail(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
+
+
 # --------------------------------------------------------------------------- evaluate
-def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool) -> None:
+def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool,
+              log: str = "full") -> None:
     from cpgctl.evaluate import evaluate, format_scenario_summary
 
+    _check_log(log)
     result = evaluate(
         run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration, force=force,
-        progress_factory=Progress,
+        progress_factory=Progress, log=log,
     )
     typer.echo(f"wrote {result.path}")
     for line in format_scenario_summary(result.summary):
@@ -130,22 +141,25 @@ _DELTA = typer.Option(None, "--delta", help="Phase shift Delta, seconds (default
 _TSHIFT = typer.Option(None, "--t-shift", help="Time of the shift, seconds (default 44.6).")
 _DUR = typer.Option(None, "--duration", help="Run length, seconds (default 150).")
 _FORCE = typer.Option(False, "--force", help="Replace an existing scenario log.")
+_LOG = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs).")
 
 
 @evaluate_app.command("phase-shift")
 @user_errors
 def phase_shift(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
-                t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE) -> None:
+                t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE,
+                log: str = _LOG) -> None:
     """Front legs replay the reference shifted by Delta from t_shift on; writes DIR/phase-shift.h5."""
-    _evaluate("phase-shift", run, scenario, delta, t_shift, duration, force)
+    _evaluate("phase-shift", run, scenario, delta, t_shift, duration, force, log)
 
 
 @evaluate_app.command("sensory-cut")
 @user_errors
 def sensory_cut(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
-                t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE) -> None:
+                t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE,
+                log: str = _LOG) -> None:
     """The phase shift, and leg 6's sensors read 0 from t_shift on; writes DIR/sensory-cut.h5."""
-    _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force)
+    _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log)
 
 
 @evaluate_app.command("compare")
@@ -204,12 +218,17 @@ def reproduce(
 @app.command()
 @user_errors
 def bench(
-    duration: float = typer.Option(400.0, help="Simulated seconds of the timed training (default: a full training)."),
+    duration: float = typer.Option(400.0, help="Simulated seconds of each timed training (default: a full training)."),
+    batch: int = typer.Option(16, help="Trainings of the batched measurement."),
+    log: str = typer.Option("full", "--log", help="Log level of the timed trainings."),
 ) -> None:
-    """Wall time of a training run against the bare physics of the same model and substeps."""
+    """Wall time of trainings (one, and a batch on all cores) against the bare physics of the same motions."""
     from cpgctl.bench import run_bench
 
-    for line in run_bench(duration):
+    _check_log(log)
+    if batch < 1:
+        fail(f"--batch: must be >= 1, got {batch}")
+    for line in run_bench(duration, batch=batch, log=log):
         typer.echo(line)
 
 

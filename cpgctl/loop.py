@@ -66,6 +66,7 @@ class Member:
     disturbance: Disturbance | None = None
     keep_p: bool = False  # keep p[t] (T, 12) in float64 for the caller (a scenario's pose error)
     finish: Callable[["Outcome"], None] | None = None  # called once the member stopped, its rows written
+    log_from: int = 0  # the first step whose row the log keeps (schema.first_logged_step)
 
 
 @dataclass
@@ -108,7 +109,7 @@ class Recorder:
         self.d = np.empty((chunk, b, drive.d.shape[1]))
         self.n = 0  # rows in the buffers
         self.t0 = 0  # step of the buffers' first row
-        self.written = [0] * b  # rows of member b already written
+        self.written = [m.log_from for m in members]  # rows of member b written (or skipped)
         self.end = [m.n_steps for m in members]  # rows member b logs
         self.p: list[list[np.ndarray]] = [[] for _ in members]
 
@@ -132,14 +133,14 @@ class Recorder:
 
     def flush_member(self, b: int) -> None:
         m = self.members[b]
-        rows = slice(self.written[b] - self.t0, min(self.end[b] - self.t0, self.n))
+        rows = slice(max(self.written[b] - self.t0, 0), min(self.end[b] - self.t0, self.n))
         if rows.stop <= rows.start:
             return
         if m.writer is not None:
             m.writer.extend({name: self.column(name, b, rows).astype(dtype) for name, (_, dtype) in m.series.items()})
         if m.keep_p:
             self.p[b].append(self.column("control/p", b, rows).copy())
-        self.written[b] += rows.stop - rows.start
+        self.written[b] = self.t0 + rows.stop
 
     def flush(self) -> None:
         for b in range(len(self.members)):

@@ -8,11 +8,12 @@ Log levels (``--log``):
 * ``full``: every series below, weights every ``log_every`` steps (every figure, every summary).
 * ``compact``: ``full`` without the series that are derived from others or that only Fig. 2c uses:
   sensors/x, motor_cpg/c, control/a, control/nu, robot/q. Every summary and figures 1 and 3-9.
-* ``summary``: what the summaries, the report and the sweep tables need. A training log keeps the
-  training summary's series (overlap, walking, contacts), the CPG states of the report's claims and
-  control/p (float32), with the weights at the start and after the final update only; a scenario log
-  keeps time, control/p (float32), robot/contact, robot/base_pos, robot/quat and its pose error; a
-  reference log keeps control/p in float64 (the replayed p^ref). Fig. 8 and 9 draw from it.
+* ``summary``: what the summaries, the report and the sweep tables need. A training log keeps, over
+  its last ``TRAIN_TAIL`` seconds only, the training summary's series (overlap, walking, contacts;
+  each measured over the last 50 s), the CPG states of the report's claims and control/p (float32),
+  with the weights at the start and after the final update; a scenario log
+  keeps time, control/p (float32), robot/contact and its pose error; a reference log keeps control/p
+  in float64 (the replayed p^ref). Fig. 8 and 9 draw from it.
 """
 
 from __future__ import annotations
@@ -60,10 +61,18 @@ COMPACT_DROPS = ("sensors/x", "motor_cpg/c", "control/a", "control/nu", "robot/q
 #: The training summary's series (``summary.TRAIN_NAMES``) and the CPG states of the report's claims.
 TRAIN_SUMMARY_SERIES = ("time", "sensory_cpg/y", "sensory_rbf/a", "motor_cpg/y", "motor_rbf/a_e", "motor_rbf/a_f",
                         "targets/d_e", "targets/d_f", "control/p", "robot/contact", "robot/base_pos", "robot/quat")
-SCENARIO_SUMMARY_SERIES = ("time", "control/p", "robot/contact", "robot/base_pos", "robot/quat")
+SCENARIO_SUMMARY_SERIES = ("time", "control/p", "robot/contact")
 #: Per-scenario datasets written at the end of a scenario at each level (evaluate).
 EVALUATION_SERIES = {"full": ("evaluation/error", "evaluation/p_ref_shifted"),
                      "compact": ("evaluation/error", "evaluation/p_ref_shifted"), "summary": ("evaluation/error",)}
+
+
+TRAIN_TAIL = 60.0
+"""Seconds at the end of a training that a ``summary`` log keeps (the summaries look at the last 50 s)."""
+
+
+#: Figures that read more of a training log than every level holds: the levels whose logs suffice.
+FIGURE_LEVELS = {"2": ("full",), "4": ("full", "compact"), "5": ("full", "compact"), "6": ("full", "compact")}
 
 
 def check_level(level: str) -> str:
@@ -84,6 +93,13 @@ def step_series(level: str, kind: str) -> dict[str, tuple[tuple[int, ...], type]
     if kind != "reference":  # p^ref is replayed exactly; elsewhere p only draws and checks
         series["control/p"] = ((12,), F32)
     return series
+
+
+def first_logged_step(level: str, kind: str, n_steps: int, dt: float) -> int:
+    """The first step a log keeps: 0, or the start of the last TRAIN_TAIL seconds of a training at ``summary``."""
+    if check_level(level) == "summary" and kind == "train":
+        return max(0, n_steps - int(round(TRAIN_TAIL / dt)))
+    return 0
 
 
 def weight_every(level: str, log_every: int | None, n_steps: int) -> int | None:

@@ -19,7 +19,7 @@ from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, read_status
 from cpgctl.loop import Member, Outcome
-from cpgctl.schema import UNITS, WEIGHT_SERIES, step_series, weight_every
+from cpgctl.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.summary import TRAIN_NAMES, train_summary
 
 TRAIN_LOG = "train.h5"
@@ -106,7 +106,8 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
         summary = summarise(path) if outcome.status == "complete" else None
         results[key] = TrainResult(path, outcome.status, outcome.steps, summary)
 
-    member = Member(writer, series, n_steps, weight_every(log, run.training.log_every, n_steps), finish=finish)
+    member = Member(writer, series, n_steps, weight_every(log, run.training.log_every, n_steps), finish=finish,
+                    log_from=first_logged_step(log, "train", n_steps, run.network.dt))
     return Job(run, controller, member, eta=run.network.eta)
 
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from cpgctl.config import ConfigError
 from cpgctl.figures.common import Run, find_runs, output_folder, save, with_log
 from cpgctl.log import LogError
+from cpgctl.schema import FIGURE_LEVELS
 
 FIGURES = ("1", "2", "3", "4", "5", "6", "7", "8", "9")
 _NEEDS = {
@@ -90,6 +91,12 @@ def draw(dirs, figures=None, fmt: str = "png", video: bool = False) -> list[Path
     trained = with_log(runs, "train")
     written: list[Path] = []
     for n in wanted:
+        low = [r for r in trained if r.attrs("train").get("log_level", "full") not in FIGURE_LEVELS.get(n, (None,))]
+        if low and n in FIGURE_LEVELS:
+            if explicit:
+                raise LogError(f"figure {n} needs training logs made with --log {' or '.join(FIGURE_LEVELS[n])}; "
+                               f"{low[0].logs['train']} is at '{low[0].attrs('train')['log_level']}'")
+            continue
         if not available(runs, n):
             if explicit:
                 where = ", ".join(str(r.folder) for r in runs)
