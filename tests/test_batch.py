@@ -1,0 +1,85 @@
+"""Batched runs: a member's log is byte for byte the log of the same run made alone (issue 10)."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from cpgctl.config import load_run
+from cpgctl.evaluate import ScenarioDisturbance
+from cpgctl.batch import Job, run_jobs
+from cpgctl.controller import PhaseController
+from cpgctl.log import LogWriter
+from cpgctl.loop import Member
+from cpgctl.schema import step_series
+from cpgctl.train import train_many
+
+
+def datasets(path):
+    """Every dataset of a log as (dtype, shape, bytes); the attributes that describe the run."""
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(lambda n, o: out.__setitem__(n, (o.dtype.str, o.shape, o[()].tobytes()))
+                     if isinstance(o, h5py.Dataset) else None)
+        attrs = {k: f.attrs.get(k) for k in ("status", "steps", "config", "seed")}
+    return out, attrs
+
+
+def members():
+    """Three runs that differ in seed, gait, architecture, a network parameter and length."""
+    a = load_run(seed=3, duration=2.5)
+    b = load_run(gait="ripple", architecture="circ-sense", seed=1, duration=4.0)
+    c = load_run(architecture="self-sense", seed=0, duration=3.0)
+    c = c.model_copy(update={"network": c.network.model_copy(
+        update={"matsuoka": c.network.matsuoka.model_copy(update={"lambda2": 0.2}), "eps_sensory": 6.0})})
+    return [a, b, c]
+
+
+@pytest.mark.parametrize("log", ["full", "summary"])
+def test_batched_trainings_equal_the_runs_alone(tmp_path, log):
+    runs = members()
+    alone = [train_many([(r, tmp_path / f"alone{i}")], log=log)[0] for i, r in enumerate(runs)]
+    together = train_many([(r, tmp_path / f"batch{i}") for i, r in enumerate(runs)], log=log)
+    for one, member in zip(alone, together):
+        assert one.status == member.status == "complete"
+        d1, a1 = datasets(one.path)
+        d2, a2 = datasets(member.path)
+        assert a1 == a2
+        assert d1.keys() == d2.keys() and len(d1) > 5
+        for name in d1:
+            assert d1[name] == d2[name], name
+        assert json.dumps(one.summary) == json.dumps(member.summary)  # NaN-safe
+
+
+def test_a_disturbed_member_equals_its_run_alone(tmp_path):
+    """A frozen-weight member with a sensory cut and forced joints beside an undisturbed training."""
+    train_run, eval_run = load_run(seed=2, duration=2.0), load_run(seed=5, duration=1.5)
+    n_eval = 150
+    p_target = np.full((n_eval, 12), 5.0)
+
+    def jobs(tag, which):
+        out = []
+        for k in which:
+            run = (train_run, eval_run)[k]
+            series = step_series("full", "train" if k == 0 else "sensory-cut")
+            writer = LogWriter(tmp_path / f"{tag}{k}.h5", "test", {}, series)
+            dist = ScenarioDisturbance(p_target, [0, 6], [5, 11, 17], 50) if k == 1 else None
+            n = int(round(run.training.duration / run.network.dt)) if k == 0 else n_eval
+            out.append(Job(run, PhaseController.from_run(run), Member(writer, series, n, disturbance=dist, keep_p=True),
+                           eta=run.network.eta if k == 0 else None, offset=0 if k == 0 else 4000))
+        return out
+
+    alone = [run_jobs(jobs("alone", [k]))[0] for k in (0, 1)]
+    batch = jobs("batch", [0, 1])
+    together = run_jobs(batch)
+    for job in batch:
+        job.member.writer.close("complete")
+    for k in (0, 1):
+        np.testing.assert_array_equal(alone[k].p, together[k].p)
+        d1, _ = datasets(tmp_path / f"alone{k}.h5")
+        d2, _ = datasets(tmp_path / f"batch{k}.h5")
+        assert d1 == d2
+    x = h5py.File(tmp_path / "batch1.h5")["sensors/x"][()]
+    assert (x[50:, [5, 11, 17]] == 0).all() and x[:50, [5, 11, 17]].any()  # the cut reached the member's log
+    assert (together[1].p[1:, [0, 6]] == 5.0).all()  # and so did the forced joints
