@@ -205,13 +205,16 @@ def reproduce(
     eval_duration: Optional[float] = typer.Option(None, help="Scenario seconds (default 150)."),
     jobs: int = typer.Option(2, help="Parallel processes."),
     force: bool = typer.Option(False, "--force", help="Redo work whose result is already there."),
+    log: str = typer.Option("summary", "--log", help="Log level of seeds 1.. (seed 0, whose figures are drawn: full)."),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
     from cpgctl.reproduce import reproduce as run_reproduce
 
     if seeds < 1:
         fail(f"--seeds: must be >= 1, got {seeds}")
-    report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force)
+    _check_log(log)
+    report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
+                           log=log)
     typer.echo(f"wrote {report}")
 
 

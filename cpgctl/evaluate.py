@@ -220,30 +220,54 @@ def _close_progress(bar) -> None:
         bar.close()
 
 
-def _run_logged(trained: TrainedRun, path: Path, kind: str, attrs: dict, n_steps: int,
-                disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
-                desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
-                log: str = "full") -> tuple[str, int, dict]:
-    """One frozen-weight run from the evaluation start into a log; returns (status, steps, extra attrs)."""
+def _logged_job(trained: TrainedRun, path: Path, kind: str, attrs: dict, n_steps: int,
+                disturbance: ScenarioDisturbance | None,
+                finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
+                log: str = "full") -> tuple[Job, dict]:
+    """One frozen-weight run from the evaluation start into a log, as a batch job; the returned dict gets
+    (status, steps, extra attrs) under 'result' once the member stopped and its log is closed."""
     run = trained.run
     hexapod = Hexapod(run.robot)
     controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
     series = step_series(log, kind)
     writer = LogWriter(path, kind, {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
-    bar = progress_factory(n_steps, desc) if progress_factory is not None else None
-    status, steps, extra = "interrupted", 0, {}
+    done: dict = {}
+
+    def stopped(outcome) -> None:
+        extra = {}
+        try:
+            if finish is not None:
+                writer.flush()
+                extra = finish(writer, outcome.status, outcome.steps, outcome.p)
+        finally:
+            writer.close(outcome.status if finish is None or extra else "interrupted", **extra)
+        done["result"] = (outcome.status, outcome.steps, extra)
+
+    member = Member(writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=stopped)
+    return Job(run, controller, member, offset=trained.train_steps), done
+
+
+def run_logged_jobs(jobs: list[Job], progress=None, nthread: int | None = None) -> None:
+    """Run evaluation jobs together; the logs of members that did not stop are closed as interrupted."""
     try:
-        member = Member(writer, series, n_steps, disturbance=disturbance, keep_p=True)
-        (outcome,) = run_jobs([Job(run, controller, member, offset=trained.train_steps)], progress=bar)
-        loop_status, steps = outcome.status, outcome.steps
-        if finish is not None:
-            writer.flush()
-            extra = finish(writer, loop_status, steps, outcome.p)
-        status = loop_status
+        run_jobs(jobs, progress=progress, nthread=nthread)
+    finally:
+        for job in jobs:
+            job.member.writer.close("interrupted")
+
+
+def _run_logged(trained: TrainedRun, path: Path, kind: str, attrs: dict, n_steps: int,
+                disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
+                desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
+                log: str = "full") -> tuple[str, int, dict]:
+    """One frozen-weight run from the evaluation start into a log; returns (status, steps, extra attrs)."""
+    job, done = _logged_job(trained, path, kind, attrs, n_steps, disturbance, finish, log)
+    bar = progress_factory(n_steps, desc) if progress_factory is not None else None
+    try:
+        run_logged_jobs([job], progress=bar)
     finally:
         _close_progress(bar)
-        writer.close(status, **extra)
-    return status, steps, extra
+    return done["result"]
 
 
 # --------------------------------------------------------------------------- reference
@@ -347,6 +371,23 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
              progress_factory: ProgressFactory | None = None, log: str = "full") -> ScenarioResult:
     """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
     (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones)."""
+    job, result = evaluation_job(run_dir, kind, scenario, delta, t_shift, duration, force, progress_factory, log)
+    sc_run = job.run
+    bar = progress_factory(job.member.n_steps, f"{kind} {sc_run.architecture.name} seed {sc_run.training.seed}") \
+        if progress_factory is not None else None
+    try:
+        run_logged_jobs([job], progress=bar)
+    finally:
+        _close_progress(bar)
+    return result()
+
+
+def evaluation_job(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
+                   t_shift: float | None = None, duration: float | None = None, force: bool = False,
+                   progress_factory: ProgressFactory | None = None,
+                   log: str = "full") -> tuple[Job, Callable[[], ScenarioResult]]:
+    """What :func:`evaluate` runs, as a batch job (its reference made first if needed), and the function
+    that returns its result once the job ran (``batch.run_jobs``)."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
     trained = load_trained(run_dir)
     run = trained.run
@@ -397,11 +438,13 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
         holder["summary"] = summary
         return {"summary": json.dumps(summary)}
 
-    status, steps, _ = _run_logged(
-        trained, path, kind, attrs, n_steps, disturbance, progress_factory,
-        f"{kind} {run.architecture.name} seed {run.training.seed}", finish, log=log,
-    )
-    return ScenarioResult(path, status, steps, holder["summary"], reused)
+    job, done = _logged_job(trained, path, kind, attrs, n_steps, disturbance, finish, log=log)
+
+    def result() -> ScenarioResult:
+        status, steps, _ = done["result"]
+        return ScenarioResult(path, status, steps, holder["summary"], reused)
+
+    return job, result
 
 
 # --------------------------------------------------------------------------- reports

@@ -22,6 +22,7 @@ import h5py
 import numpy as np
 
 from cpgctl import metrics
+from cpgctl.batch import BATCH
 from cpgctl.config import SCENARIO_KINDS, load, load_run
 from cpgctl.log import load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
@@ -69,19 +70,34 @@ def worker_job(func):
     return run
 
 
-@worker_job
-def train_job(gait: str, arch: str, seed: int, folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
-    """Train one run unless its complete (or deterministically diverged) log is there; (message, status)."""
-    from cpgctl.train import TRAIN_LOG, train
+def seed_log(seed: int, log: str) -> str:
+    """The log level of a seed's runs: seed 0 always ``full`` (its figures), the others ``log``."""
+    return "full" if seed == 0 else log
 
-    path = folder / TRAIN_LOG
-    status = read_status(path)
-    if not force and status in ("complete", "diverged"):
-        _check_duration(path, "training", duration, load("training", "paper").duration)
-        return f"{folder.name}: train.h5 {status}, kept", status
-    run = load_run(gait=gait, architecture=arch, seed=seed, duration=duration)
-    result = train(run, folder, force=True)
-    return f"{folder.name}: trained ({result.status})", result.status
+
+@worker_job
+def train_batch_job(items: list[tuple[str, str, int, Path]], duration: float | None, force: bool,
+                    log: str) -> list[tuple[str, str, str, Path]]:
+    """Train the runs of ``items`` (gait, architecture, seed, folder) as one batch, each unless its complete
+    (or deterministically diverged) log is there; [(message, status, gait, folder)]."""
+    from cpgctl.train import TRAIN_LOG, train_many
+
+    done, todo = {}, []
+    for key, (gait, arch, seed, folder) in enumerate(items):
+        path = folder / TRAIN_LOG
+        status = read_status(path)
+        if not force and status in ("complete", "diverged"):
+            _check_duration(path, "training", duration, load("training", "paper").duration)
+            done[key] = (f"{folder.name}: train.h5 {status}, kept", status)
+        else:
+            todo.append(key)
+    for level in sorted({seed_log(items[k][2], log) for k in todo}):
+        keys = [k for k in todo if seed_log(items[k][2], log) == level]
+        runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration), items[k][3])
+                for k in keys]
+        for k, result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
+            done[k] = (f"{items[k][3].name}: trained ({result.status})", result.status)
+    return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -93,11 +109,12 @@ def short_t_shift(duration: float | None) -> float | None:
 
 
 @worker_job
-def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
-    """Both scenarios of one trained run, each unless its complete log is there; (message, status)."""
-    from cpgctl.evaluate import evaluate
+def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full") -> tuple[str, str]:
+    """Every scenario of one trained run as one batch (its reference first), each unless its complete log
+    is there; (message, status)."""
+    from cpgctl.evaluate import evaluation_job, run_logged_jobs
 
-    done = []
+    done, jobs = [], []
     for name in ALL_SCENARIOS:
         scenario = load("scenario", name)
         path = folder / f"{name}.h5"
@@ -105,9 +122,11 @@ def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, st
             _check_duration(path, "scenario", duration, scenario.duration)
             done.append(f"{name} kept")
             continue
-        result = evaluate(folder, scenario.kind, scenario=name, duration=duration, t_shift=short_t_shift(duration),
-                          force=True)
-        done.append(f"{name} {result.summary['final_error']:.1f} deg")
+        jobs.append((name, *evaluation_job(folder, scenario.kind, scenario=name, duration=duration,
+                                           t_shift=short_t_shift(duration), force=True, log=log)))
+    if jobs:
+        run_logged_jobs([job for _, job, _ in jobs], nthread=1)
+    done += [f"{name} {result().summary['final_error']:.1f} deg" for name, _, result in jobs]
     return f"{folder.name}: " + ", ".join(done), "complete"
 
 
@@ -297,7 +316,9 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
 
 # --------------------------------------------------------------------------- orchestration
 def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
-              jobs: int = 2, force: bool = False) -> Path:
+              jobs: int = 2, force: bool = False, log: str = "summary") -> Path:
+    """Runs in ``jobs`` worker processes, each a batch of runs (trainings; one run's scenarios); seed 0's
+    logs at ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB)."""
     import time
 
     from tqdm import tqdm
@@ -311,23 +332,26 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
     try:
         pending = {}
-        for seed in range(seeds):
-            for gait, arch in TRAININGS:
-                folder = folder_of(out, gait, arch, seed)
-                pending[pool.submit(train_job, gait, arch, seed, folder, duration, force)] = (gait, folder)
+        items = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
+        n_groups = max(jobs, -(-len(items) // BATCH))
+        for group in (items[i::n_groups] for i in range(n_groups)):
+            if group:
+                pending[pool.submit(train_batch_job, group, duration, force, log)] = "trainings"
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                what, folder = pending.pop(fut)
-                message, status = fut.result()
-                bar.update(1)
-                bar.write(message, file=sys.stderr)
-                if what == "tripod":  # its scenarios follow its training
-                    if status == "complete":
-                        pending[pool.submit(eval_job, folder, eval_duration, force)] = ("scenarios", folder)
-                    else:
-                        bar.update(1)
-                        bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
+                what = pending.pop(fut)
+                results = fut.result() if what == "trainings" else [(*fut.result(), "scenarios", None)]
+                for message, status, gait, folder in results:
+                    bar.update(1)
+                    bar.write(message, file=sys.stderr)
+                    if gait == "tripod":  # its scenarios follow its training
+                        if status == "complete":
+                            seed = int(folder.name.rsplit("seed", 1)[1])
+                            pending[pool.submit(eval_job, folder, eval_duration, force, seed_log(seed, log))] = "scenarios"
+                        else:
+                            bar.update(1)
+                            bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
     except BaseException:
         # Ctrl-C / SIGTERM / a failed job: stop the workers the way a user stops one run (SIGINT), so
         # each closes its log as interrupted, and do not start the queued jobs.

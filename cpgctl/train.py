@@ -112,15 +112,17 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
 
 
 def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
-               progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH) -> list[TrainResult]:
-    """Train several controllers, ``batch`` at a time on one physics batch (same robot config each)."""
+               progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH,
+               nthread: int | None = None) -> list[TrainResult]:
+    """Train several controllers, ``batch`` at a time on one physics batch (same robot config each) of
+    ``nthread`` threads (default: one per core)."""
     results: dict[int, TrainResult] = {}
     for group in chunks(list(enumerate(items)), batch):
         jobs = []
         try:
             for key, (run, folder) in group:
                 jobs.append(_train_job(run, folder, force, log, results, key))
-            run_jobs(jobs, progress=progress)
+            run_jobs(jobs, progress=progress, nthread=nthread)
         finally:
             for job in jobs:  # members that did not finish (Ctrl-C, an error): readable, marked interrupted
                 job.member.writer.close("interrupted")
