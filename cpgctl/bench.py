@@ -3,13 +3,17 @@
 Ratios, not absolute times, because shared machines drift (STYLE 15). The bare physics replays the
 commanded angles of the timed trainings through the same model (command + step only), so both
 simulate the same motion and the same contacts: one run on one MjData (``mj_step``), and a batch of
-runs on ``mujoco.batch`` over every core, as the batched trainings use.
+runs on ``mujoco.batch`` over every core. The batch of trainings runs once as one batch (physics on
+every core, the controller on one) and once as one batch per core in as many processes (one thread
+each; what ``cpgctl reproduce`` does).
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import tempfile
+from concurrent.futures import ProcessPoolExecutor
 import time
 from pathlib import Path
 
@@ -57,24 +61,39 @@ def controller_step_us(batch: int = 1, n: int = 2000) -> float:
     return (time.perf_counter() - start) / n * 1e6
 
 
-def _trainings(duration: float, seeds: range, tmp: Path, log: str) -> tuple[float, np.ndarray]:
-    """Wall seconds of the trainings (one batch) and their commanded angles (T, B, 12)."""
+def _train_group(duration: float, seeds: list[int], tmp: Path, log: str, nthread: int | None) -> list[Path]:
     items = [(load_run(duration=duration, seed=s), tmp / f"seed{s}") for s in seeds]
+    return [r.path for r in train_many(items, force=True, log=log, batch=len(items), nthread=nthread)]
+
+
+def _trainings(duration: float, n: int, tmp: Path, log: str, processes: int = 1) -> tuple[float, np.ndarray]:
+    """Wall seconds of n trainings (seeds 0..n-1) as ``processes`` batches run side by side (each on one
+    thread when there are several), and their commanded angles (T, n, 12)."""
+    groups = [list(range(n))[i::processes] for i in range(processes)]
     start = time.perf_counter()
-    results = train_many(items, force=True, log=log, batch=len(items))
+    if processes == 1:
+        paths = _train_group(duration, groups[0], tmp, log, None)
+    else:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(processes, mp_context=ctx) as pool:
+            parts = list(pool.map(_train_group, [duration] * processes, groups, [tmp] * processes, [log] * processes,
+                                  [1] * processes))
+        paths = [parts[s % processes][s // processes] for s in range(n)]
     wall = time.perf_counter() - start
     p = []
-    for r in results:
-        with h5py.File(r.path) as f:
+    for path in paths:
+        with h5py.File(path) as f:
             p.append(f["control/p"][()].astype(np.float64))
     return wall, np.stack(p, axis=1)
 
 
 def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> list[str]:
     run = load_run(duration=duration)
+    cores = os.cpu_count() or 1
     with tempfile.TemporaryDirectory() as tmp:
-        one_wall, p1 = _trainings(duration, range(1), Path(tmp) / "one", log)
-        many_wall, pn = _trainings(duration, range(batch), Path(tmp) / "many", log)
+        one_wall, p1 = _trainings(duration, 1, Path(tmp) / "one", log)
+        many_wall, pn = _trainings(duration, batch, Path(tmp) / "many", log)
+        procs_wall, _ = _trainings(duration, batch, Path(tmp) / "procs", log, processes=cores) if cores > 1 else (None, None)
     bare_one = bare_replay_seconds(run.robot, p1[:, 0])
     bare_many = bare_batch_seconds(run.robot, pn)
     steps = len(p1)
@@ -91,6 +110,8 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
         row("training, 1 run", one_wall, duration, bare_one, 1.3),
         row(f"bare physics, {batch} runs (batch)", bare_many, batch * duration),
         row(f"training, {batch} runs (batch)", many_wall, batch * duration, bare_many, 1.15),
+        *([row(f"training, {batch} runs ({cores} procs)", procs_wall, batch * duration, bare_many, 1.15)]
+          if procs_wall else []),
         f"controller step: {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us per run "
         f"({batch} runs); physics per network step: {bare_one / steps * 1e6:.1f} us",
     ]
