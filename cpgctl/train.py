@@ -20,7 +20,7 @@ from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, read_status
 from cpgctl.loop import Member, Outcome
 from cpgctl.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
-from cpgctl.summary import TRAIN_NAMES, train_summary
+from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
 
 TRAIN_LOG = "train.h5"
 
@@ -73,7 +73,7 @@ class TrainResult:
     path: Path
     status: str
     steps: int
-    summary: dict | None
+    summary: TrainSummary | None
 
 
 def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None,
@@ -129,10 +129,10 @@ def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
     return [results[k] for k in range(len(items))]
 
 
-def summarise(path: Path) -> dict:
+def summarise(path: Path) -> TrainSummary:
     """Compute the training summary of a log and store it in its ``summary`` attribute."""
     arrays, attrs = load_arrays(path, TRAIN_NAMES, kind="train")
     summary = train_summary(arrays, json.loads(attrs["config"]))
     with h5py.File(path, "a") as f:
-        f.attrs["summary"] = json.dumps(summary)
+        f.attrs["summary"] = summary.to_json()
     return summary

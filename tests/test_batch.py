@@ -54,7 +54,7 @@ def test_batched_trainings_equal_the_runs_alone(tmp_path, log):
 
 def test_a_disturbed_member_equals_its_run_alone(tmp_path):
     """A frozen-weight member with a sensory cut and forced joints beside an undisturbed training."""
-    train_run, eval_run = load_run(seed=2, duration=2.0), load_run(seed=5, duration=1.5)
+    train_run, eval_run = load_run(seed=2, duration=2.5), load_run(seed=5, duration=2.3)
     n_eval = 150
     p_target = np.full((n_eval, 12), 5.0)
 

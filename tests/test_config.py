@@ -68,7 +68,7 @@ def test_out_of_range_value_is_rejected_with_field(tmp_path):
 
 def test_nested_field_is_named(tmp_path):
     path = write(tmp_path, {"matsuoka": {"tau": -1}})
-    with pytest.raises(ConfigError, match=r"matsuoka\.tau: Input should be greater than 0"):
+    with pytest.raises(ConfigError, match=r"matsuoka\.tau: must be >= 0.001 and <= 100, got -1"):
         load("network", path)
 
 
@@ -110,3 +110,62 @@ def test_run_config_round_trips_json():
 
     run = load_run(gait="caterpillar", architecture="circ-sense")
     assert RunConfig.from_json(run.to_json()) == run
+
+
+def test_argument_beats_run_file_beats_defaults(tmp_path):
+    path = write(tmp_path, {"gait": "ripple", "training": {"seed": 3, "duration": 5.0}}, "run.yaml")
+    run = load_run(gait="caterpillar", config=path, seed=7)
+    assert (run.gait.name, run.architecture.name) == ("caterpillar", "proposed")
+    assert (run.training.seed, run.training.duration) == (7, 5.0)
+
+
+def test_exponent_without_dot_is_a_number(tmp_path):
+    """YAML 1.1 reads 2e-3 as a string; the strict models would then refuse a plain number."""
+    path = tmp_path / "robot.yaml"
+    path.write_text("timestep: 2e-3\n")
+    assert load("robot", path).timestep == 0.002
+
+
+@pytest.mark.parametrize("kind, data, field", [
+    ("training", {"seed": 1.5}, "seed"),
+    ("training", {"log_every": True}, "log_every"),
+    ("network", {"dt": "0.01"}, "dt"),
+    ("gait", {"name": "g", "swing_duration": 0.5, "swing_start": {True: 0, 2: 0, 3: 0, 4: 0, 5: 0, 6: 0}}, "swing_start"),
+])
+def test_numbers_are_strict(tmp_path, kind, data, field):
+    with pytest.raises(ConfigError, match=field):
+        load(kind, write(tmp_path, data))
+
+
+def test_physics_steps_must_make_one_network_step(tmp_path):
+    path = write(tmp_path, {"dt": 0.02}, "network.yaml")
+    with pytest.raises(ConfigError, match=r"robot.timestep x robot.substeps \(0.002 s x 5\) must equal network.dt"):
+        load_run(network=path)
+
+
+def test_reserved_names_are_the_other_logs_of_a_run_folder():
+    from cpgctl.config import RESERVED_NAMES
+    from cpgctl.evaluate import REFERENCE_LOG
+    from cpgctl.train import TRAIN_LOG
+
+    assert {f"{n}.h5" for n in RESERVED_NAMES} == {TRAIN_LOG, REFERENCE_LOG}
+
+
+def test_a_scenario_name_may_hold_a_dot(tmp_path):
+    """Sweeps name scenario logs after their overrides (phase-shift-delta0.279)."""
+    path = write(tmp_path, {"name": "phase-shift-delta0.279", "kind": "phase-shift"})
+    assert load("scenario", path).name == "phase-shift-delta0.279"
+
+
+def test_a_sensory_cut_cuts_a_leg(tmp_path):
+    path = write(tmp_path, {"name": "s", "kind": "sensory-cut", "cut_legs": []})
+    with pytest.raises(ConfigError, match="cut_legs"):
+        load("scenario", path)
+
+
+def test_a_gait_period_spans_ten_network_steps(tmp_path):
+    gait = write(tmp_path, {**load("gait", "tripod").model_dump(), "period": 0.3}, "gait.yaml")
+    network = write(tmp_path, {"dt": 0.05}, "network.yaml")
+    robot = write(tmp_path, {"timestep": 0.01, "substeps": 5}, "robot.yaml")
+    with pytest.raises(ConfigError, match=r"gait.period: must be at least 10 network steps \(10 dt = 0.5 s\), got 0.3"):
+        load_run(gait=gait, network=network, robot=robot)
