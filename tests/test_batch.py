@@ -1,7 +1,5 @@
 """Batched runs: a member's log is byte for byte the log of the same run made alone (issue 10)."""
 
-import json
-
 import h5py
 import numpy as np
 import pytest
@@ -49,7 +47,7 @@ def test_batched_trainings_equal_the_runs_alone(tmp_path, log):
         assert d1.keys() == d2.keys() and len(d1) > 5
         for name in d1:
             assert d1[name] == d2[name], name
-        assert json.dumps(one.summary) == json.dumps(member.summary)  # NaN-safe
+        assert one.summary.to_json() == member.summary.to_json()  # NaN-safe
 
 
 def test_a_disturbed_member_equals_its_run_alone(tmp_path):
