@@ -2,7 +2,10 @@
 
 Runs go to ``OUT/<gait>-<architecture>-seed<N>/`` (independent runs in parallel processes); the
 figures of seed 0 and ``OUT/report.md`` are drawn from the logs alone. Work whose log is already
-complete is skipped unless ``force``.
+complete is skipped unless ``force``, and redone when the log is not what its folder claims (its
+gait, architecture or seed, read from its attributes, are others; a scenario log was made from
+another training than the folder's train.h5). ``OUT`` is locked for the whole reproduction, each
+run folder by the job that writes it.
 """
 
 from __future__ import annotations
@@ -23,14 +26,14 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import config, metrics
+from cpgctl import config, metrics, runfolder
 from cpgctl.batch import BATCH
 from cpgctl.config import SCENARIO_KINDS, load, load_run
-from cpgctl.log import load_arrays, read_status
+from cpgctl.log import LogError, load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
 from cpgctl.routing import BACK1
+from cpgctl.runfolder import RunExists
 from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary
-from cpgctl.train import RunExists
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
@@ -44,15 +47,19 @@ PAPER_SEGMENTS = {"tripod": 2, "caterpillar": 3, "ripple": 6}
 
 
 def folder_of(out: Path, gait: str, arch: str, seed: int) -> Path:
-    return out / f"{gait}-{arch}-seed{seed}"
+    return runfolder.default_folder(gait, arch, seed, out)
 
 
 # --------------------------------------------------------------------------- jobs (run in worker processes)
 def _check_duration(path: Path, key: str, wanted: float | None, default: float) -> None:
     """Refuse to reuse a complete log made with another duration than the one asked for."""
-    with h5py.File(path) as f:
-        config = json.loads(f.attrs["config"])
-        made = config["training"]["duration"] if key == "training" else float(f["time"][-1] + f.attrs["dt"])
+    attrs = runfolder.read_attrs(path)
+    config = runfolder.run_of(attrs)
+    if key == "training":
+        made = config["training"]["duration"]
+    else:
+        with h5py.File(path) as f:
+            made = float(f["time"][-1] + attrs["dt"])
     want = default if wanted is None else wanted
     if abs(made - want) > 1e-6:
         raise RunExists(f"{path} was made with duration {made:g} s, not {want:g} s; use --force or another --out")
@@ -77,28 +84,44 @@ def seed_log(seed: int, log: str) -> str:
     return "full" if seed == 0 else log
 
 
+def _kept_training(gait: str, arch: str, seed: int, folder: Path, duration: float | None,
+                   force: bool) -> tuple[str, str | None]:
+    """(message, status) of a complete or deterministically diverged training that is kept; status None:
+    train it (message: why it is redone, or '')."""
+    path = runfolder.log_path(folder, runfolder.TRAIN)
+    diverged = runfolder.partial_path(folder, runfolder.TRAIN, "diverged")
+    kept = path if path.is_file() else diverged if diverged.is_file() else None  # divergence is deterministic
+    if force or kept is None:
+        return "", None
+    attrs = runfolder.read_attrs(kept, kind="train")
+    try:
+        runfolder.check_identity(kept, attrs, gait=gait, architecture=arch, seed=seed, what="its folder")
+    except LogError as err:
+        return f" (redone: {err})", None
+    _check_duration(kept, "training", duration, load("training", "paper").duration)
+    return f"{folder.name}: {kept.name} {attrs['status']}, kept", attrs["status"]
+
+
 @worker_job
 def train_batch_job(items: list[tuple[str, str, int, Path]], duration: float | None, force: bool,
                     log: str) -> list[tuple[str, str, str, Path]]:
-    """Train the runs of ``items`` (gait, architecture, seed, folder) as one batch, each unless its complete
-    (or deterministically diverged) log is there; [(message, status, gait, folder)]."""
-    from cpgctl.train import TRAIN_LOG, train_many
+    """Train the runs of ``items`` (gait, architecture, seed, folder) as one batch (per log level), each
+    unless its complete (or deterministically diverged) log is there; [(message, status, gait, folder)]."""
+    from cpgctl.train import train_many
 
     done, todo = {}, []
     for key, (gait, arch, seed, folder) in enumerate(items):
-        path = folder / TRAIN_LOG
-        status = read_status(path)
-        if not force and status in ("complete", "diverged"):
-            _check_duration(path, "training", duration, load("training", "paper").duration)
-            done[key] = (f"{folder.name}: train.h5 {status}, kept", status)
+        message, status = _kept_training(gait, arch, seed, folder, duration, force)
+        if status is None:
+            todo.append((key, message))
         else:
-            todo.append(key)
-    for level in sorted({seed_log(items[k][2], log) for k in todo}):
-        keys = [k for k in todo if seed_log(items[k][2], log) == level]
+            done[key] = (message, status)
+    for level in sorted({seed_log(items[k][2], log) for k, _ in todo}):
+        keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
         runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration), items[k][3])
-                for k in keys]
-        for k, result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
-            done[k] = (f"{items[k][3].name}: trained ({result.status})", result.status)
+                for k, _ in keys]
+        for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
+            done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
     return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
 
 
@@ -114,21 +137,27 @@ def short_t_shift(duration: float | None) -> float | None:
 def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full") -> tuple[str, str]:
     """Every scenario of one trained run as one batch (its reference first), each unless its complete log
     is there; (message, status)."""
-    from cpgctl.evaluate import evaluation_job, run_logged_jobs
+    from cpgctl.evaluate import evaluate_many, resolve_scenario
 
-    done, jobs = [], []
+    done, todo = [], []
+    train_attrs = runfolder.read_attrs(runfolder.log_path(folder, runfolder.TRAIN), kind="train")
     for name in ALL_SCENARIOS:
         scenario = load("scenario", name)
-        path = folder / f"{name}.h5"
+        path = runfolder.log_path(folder, name)
         if not force and read_status(path) == "complete":
-            _check_duration(path, "scenario", duration, scenario.duration)
-            done.append(f"{name} kept")
-            continue
-        jobs.append((name, *evaluation_job(folder, scenario.kind, scenario=name, duration=duration,
-                                           t_shift=short_t_shift(duration), force=True, log=log)))
-    if jobs:
-        run_logged_jobs([job for _, job, _ in jobs], nthread=1)
-    done += [f"{name} {result().summary['final_error']:.1f} deg" for name, _, result in jobs]
+            attrs = runfolder.read_attrs(path)
+            try:
+                runfolder.check_scenario_of_training(path, attrs, train_attrs)
+            except LogError:
+                done.append(f"{name} redone (made from another training)")
+            else:
+                _check_duration(path, "scenario", duration, scenario.duration)
+                done.append(f"{name} kept")
+                continue
+        todo.append(resolve_scenario(scenario.kind, name, duration=duration, t_shift=short_t_shift(duration)))
+    if todo:
+        results = evaluate_many(folder, todo, force=True, log=log, nthread=1)
+        done += [f"{sc.name} {r.summary.final_error:.1f} deg" for sc, r in zip(todo, results)]
     return f"{folder.name}: " + ", ".join(done), "complete"
 
 
@@ -156,14 +185,19 @@ class ClaimOverSeeds:
     rate: str | None
 
 
+def _summary_text(path: Path) -> str:
+    attrs = runfolder.read_attrs(path)
+    if "summary" not in attrs:
+        raise LogError(f"{path}: status '{attrs.get('status')}', has no summary")
+    return attrs["summary"]
+
+
 def _summary(path: Path) -> dict:
-    with h5py.File(path) as f:
-        return json.loads(f.attrs["summary"])
+    return json.loads(_summary_text(path))
 
 
 def _train_summary(path: Path) -> TrainSummary:
-    with h5py.File(path) as f:
-        return TrainSummary.from_json(f.attrs["summary"])
+    return TrainSummary.from_json(_summary_text(path))
 
 
 def training_claims(folder: Path, gait: str) -> list[Claim]:
@@ -318,7 +352,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
               "a lead than a lag.", ""]
     lines += claims_table(aggregate(extended), seeds)
     table = compare_table([folder_of(out, "tripod", a, s) for s in range(seeds) for a in ARCHITECTURES])
-    table.to_csv(out / "compare.csv", index=False)
+    runfolder.write_text(out / "compare.csv", table.to_csv(index=False))
     pivot = table.pivot_table(index="scenario_name", columns="architecture", values="final_error",
                               aggfunc=["mean", "std"] if seeds > 1 else "mean")
     title = "## Final pose error, degrees (mean over the last 20 s" + (
@@ -337,10 +371,10 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
             caption = fig.with_suffix(".txt")
             text = caption.read_text().strip() if caption.is_file() else fig.stem
             lines += [f"![{fig.stem}]({fig.relative_to(out)})", "", f"*{text}*", ""]
-    (out / "claims.json").write_text(json.dumps([[dataclasses.asdict(c) for c in rows] for rows in per_seed],
-                                                indent=1, default=float))
+    runfolder.write_text(out / "claims.json", json.dumps([[dataclasses.asdict(c) for c in rows] for rows in per_seed],
+                                                         indent=1, default=float))
     path = out / "report.md"
-    path.write_text("\n".join(lines) + "\n")
+    runfolder.write_text(path, "\n".join(lines) + "\n")
     return path
 
 
@@ -351,11 +385,17 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
     logs at ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB)."""
     import time
 
+    start = time.perf_counter()
+    with runfolder.FolderLock(out):
+        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start, log)
+
+
+def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: float | None, jobs: int, force: bool,
+               start: float, log: str) -> Path:
+    import time
+
     from tqdm import tqdm
 
-    start = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     total = seeds * (len(TRAININGS) + len(ARCHITECTURES))
     bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
     ctx = multiprocessing.get_context("spawn")

@@ -1,44 +1,48 @@
 """Closed-loop training (Sec. V-B, SPEC 6): the controller drives the robot from the first step and
-learns for the whole run; everything is logged to ``<run folder>/train.h5``."""
+learns for the whole run; everything is logged to ``<run folder>/train.h5``.
+
+The run holds its folder's lock from before the first write to the end; the log is written as
+``train.running.h5`` and becomes ``train.h5`` only when complete (then ``config.yaml`` and
+``robot.xml`` are written beside it), else ``train.<status>.h5`` beside an older result, which is
+left as it was (``cpgctl.runfolder``).
+"""
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, fields
+from contextlib import ExitStack
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import h5py
 import mujoco
 import numpy as np
 import yaml
 
+from cpgctl import runfolder
 from cpgctl.batch import BATCH, Job, chunks, run_jobs
-from cpgctl.config import RunConfig
-from cpgctl.controller import ControllerState, PhaseController
+from cpgctl.config import RobotConfig, RunConfig
+from cpgctl.controller import PhaseController
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, load_arrays, read_status
+from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import Member, Outcome
+from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
 from cpgctl.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
 
-TRAIN_LOG = "train.h5"
-
-
-class RunExists(RuntimeError):
-    """A result is already there and --force was not given."""
+TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX
 
 
 def default_folder(run: RunConfig, root: Path = Path("results")) -> Path:
-    return root / f"{run.gait.name}-{run.architecture.name}-seed{run.training.seed}"
+    return runfolder.default_folder(run.gait.name, run.architecture.name, run.training.seed, root)
 
 
-def check_free(path: Path, force: bool) -> None:
-    """Refuse to replace an existing log unless ``force``."""
-    status = read_status(path)
-    if path.exists() and not force:
-        what = f"status {status}" if status else "not a readable log"
-        raise RunExists(f"{path} exists ({what}); use --force to replace it")
+def make_hexapod(robot: RobotConfig) -> Hexapod:
+    """The simulated robot; LogError (one line) when its model file is missing or does not load."""
+    try:
+        return Hexapod(robot)
+    except ValueError as err:
+        raise LogError(f"robot model '{robot.mjcf}': {str(err).splitlines()[0]}") from None
 
 
 def log_attrs(run: RunConfig, hexapod: Hexapod, kind_attrs: dict) -> dict:
@@ -54,20 +58,6 @@ def log_attrs(run: RunConfig, hexapod: Hexapod, kind_attrs: dict) -> dict:
     }
 
 
-def write_state(writer: LogWriter, group: str, state: ControllerState) -> None:
-    """A controller state in full precision (what evaluation starts from)."""
-    for f in fields(state):
-        writer.write(f"{group}/{f.name}", getattr(state, f.name))
-
-
-def read_state(path: Path, group: str = "final_state") -> ControllerState:
-    arrays, _ = load_arrays(path, [f"{group}/{f.name}" for f in fields(ControllerState)])
-    missing = [f.name for f in fields(ControllerState) if f"{group}/{f.name}" not in arrays]
-    if missing:
-        raise LogError(f"{path}: has no {group} (the run did not finish writing it)")
-    return ControllerState(**{f.name: arrays[f"{group}/{f.name}"] for f in fields(ControllerState)})
-
-
 @dataclass
 class TrainResult:
     path: Path
@@ -78,61 +68,93 @@ class TrainResult:
 
 def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None,
           log: str = "full") -> TrainResult:
-    """Train one controller; returns where the log is, how it ended and its summary."""
+    """Train one controller; returns where the log is, how it ended and its summary.
+
+    LogError (one line) for a folder that cannot be written, a missing robot model, a folder in use
+    by another run, or a disk that fills up (the log so far is then kept as ``train.failed.h5``)."""
     return train_many([(run, folder)], force=force, progress=progress, log=log)[0]
-
-
-def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dict, key: int) -> Job:
-    folder = Path(folder)
-    path = folder / TRAIN_LOG
-    check_free(path, force)
-    hexapod = Hexapod(run.robot)
-    controller = PhaseController.from_run(run)
-    n_steps = int(round(run.training.duration / run.network.dt))
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "config.yaml").write_text(yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
-    (folder / "robot.xml").write_text(hexapod.mjcf_xml)
-    series = step_series(log, "train")
-    writer = LogWriter(
-        path, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every, "log_level": log}),
-        {**series, **WEIGHT_SERIES}, units=UNITS,
-    )
-    write_state(writer, "initial_state", controller.member_state(0))
-
-    def finish(outcome: Outcome) -> None:
-        if outcome.status == "complete":
-            write_state(writer, "final_state", outcome.final_state)
-        writer.close(outcome.status)
-        summary = summarise(path) if outcome.status == "complete" else None
-        results[key] = TrainResult(path, outcome.status, outcome.steps, summary)
-
-    member = Member(writer, series, n_steps, weight_every(log, run.training.log_every, n_steps), finish=finish,
-                    log_from=first_logged_step(log, "train", n_steps, run.network.dt))
-    return Job(run, controller, member, eta=run.network.eta)
 
 
 def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
                progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH,
                nthread: int | None = None) -> list[TrainResult]:
-    """Train several controllers, ``batch`` at a time on one physics batch (same robot config each) of
-    ``nthread`` threads (default: one per core)."""
+    """Train several controllers (one run folder each), ``batch`` at a time on one physics batch (same robot
+    config each) of ``nthread`` threads (default: one per core); every folder's lock is held while its
+    batch runs."""
     results: dict[int, TrainResult] = {}
     for group in chunks(list(enumerate(items)), batch):
-        jobs = []
-        try:
-            for key, (run, folder) in group:
-                jobs.append(_train_job(run, folder, force, log, results, key))
-            run_jobs(jobs, progress=progress, nthread=nthread)
-        finally:
-            for job in jobs:  # members that did not finish (Ctrl-C, an error): readable, marked interrupted
-                job.member.writer.close("interrupted")
+        with ExitStack() as locks:
+            jobs, closers, faults = [], [], []
+            try:
+                for key, (run, folder) in group:
+                    locks.enter_context(runfolder.FolderLock(Path(folder)))
+                    job, closer = _train_job(run, Path(folder), force, log, results, key, faults)
+                    jobs.append(job)
+                    closers.append(closer)
+                run_jobs(jobs, progress=progress, nthread=nthread)
+            except LogError as err:
+                faults.append([err, None])
+            finally:
+                for closer in closers:  # members that did not stop (Ctrl-C, an error): kept, marked interrupted
+                    closer("interrupted" if not faults else "failed")
+            if faults:
+                err, path = faults[0]
+                raise LogError(f"{err or path}; the log so far is kept as {path} (status failed)")
     return [results[k] for k in range(len(items))]
 
 
-def summarise(path: Path) -> TrainSummary:
-    """Compute the training summary of a log and store it in its ``summary`` attribute."""
-    arrays, attrs = load_arrays(path, TRAIN_NAMES, kind="train")
-    summary = train_summary(arrays, json.loads(attrs["config"]))
-    with h5py.File(path, "a") as f:
-        f.attrs["summary"] = summary.to_json()
-    return summary
+def _failed(faults: list, path: Path) -> None:
+    """Note where a failed log is kept: beside the first fault without a path, else as a fault of its own."""
+    for fault in faults:
+        if fault[1] is None:
+            fault[1] = path
+            return
+    faults.append([None, path])
+
+
+def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dict, key: int, faults: list):
+    """One training as a batch job, and a function that closes its log if the member did not stop."""
+    check_free(folder / TRAIN_LOG, force)
+    hexapod = make_hexapod(run.robot)
+    controller = PhaseController.from_run(run)
+    n_steps = int(round(run.training.duration / run.network.dt))
+    series = step_series(log, "train")
+    every = weight_every(log, run.training.log_every, n_steps)
+    writer = runfolder.new_log(
+        folder, runfolder.TRAIN, "train",
+        log_attrs(run, hexapod, {"log_every": run.training.log_every, "log_level": log}),
+        {**series, **WEIGHT_SERIES}, units=UNITS, every={name: every for name in WEIGHT_SERIES},
+    )
+    write_state(writer, "initial_state", controller.member_state(0))
+    open_ = [True]
+
+    def finish(outcome: Outcome) -> None:
+        summary, status = None, outcome.status
+        try:
+            if status == "complete":
+                write_state(writer, "final_state", outcome.final_state)
+                writer.flush()
+                arrays = {n: read_dataset(writer.file, n) for n in TRAIN_NAMES}
+                summary = train_summary(arrays, json.loads(run.to_json()))
+        except LogError as err:
+            status = "failed"
+            faults.append([err, None])
+        extra = {"summary": summary.to_json()} if summary is not None else {}
+        open_[0] = False
+        path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
+        if status == "complete":
+            runfolder.write_text(folder / runfolder.CONFIG_FILE, yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
+            runfolder.write_text(folder / runfolder.ROBOT_FILE, hexapod.mjcf_xml)
+        elif status == "failed":
+            _failed(faults, path)
+        results[key] = TrainResult(path, status, outcome.steps, summary if status == "complete" else None)
+
+    def close(status: str) -> None:
+        if open_[0]:
+            open_[0] = False
+            path, status = runfolder.close_log(writer, runfolder.TRAIN, status)
+            if status == "failed":
+                _failed(faults, path)
+
+    member = Member(writer, series, n_steps, every, finish=finish, log_from=first_logged_step(log, "train", n_steps, run.network.dt))
+    return Job(run, controller, member, eta=run.network.eta), close

@@ -1,6 +1,5 @@
 """Synchronisation scenarios (SPEC 7): protocol, logs, reuse of the reference, CLI errors."""
 
-import json
 import re
 
 import h5py
@@ -13,6 +12,7 @@ from cpgctl.cli import app
 from cpgctl.config import ConfigError, load_run
 from cpgctl.evaluate import (
     REFERENCE_LOG,
+    ScenarioSummary,
     compare_table,
     cut_sensor_indices,
     evaluate,
@@ -94,16 +94,16 @@ def test_forced_legs_replay_shifted_reference(phase_shift):
 def test_summary(phase_shift):
     s = phase_shift.summary
     with h5py.File(phase_shift.path, "r") as f:
-        assert json.loads(f.attrs["summary"]) == json.loads(json.dumps(s))
-    assert s["architecture"] == "proposed" and s["gait"] == "tripod" and s["seed"] == 0
-    assert s["pre_shift_error"] < 1e-6
-    assert np.isfinite(s["final_error"])
+        assert ScenarioSummary.from_json(f.attrs["summary"]).to_json() == s.to_json()
+    assert s.architecture == "proposed" and s.gait == "tripod" and s.seed == 0
+    assert s.pre_shift_error < 1e-6
+    assert np.isfinite(s.final_error)
     arrays, attrs = read(phase_shift.path, ["time", "evaluation/error"])
     err, time = arrays["evaluation/error"], arrays["time"]
-    assert s["recovery_time"] == pytest.approx(
+    assert s.recovery_time == pytest.approx(
         metrics.recovery_time(err, time, T_SHIFT, attrs["recovery_threshold"]), nan_ok=True)
     last = (time >= time[-1] - metrics.FINAL_WINDOW) & (np.arange(len(time)) >= N0)  # after the shift only
-    assert s["final_error"] == pytest.approx(err[last].mean())
+    assert s.final_error == pytest.approx(err[last].mean())
     lines = format_scenario_summary(s)
     assert 2 <= len(lines) <= 3 and all("\n" not in line for line in lines)
 
@@ -161,7 +161,7 @@ def test_delta_zero_on_copy(run_copy, tmp_path):
     assert r.reference_reused  # copied along with the run
     err, _ = read(r.path, ["evaluation/error"])
     assert np.abs(err["evaluation/error"]).max() < 1e-6
-    assert r.summary["recovery_time"] == 0.0 and r.summary["final_error"] < 1e-6
+    assert r.summary.recovery_time == 0.0 and r.summary.final_error < 1e-6
 
 
 def test_no_overwrite_without_force(phase_shift, run_dir):
@@ -233,21 +233,22 @@ class _Interrupt:
 def test_interrupted_scenario_log(run_copy):
     with pytest.raises(KeyboardInterrupt):
         evaluate(run_copy, "sensory-cut", progress_factory=_Interrupt("sensory-cut"), **SCEN)
-    _, attrs = load_arrays(run_copy / "sensory-cut.h5", ["time"])
+    assert not (run_copy / "sensory-cut.h5").exists()  # <name>.h5 only ever holds a complete log
+    _, attrs = load_arrays(run_copy / "sensory-cut.interrupted.h5", ["time"])
     assert attrs["status"] == "interrupted" and attrs["kind"] == "sensory-cut"
+    assert evaluate(run_copy, "sensory-cut", **SCEN).status == "complete"  # a partial log is no result
     with pytest.raises(RunExists):
         evaluate(run_copy, "sensory-cut", **SCEN)
-    assert evaluate(run_copy, "sensory-cut", force=True, **SCEN).status == "complete"
 
 
 def test_interrupted_reference_is_remade(run_copy):
     (run_copy / REFERENCE_LOG).unlink()
     with pytest.raises(KeyboardInterrupt):
         evaluate(run_copy, "phase-shift", progress_factory=_Interrupt("reference"), **SCEN)
-    assert not (run_copy / "phase-shift.h5").exists()
-    assert not list(run_copy.glob(".reference*"))  # no half-written reference left
+    assert not (run_copy / "phase-shift.h5").exists() and not (run_copy / REFERENCE_LOG).exists()
+    assert load_arrays(run_copy / "reference.interrupted.h5", [])[1]["status"] == "interrupted"
     r = evaluate(run_copy, "phase-shift", **SCEN)
-    assert not r.reference_reused and r.summary["pre_shift_error"] < 1e-6
+    assert not r.reference_reused and r.summary.pre_shift_error < 1e-6
 
 
 def test_stale_reference_is_remade(run_copy):
@@ -255,3 +256,17 @@ def test_stale_reference_is_remade(run_copy):
         f.attrs["fingerprint"] = "another start"
     assert not evaluate(run_copy, "phase-shift", **SCEN).reference_reused
     assert evaluate(run_copy, "sensory-cut", **SCEN).reference_reused
+
+
+def test_code_fingerprint_ignores_docstrings_and_comments_not_code():
+    import ast
+
+    from cpgctl.reference import _strip_docstrings
+
+    def dump(src):
+        return ast.dump(_strip_docstrings(ast.parse(src)))
+
+    base = 'def f(x):\n    """Doubles."""\n    return 2 * x\n'
+    assert dump(base) == dump('"""Module."""\ndef f(x):\n    """Twice x, reworded."""\n    return 2 * x  # why\n')
+    assert dump(base) != dump('def f(x):\n    """Doubles."""\n    return 3 * x\n')
+    assert dump('def g():\n    """Only a docstring."""\n') == dump("def g():\n    pass\n")
