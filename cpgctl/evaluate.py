@@ -66,7 +66,7 @@ from cpgctl.config import (
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, open_log, read_dataset, read_status
+from cpgctl.log import LogError, LogWriter, open_log, read_status
 from cpgctl.batch import Job, run_jobs
 from cpgctl.loop import Member
 from cpgctl.modulation import Modulation
@@ -74,7 +74,6 @@ from cpgctl.reference import REFERENCE_LOG, fingerprint, load_reference, referen
 from cpgctl.routing import routing_matrix, unbound_joints
 from cpgctl.runfolder import check_free, read_state
 from cpgctl.schema import EVALUATION_SERIES, step_series
-from cpgctl.targets import gait_events, targets
 from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
 
 SCENARIOS = SCENARIO_KINDS
@@ -151,12 +150,6 @@ def start_state(trained: TrainedRun, modulation: Modulation) -> ControllerState:
 def make_controller(run: RunConfig, state: ControllerState) -> PhaseController:
     modulation = Modulation.from_robot(run.robot)
     return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy())
-
-
-def eval_targets(run: RunConfig, n_steps: int, train_steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gait targets on the training clock continued past its end (logged only; eta = 0)."""
-    dt = run.network.dt
-    return targets(gait_events(run.gait), (train_steps + np.arange(n_steps)) * dt)
 
 
 def _close_progress(bar) -> None:

@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Callable
 
 import mujoco
-import numpy as np
 import yaml
 
 from cpgctl import runfolder
@@ -86,14 +85,15 @@ def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
         with ExitStack() as locks:
             jobs, closers, faults = [], [], []
             try:
-                for key, (run, folder) in group:
+                for key, (run, folder) in group:  # a refusal here (folder busy, result there) is raised as it is
                     locks.enter_context(runfolder.FolderLock(Path(folder)))
                     job, closer = _train_job(run, Path(folder), force, log, results, key, faults)
                     jobs.append(job)
                     closers.append(closer)
-                run_jobs(jobs, progress=progress, nthread=nthread)
-            except LogError as err:
-                faults.append([err, None])
+                try:
+                    run_jobs(jobs, progress=progress, nthread=nthread)
+                except LogError as err:  # a full disk: the logs so far are kept as failed
+                    faults.append([err, None])
             finally:
                 for closer in closers:  # members that did not stop (Ctrl-C, an error): kept, marked interrupted
                     closer("interrupted" if not faults else "failed")
