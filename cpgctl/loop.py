@@ -167,6 +167,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     weights = [(b, m.writer, m.log_every) for b, m in enumerate(members) if m.writer is not None and m.log_every]
     x = np.empty_like(physics.x)
     stepping = None  # physics members: None = all
+    last_steps = {m.n_steps for m in members}
 
     def stop(b: int, status: str, steps: int) -> None:
         active[b] = False
@@ -200,6 +201,8 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                         dist.force(t, controller.p[b])
                 physics.command(controller.p)
                 physics.step(stepping)
+                if t % CHECK_EVERY and t + 1 not in last_steps:
+                    continue
                 due = active & ((t % CHECK_EVERY == 0) | (ends == t + 1))
                 if due.any():
                     if progress is not None:
