@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from cpgctl.controller import ControllerState
 from cpgctl.routing import leg_sensors
 
 _TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift within rounding is shifted
@@ -35,9 +34,10 @@ class ScenarioDisturbance:
             x[self.cut] = 0.0
         return x
 
-    def force(self, t: int, state: ControllerState) -> None:
+    def force(self, t: int, p: np.ndarray) -> None:
+        """p: the member's commanded angles p[t+1] (12,), overwritten in place."""
         if self.forced.size and t + 1 < len(self.p_target):
-            state.p[self.forced] = self.p_target[t + 1, self.forced]
+            p[self.forced] = self.p_target[t + 1, self.forced]
 
 
 def leg_joints(legs: list[int]) -> list[int]:

@@ -66,13 +66,14 @@ from cpgctl.config import (
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, open_log, read_dataset, read_status
-from cpgctl.loop import STEP_SERIES, run_loop
+from cpgctl.log import LogError, LogWriter, open_log, read_status
+from cpgctl.batch import Job, run_jobs
+from cpgctl.loop import Member
 from cpgctl.modulation import Modulation
 from cpgctl.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
 from cpgctl.routing import routing_matrix, unbound_joints
 from cpgctl.runfolder import check_free, read_state
-from cpgctl.targets import gait_events, targets
+from cpgctl.schema import EVALUATION_SERIES, step_series
 from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
 
 SCENARIOS = SCENARIO_KINDS
@@ -151,53 +152,83 @@ def make_controller(run: RunConfig, state: ControllerState) -> PhaseController:
     return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy())
 
 
-def eval_targets(run: RunConfig, n_steps: int, train_steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gait targets on the training clock continued past its end (logged only; eta = 0)."""
-    dt = run.network.dt
-    return targets(gait_events(run.gait), (train_steps + np.arange(n_steps)) * dt)
-
-
 def _close_progress(bar) -> None:
     if bar is not None and hasattr(bar, "close"):
         bar.close()
 
 
-def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
-                disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
-                desc: str, finish: Callable[[LogWriter, str, int], dict] | None = None) -> tuple[Path, str, int]:
+class _Logged:
     """One frozen-weight run from the evaluation start into ``DIR/<name>.h5`` (``<name>.<status>.h5``
-    if it does not complete); returns (path, status, steps). A full disk is a LogError naming the
-    partial log kept."""
-    run = trained.run
-    hexapod.reset()
-    controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
-    d_e, d_f = eval_targets(run, n_steps, trained.train_steps)
-    eta = np.zeros(n_steps)
-    writer = runfolder.new_log(trained.folder, name, kind, {**log_attrs(run, hexapod, {}), **attrs}, STEP_SERIES)
-    bar = progress_factory(n_steps, desc) if progress_factory is not None else None
-    status, steps, extra, fault = "interrupted", 0, {}, None
+    if it does not complete), as a batch job; ``result`` is (path, status, steps) once it stopped."""
+
+    def __init__(self, trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
+                 disturbance: ScenarioDisturbance | None,
+                 finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full"):
+        run = trained.run
+        self.name, self.finish, self.result, self.fault = name, finish, None, None
+        controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
+        series = step_series(log, kind)
+        self.writer = runfolder.new_log(trained.folder, name, kind,
+                                        {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
+        member = Member(self.writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=self.stopped)
+        self.job = Job(run, controller, member, offset=trained.train_steps)
+
+    def stopped(self, outcome) -> None:
+        status, extra = "failed", {}
+        try:
+            if self.finish is not None:
+                self.writer.flush()
+                extra = self.finish(self.writer, outcome.status, outcome.steps, outcome.p)
+            status = outcome.status
+        except LogError as err:
+            self.fault = err
+        finally:
+            self.close(status, outcome.steps, **extra)
+
+    def close(self, status: str, steps: int = 0, **extra) -> None:
+        if self.result is None:
+            path, status = runfolder.close_log(self.writer, self.name, status, **extra)
+            self.result = (path, status, steps)
+
+    def checked(self) -> tuple[Path, str, int]:
+        """The result; LogError naming the partial log kept if the run failed (a full disk)."""
+        path, status, _ = self.result
+        if self.fault is not None or status == "failed":
+            raise LogError(f"{self.fault or path}; the log so far is kept as {path} (status failed)")
+        return self.result
+
+
+def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None) -> list[tuple[Path, str, int]]:
+    """Run evaluation runs together as one batch; logs of runs that did not stop close as interrupted
+    (failed on a full disk)."""
+    status = "interrupted"
     try:
-        loop_status, steps = run_loop(hexapod, controller, d_e, d_f, eta, writer, None, disturbance, progress=bar)
-        if finish is not None:
-            writer.flush()
-            extra = finish(writer, loop_status, steps)
-        status = loop_status
-    except LogError as err:
-        status, fault = "failed", err
-    except Exception:
+        run_jobs([r.job for r in runs], progress=progress, nthread=nthread)
+    except LogError:
         status = "failed"
         raise
     finally:
+        for r in runs:
+            r.close(status)
+    return [r.checked() for r in runs]
+
+
+def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
+                disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
+                desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
+                log: str = "full") -> tuple[Path, str, int]:
+    """One frozen-weight run (a batch of one); returns (path, status, steps)."""
+    bar = progress_factory(n_steps, desc) if progress_factory is not None else None
+    try:
+        (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log)], bar)
+    finally:
         _close_progress(bar)
-        path, status = runfolder.close_log(writer, name, status, **extra)
-    if fault is not None or status == "failed":
-        raise LogError(f"{fault or path}; the log so far is kept as {path} (status failed)")
-    return path, status, steps
+    return result
 
 
 # --------------------------------------------------------------------------- reference
 def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
-                     progress_factory: ProgressFactory | None = None) -> tuple[np.ndarray, bool, str]:
+                     progress_factory: ProgressFactory | None = None, log: str = "full") -> tuple[np.ndarray, bool, str]:
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
     the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
@@ -215,7 +246,7 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
         }
         kept, status, steps = _run_logged(
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
-            f"reference {trained.run.architecture.name} seed {trained.run.training.seed}",
+            f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
         )
         if status != "complete":
             raise LogError(
@@ -310,19 +341,37 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
 
 def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
              t_shift: float | None = None, duration: float | None = None, force: bool = False,
-             progress_factory: ProgressFactory | None = None) -> ScenarioResult:
+             progress_factory: ProgressFactory | None = None, log: str = "full") -> ScenarioResult:
     """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
     (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones), holding the folder's lock."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
+    return evaluate_many(run_dir, [sc], force=force, progress_factory=progress_factory, log=log)[0]
+
+
+def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool = False,
+                  progress_factory: ProgressFactory | None = None, log: str = "full",
+                  nthread: int | None = None) -> list[ScenarioResult]:
+    """Several scenarios of one trained run folder as one batch (their reference made first, alone, if
+    needed), holding the folder's lock; ``nthread`` physics threads (default: one per core)."""
     if not Path(run_dir).is_dir():
         raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
-    check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
+    for sc in scenarios:
+        check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
     with runfolder.FolderLock(run_dir):
-        return _evaluate_locked(Path(run_dir), kind, sc, force, progress_factory)
+        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log) for sc in scenarios]
+        longest = max(r.job.member.n_steps for r, _ in prepared)
+        run = prepared[0][0].job.run
+        desc = ", ".join(sc.name for sc in scenarios) + f" {run.architecture.name} seed {run.training.seed}"
+        bar = progress_factory(longest, desc) if progress_factory is not None else None
+        try:
+            run_logged([r for r, _ in prepared], progress=bar, nthread=nthread)
+        finally:
+            _close_progress(bar)
+        return [result() for _, result in prepared]
 
 
 def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
-                     progress_factory: ProgressFactory | None) -> ScenarioResult:
+                     progress_factory: ProgressFactory | None, log: str) -> tuple["_Logged", Callable[[], ScenarioResult]]:
     trained = load_trained(run_dir)
     run = trained.run
     check_scenario(sc, run)  # again: train.h5 may have been replaced before the lock was taken
@@ -336,7 +385,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     if not mjcf_matches and trained.attrs.get("mjcf") is not None:
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
-    p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory)
+    p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
     p_target = metrics.shifted_reference(p_ref, time, sc.t_shift, sc.delta, dt)
     n0 = shift_start(time, sc.t_shift)
     cut = cut_sensor_indices(sc.cut_legs)
@@ -365,20 +414,22 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
             attrs[f"train_{key}"] = trained.attrs[key]
     holder: dict = {}
 
-    def finish(writer: LogWriter, status: str, steps: int) -> dict:
-        p = read_dataset(writer.file, "control/p").astype(np.float64)
-        err = metrics.pose_error(p, p_target[:steps], error_joints)
+    def finish(writer: LogWriter, status: str, steps: int, p: np.ndarray) -> dict:
+        err = metrics.pose_error(p, p_target[:steps], error_joints)  # p in float64 whatever the log level
         writer.write("evaluation/error", err, units="degrees", joints=np.asarray(error_joints))
-        writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
+        if "evaluation/p_ref_shifted" in EVALUATION_SERIES[log]:
+            writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
         summary = scenario_summary(err, time[:steps], sc, run, status, unbound)
         holder["summary"] = summary
         return {"summary": summary.to_json()}
 
-    path, status, steps = _run_logged(
-        trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, progress_factory,
-        f"{kind} {run.architecture.name} seed {run.training.seed}", finish,
-    )
-    return ScenarioResult(path, status, steps, holder["summary"], reused)
+    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log)
+
+    def result() -> ScenarioResult:
+        path, status, steps = logged.result
+        return ScenarioResult(path, status, steps, holder["summary"], reused)
+
+    return logged, result
 
 
 # --------------------------------------------------------------------------- reports

@@ -161,6 +161,22 @@ class LogWriter:
         if room(self.path) < needed + _CLOSE_RESERVE:
             raise DiskFull(f"{self.path.parent}: no room left for the log (disk full or file size limit)")
 
+    def extend(self, blocks: dict[str, np.ndarray]) -> None:
+        """Append a block of rows to each named series (time along axis 0), then flush every series and
+        the file (as :meth:`flush`: a DiskFull before anything is written)."""
+        self._check_room(sum(block.nbytes for block in blocks.values()) + sum(s.pending_bytes() for s in self.series.values()))
+        try:
+            for name, block in blocks.items():
+                ds = self.series[name].dataset
+                start = ds.shape[0]
+                ds.resize(start + len(block), axis=0)
+                ds[start:] = block
+            for s in self.series.values():  # the rows appended one by one (weights) go with them
+                s.flush()
+            self.file.flush()
+        except (OSError, RuntimeError) as err:
+            _abandon(self.path, err)
+
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
         """A whole dataset at once (e.g. a metric computed at the end)."""
         self._check_room(int(np.asarray(data).nbytes))

@@ -27,6 +27,7 @@ import h5py
 import numpy as np
 
 from cpgctl import config, metrics, runfolder
+from cpgctl.batch import BATCH
 from cpgctl.config import SCENARIO_KINDS, load, load_run
 from cpgctl.log import LogError, load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
@@ -78,27 +79,50 @@ def worker_job(func):
     return run
 
 
-@worker_job
-def train_job(gait: str, arch: str, seed: int, folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
-    """Train one run unless its complete (or deterministically diverged) log is there; (message, status)."""
-    from cpgctl.train import train
+def seed_log(seed: int, log: str) -> str:
+    """The log level of a seed's runs: seed 0 always ``full`` (its figures), the others ``log``."""
+    return "full" if seed == 0 else log
 
+
+def _kept_training(gait: str, arch: str, seed: int, folder: Path, duration: float | None,
+                   force: bool) -> tuple[str, str | None]:
+    """(message, status) of a complete or deterministically diverged training that is kept; status None:
+    train it (message: why it is redone, or '')."""
     path = runfolder.log_path(folder, runfolder.TRAIN)
     diverged = runfolder.partial_path(folder, runfolder.TRAIN, "diverged")
     kept = path if path.is_file() else diverged if diverged.is_file() else None  # divergence is deterministic
-    redo = ""
-    if not force and kept is not None:
-        attrs = runfolder.read_attrs(kept, kind="train")
-        try:
-            runfolder.check_identity(kept, attrs, gait=gait, architecture=arch, seed=seed, what="its folder")
-        except LogError as err:
-            redo = f" (redone: {err})"
+    if force or kept is None:
+        return "", None
+    attrs = runfolder.read_attrs(kept, kind="train")
+    try:
+        runfolder.check_identity(kept, attrs, gait=gait, architecture=arch, seed=seed, what="its folder")
+    except LogError as err:
+        return f" (redone: {err})", None
+    _check_duration(kept, "training", duration, load("training", "paper").duration)
+    return f"{folder.name}: {kept.name} {attrs['status']}, kept", attrs["status"]
+
+
+@worker_job
+def train_batch_job(items: list[tuple[str, str, int, Path]], duration: float | None, force: bool,
+                    log: str) -> list[tuple[str, str, str, Path]]:
+    """Train the runs of ``items`` (gait, architecture, seed, folder) as one batch (per log level), each
+    unless its complete (or deterministically diverged) log is there; [(message, status, gait, folder)]."""
+    from cpgctl.train import train_many
+
+    done, todo = {}, []
+    for key, (gait, arch, seed, folder) in enumerate(items):
+        message, status = _kept_training(gait, arch, seed, folder, duration, force)
+        if status is None:
+            todo.append((key, message))
         else:
-            _check_duration(kept, "training", duration, load("training", "paper").duration)
-            return f"{folder.name}: {kept.name} {attrs['status']}, kept", attrs["status"]
-    run = load_run(gait=gait, architecture=arch, seed=seed, duration=duration)
-    result = train(run, folder, force=True)
-    return f"{folder.name}: trained ({result.status}){redo}", result.status
+            done[key] = (message, status)
+    for level in sorted({seed_log(items[k][2], log) for k, _ in todo}):
+        keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
+        runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration), items[k][3])
+                for k, _ in keys]
+        for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
+            done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
+    return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -110,11 +134,12 @@ def short_t_shift(duration: float | None) -> float | None:
 
 
 @worker_job
-def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, str]:
-    """Both scenarios of one trained run, each unless its complete log is there; (message, status)."""
-    from cpgctl.evaluate import evaluate
+def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full") -> tuple[str, str]:
+    """Every scenario of one trained run as one batch (its reference first), each unless its complete log
+    is there; (message, status)."""
+    from cpgctl.evaluate import evaluate_many, resolve_scenario
 
-    done = []
+    done, todo = [], []
     train_attrs = runfolder.read_attrs(runfolder.log_path(folder, runfolder.TRAIN), kind="train")
     for name in ALL_SCENARIOS:
         scenario = load("scenario", name)
@@ -129,9 +154,10 @@ def eval_job(folder: Path, duration: float | None, force: bool) -> tuple[str, st
                 _check_duration(path, "scenario", duration, scenario.duration)
                 done.append(f"{name} kept")
                 continue
-        result = evaluate(folder, scenario.kind, scenario=name, duration=duration, t_shift=short_t_shift(duration),
-                          force=True)
-        done.append(f"{name} {result.summary.final_error:.1f} deg")
+        todo.append(resolve_scenario(scenario.kind, name, duration=duration, t_shift=short_t_shift(duration)))
+    if todo:
+        results = evaluate_many(folder, todo, force=True, log=log, nthread=1)
+        done += [f"{sc.name} {r.summary.final_error:.1f} deg" for sc, r in zip(todo, results)]
     return f"{folder.name}: " + ", ".join(done), "complete"
 
 
@@ -354,16 +380,18 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
 
 # --------------------------------------------------------------------------- orchestration
 def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
-              jobs: int = 2, force: bool = False) -> Path:
+              jobs: int = 2, force: bool = False, log: str = "summary") -> Path:
+    """Runs in ``jobs`` worker processes, each a batch of runs (trainings; one run's scenarios); seed 0's
+    logs at ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB)."""
     import time
 
     start = time.perf_counter()
     with runfolder.FolderLock(out):
-        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start)
+        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start, log)
 
 
 def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: float | None, jobs: int, force: bool,
-               start: float) -> Path:
+               start: float, log: str) -> Path:
     import time
 
     from tqdm import tqdm
@@ -374,23 +402,26 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
     try:
         pending = {}
-        for seed in range(seeds):
-            for gait, arch in TRAININGS:
-                folder = folder_of(out, gait, arch, seed)
-                pending[pool.submit(train_job, gait, arch, seed, folder, duration, force)] = (gait, folder)
+        items = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
+        n_groups = max(jobs, -(-len(items) // BATCH))
+        for group in (items[i::n_groups] for i in range(n_groups)):
+            if group:
+                pending[pool.submit(train_batch_job, group, duration, force, log)] = "trainings"
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                what, folder = pending.pop(fut)
-                message, status = fut.result()
-                bar.update(1)
-                bar.write(message, file=sys.stderr)
-                if what == "tripod":  # its scenarios follow its training
-                    if status == "complete":
-                        pending[pool.submit(eval_job, folder, eval_duration, force)] = ("scenarios", folder)
-                    else:
-                        bar.update(1)
-                        bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
+                what = pending.pop(fut)
+                results = fut.result() if what == "trainings" else [(*fut.result(), "scenarios", None)]
+                for message, status, gait, folder in results:
+                    bar.update(1)
+                    bar.write(message, file=sys.stderr)
+                    if gait == "tripod":  # its scenarios follow its training
+                        if status == "complete":
+                            seed = int(folder.name.rsplit("seed", 1)[1])
+                            pending[pool.submit(eval_job, folder, eval_duration, force, seed_log(seed, log))] = "scenarios"
+                        else:
+                            bar.update(1)
+                            bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
     except BaseException:
         # Ctrl-C / SIGTERM / a failed job: stop the workers the way a user stops one run (SIGINT), so
         # each closes its log as interrupted, and do not start the queued jobs.

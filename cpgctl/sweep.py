@@ -372,7 +372,7 @@ def _train_reason(status: str, steps: int) -> str | None:
     return None if status == "complete" else f"training {status} after {steps} steps"
 
 
-def train_task(run_json: str, folder: str, stop: str | None) -> dict:
+def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") -> dict:
     """Train one run unless its log is complete (or diverged: deterministic); never raises.
 
     Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
@@ -390,7 +390,7 @@ def train_task(run_json: str, folder: str, stop: str | None) -> dict:
             return dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
                         summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"))
         check()
-        result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check)
+        result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check, log=log)
         wall = time.perf_counter() - start
         _record_time(Path(folder), "train", wall)
         return dict(status=result.status, reason=_train_reason(result.status, result.steps),
@@ -422,7 +422,8 @@ def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str) -
     return json.loads(attrs["summary"]) if same else None
 
 
-def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any, stop: str | None) -> dict:
+def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any, stop: str | None,
+               log: str = "full") -> dict:
     """Evaluate one point's scenarios on its trained run folder; never raises.
 
     ``previous`` is the point before it on the same folder (only an ordering); returns
@@ -451,7 +452,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
                     spec.parent.mkdir(exist_ok=True)
                     write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
                     result = evaluate(Path(folder), sc.kind, scenario=spec, force=True,
-                                      progress_factory=check.factory)
+                                      progress_factory=check.factory, log=log)
                     row.update(status=result.status, summary=_summary(result.path),
                                wall_time=time.perf_counter() - start)
                     _record_time(Path(folder), sc.name, row["wall_time"])
@@ -572,8 +573,10 @@ def check_folder(sweep: Sweep, out: Path, force: bool) -> None:
 
 
 def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers: int | None = None,
-              force: bool = False, progress: bool = True, say: Callable[[str], None] | None = None) -> pd.DataFrame:
+              force: bool = False, log: str = "summary", progress: bool = True,
+              say: Callable[[str], None] | None = None) -> pd.DataFrame:
     """Run every point of ``sweep`` into ``out`` on Dask; write the tables as points finish; return the table.
+    ``log``: the log level of the trainings and scenarios made (schema.LEVELS; logs kept are reused as they are).
 
     KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
     table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again."""
@@ -605,10 +608,10 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
         for p in sweep.points:
             folder = str(runs / p.folder)
             if p.folder not in trains:
-                trains[p.folder] = client.submit(train_task, p.run.to_json(), folder, stop,
+                trains[p.folder] = client.submit(train_task, p.run.to_json(), folder, stop, log,
                                                  key=f"train-{p.folder}-{stop[-8:]}", pure=False)
             payload = [sc.model_dump(mode="json") for _, sc in p.scenarios]
-            fut = client.submit(point_task, payload, folder, trains[p.folder], last.get(p.folder), stop,
+            fut = client.submit(point_task, payload, folder, trains[p.folder], last.get(p.folder), stop, log,
                                 key=f"point-{p.index}-{stop[-8:]}", pure=False)
             last[p.folder] = fut
             futures[fut] = p

@@ -54,12 +54,17 @@ def run(
     scheduler: Optional[str] = typer.Option(None, help="An existing Dask scheduler, tcp://HOST:PORT "
                                             "(default: a local cluster on this machine's cores)."),
     workers: Optional[int] = typer.Option(None, help="Worker processes of the local cluster (default: one per core)."),
+    log: str = typer.Option("summary", "--log", help="Log level of the runs made: full, compact or summary "
+                            "(README, Logs; the table is the same at every level)."),
     force: bool = typer.Option(False, "--force", help="Run a changed sweep file into the folder of another sweep: "
                                "its table is replaced, its run folders are reused."),
 ) -> None:
     """Train and evaluate every point of SWEEP; write DIR/results.parquet and DIR/results.csv."""
+    from cpgctl.schema import LEVELS
     from cpgctl.sweep import check_folder, load_sweep, point_counts, run_sweep
 
+    if log not in LEVELS:
+        _fail(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
     if workers is not None and workers < 1:
         _fail(f"--workers: must be >= 1, got {workers}")
     if workers is not None and scheduler is not None:
@@ -67,7 +72,7 @@ def run(
     spec = load_sweep(sweep)
     folder = out or Path("results/sweep") / spec.name
     check_folder(spec, folder, force)
-    counts = point_counts(run_sweep(spec, folder, scheduler=scheduler, workers=workers, force=force))
+    counts = point_counts(run_sweep(spec, folder, scheduler=scheduler, workers=workers, force=force, log=log))
     typer.echo(f"wrote {folder / 'results.parquet'} and results.csv: "
                + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
     if counts.get("failed"):

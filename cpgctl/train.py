@@ -10,24 +10,24 @@ left as it was (``cpgctl.runfolder``).
 from __future__ import annotations
 
 import json
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 import mujoco
-import numpy as np
 import yaml
 
 from cpgctl import runfolder
+from cpgctl.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RobotConfig, RunConfig
 from cpgctl.controller import PhaseController
-from cpgctl.grossberg import eta_at
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, read_dataset
-from cpgctl.loop import STEP_SERIES, UNITS, WEIGHT_SERIES, run_loop
+from cpgctl.loop import Member, Outcome
 from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
+from cpgctl.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
-from cpgctl.targets import gait_events, targets
 
 TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX
 
@@ -65,50 +65,96 @@ class TrainResult:
     summary: TrainSummary | None
 
 
-def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None) -> TrainResult:
+def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None,
+          log: str = "full") -> TrainResult:
     """Train one controller; returns where the log is, how it ended and its summary.
 
     LogError (one line) for a folder that cannot be written, a missing robot model, a folder in use
     by another run, or a disk that fills up (the log so far is then kept as ``train.failed.h5``)."""
-    folder = Path(folder)
-    with runfolder.FolderLock(folder):
-        check_free(folder / TRAIN_LOG, force)
-        hexapod = make_hexapod(run.robot)
-        hexapod.reset()
-        controller = PhaseController.from_run(run)
-        dt = run.network.dt
-        n_steps = int(round(run.training.duration / dt))
-        time = np.arange(n_steps) * dt
-        d_e, d_f = targets(gait_events(run.gait), time)
-        eta = np.array([eta_at(run.network.eta, t) for t in time])
-        writer = runfolder.new_log(
-            folder, runfolder.TRAIN, "train", log_attrs(run, hexapod, {"log_every": run.training.log_every}),
-            {**STEP_SERIES, **WEIGHT_SERIES}, units=UNITS,
-            every={name: run.training.log_every for name in WEIGHT_SERIES},
-        )
-        status, steps, summary, fault = "interrupted", 0, None, None
+    return train_many([(run, folder)], force=force, progress=progress, log=log)[0]
+
+
+def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
+               progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH,
+               nthread: int | None = None) -> list[TrainResult]:
+    """Train several controllers (one run folder each), ``batch`` at a time on one physics batch (same robot
+    config each) of ``nthread`` threads (default: one per core); every folder's lock is held while its
+    batch runs."""
+    results: dict[int, TrainResult] = {}
+    for group in chunks(list(enumerate(items)), batch):
+        with ExitStack() as locks:
+            jobs, closers, faults = [], [], []
+            try:
+                for key, (run, folder) in group:  # a refusal here (folder busy, result there) is raised as it is
+                    locks.enter_context(runfolder.FolderLock(Path(folder)))
+                    job, closer = _train_job(run, Path(folder), force, log, results, key, faults)
+                    jobs.append(job)
+                    closers.append(closer)
+                try:
+                    run_jobs(jobs, progress=progress, nthread=nthread)
+                except LogError as err:  # a full disk: the logs so far are kept as failed
+                    faults.append([err, None])
+            finally:
+                for closer in closers:  # members that did not stop (Ctrl-C, an error): kept, marked interrupted
+                    closer("interrupted" if not faults else "failed")
+            if faults:
+                err, path = faults[0]
+                raise LogError(f"{err or path}; the log so far is kept as {path} (status failed)")
+    return [results[k] for k in range(len(items))]
+
+
+def _failed(faults: list, path: Path) -> None:
+    """Note where a failed log is kept: beside the first fault without a path, else as a fault of its own."""
+    for fault in faults:
+        if fault[1] is None:
+            fault[1] = path
+            return
+    faults.append([None, path])
+
+
+def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dict, key: int, faults: list):
+    """One training as a batch job, and a function that closes its log if the member did not stop."""
+    check_free(folder / TRAIN_LOG, force)
+    hexapod = make_hexapod(run.robot)
+    controller = PhaseController.from_run(run)
+    n_steps = int(round(run.training.duration / run.network.dt))
+    series = step_series(log, "train")
+    every = weight_every(log, run.training.log_every, n_steps)
+    writer = runfolder.new_log(
+        folder, runfolder.TRAIN, "train",
+        log_attrs(run, hexapod, {"log_every": run.training.log_every, "log_level": log}),
+        {**series, **WEIGHT_SERIES}, units=UNITS, every={name: every for name in WEIGHT_SERIES},
+    )
+    write_state(writer, "initial_state", controller.member_state(0))
+    open_ = [True]
+
+    def finish(outcome: Outcome) -> None:
+        summary, status = None, outcome.status
         try:
-            write_state(writer, "initial_state", controller.state)
-            loop_status, steps = run_loop(
-                hexapod, controller, d_e, d_f, eta, writer, run.training.log_every, progress=progress
-            )
-            if loop_status == "complete":
-                write_state(writer, "final_state", controller.state)
+            if status == "complete":
+                write_state(writer, "final_state", outcome.final_state)
                 writer.flush()
                 arrays = {n: read_dataset(writer.file, n) for n in TRAIN_NAMES}
                 summary = train_summary(arrays, json.loads(run.to_json()))
-            status = loop_status
         except LogError as err:
-            status, fault = "failed", err
-        except Exception:
             status = "failed"
-            raise
-        finally:
-            extra = {"summary": summary.to_json()} if summary is not None else {}
-            path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
-        if fault is not None or status == "failed":
-            raise LogError(f"{fault or path}; the log so far is kept as {path} (status failed)")
+            faults.append([err, None])
+        extra = {"summary": summary.to_json()} if summary is not None else {}
+        open_[0] = False
+        path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
         if status == "complete":
             runfolder.write_text(folder / runfolder.CONFIG_FILE, yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
             runfolder.write_text(folder / runfolder.ROBOT_FILE, hexapod.mjcf_xml)
-    return TrainResult(path, status, steps, summary if status == "complete" else None)
+        elif status == "failed":
+            _failed(faults, path)
+        results[key] = TrainResult(path, status, outcome.steps, summary if status == "complete" else None)
+
+    def close(status: str) -> None:
+        if open_[0]:
+            open_[0] = False
+            path, status = runfolder.close_log(writer, runfolder.TRAIN, status)
+            if status == "failed":
+                _failed(faults, path)
+
+    member = Member(writer, series, n_steps, every, finish=finish, log_from=first_logged_step(log, "train", n_steps, run.network.dt))
+    return Job(run, controller, member, eta=run.network.eta), close

@@ -23,7 +23,7 @@ from cpgctl.figures.fig7_connectivity import leg_edges, plot_connectivity
 from cpgctl.figures.fig8_synchronisation import plot_error, plot_pose, running_rms
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError
-from cpgctl.loop import STEP_SERIES, WEIGHT_SERIES
+from cpgctl.schema import STEP_SERIES, WEIGHT_SERIES
 from cpgctl.routing import routing_matrix
 from cpgctl.targets import gait_events, targets
 

@@ -84,7 +84,10 @@ def test_interrupted_reproduce_marks_logs_and_stops_workers(tmp_path):
 
 def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path):
     from cpgctl.config import load_run
-    from cpgctl.reproduce import train_job
+    from cpgctl.reproduce import train_batch_job
+
+    def train_job(gait, arch, seed, folder, duration, force):  # one training: a batch of one
+        return train_batch_job([(gait, arch, seed, folder)], duration, force, "full")[0][:2]
     from cpgctl.runfolder import read_attrs
     from cpgctl.train import train
 
