@@ -277,3 +277,15 @@ def test_other_sweep_in_the_same_folder_is_refused(tiny):
 def test_report_of_a_folder_without_table_is_one_line(tmp_path):
     res = CliRunner().invoke(app, ["sweep", "report", str(tmp_path)])
     assert res.exit_code == 2 and res.stderr.count("\n") == 1 and "results.parquet: no such table" in res.stderr
+
+
+def test_runs_are_logged_at_the_sweep_log_level(tiny):
+    root, _, _ = tiny
+    for log in (root / "local").glob("runs/*/*.h5"):
+        with h5py.File(log) as f:
+            assert f.attrs["log_level"] == "summary", log  # run_sweep's default
+
+
+def test_bad_log_level_is_one_line(tmp_path):
+    res = CliRunner().invoke(app, ["sweep", "run", "example", "--log", "most", "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2 and res.stderr.strip() == "error: --log: must be one of full, compact, summary, got 'most'"
