@@ -317,13 +317,25 @@ def test_out_that_is_a_file_or_under_a_file(tmp_path):
     assert (tmp_path / "f").read_text() == "mine\n"
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def read_only_cli(ro: Path, *args):
+    """cpgctl with the folder ``ro`` read-only to it: by its mode, or for root (to which modes mean
+    nothing) by a read-only bind mount in a private mount namespace."""
+    if os.geteuid() != 0:
+        ro.chmod(0o555)
+        return run_cli(*args)
+    if shutil.which("unshare") is None or subprocess.run(["unshare", "-m", "true"]).returncode != 0:
+        pytest.skip("root without mount namespaces: no way to make a folder read-only to it")
+    script = 'mount --bind "$0" "$0" && mount -o remount,bind,ro "$0" && shift && exec "$@"'
+    return subprocess.run(["unshare", "-m", "sh", "-c", script, str(ro), "--", sys.executable, "-m", "cpgctl",
+                           *map(str, args)], capture_output=True, text=True, env=ENV, cwd=ROOT, timeout=120)
+
+
 def test_out_read_only(tmp_path):
     ro = tmp_path / "ro"
     ro.mkdir()
-    ro.chmod(0o555)
-    res = run_cli("train", "--duration", 3, "--out", ro / "run")
+    res = read_only_cli(ro, "train", "--duration", 3, "--out", ro / "run")
     assert res.returncode == 2 and str(ro) in one_line_error(res)
+    assert not any(ro.iterdir())
 
 
 def test_missing_model_file(tmp_path):
