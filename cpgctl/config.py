@@ -61,8 +61,24 @@ class EtaConfig(_Model):
     tau: Positive = 100.0
 
 
+class LayerCouplingConfig(_Model):
+    """The input term h(c - lambda1) lambda2 of eq. (10) for one CPG layer; a field left out (None)
+    takes the shared ``matsuoka`` value, so the default is the paper's shared set (beyond the paper)."""
+
+    lambda1: float | None = None
+    lambda2: Annotated[float, Field(ge=0)] | None = None
+
+
 class NetworkConfig(_Model):
     matsuoka: MatsuokaConfig = MatsuokaConfig()
+    sensory_coupling: LayerCouplingConfig = LayerCouplingConfig()
+    """lambda1, lambda2 of the 18 sensory CPGs (input x_i) where they differ from ``matsuoka``."""
+    motor_coupling: LayerCouplingConfig = LayerCouplingConfig()
+    """lambda1, lambda2 of the 12 motor CPGs (input c_j) where they differ from ``matsuoka``."""
+    activation_threshold: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    """theta: c_j = sum_i W[i, j] h(a^sens_{i,j} - theta) / (1 - theta) (eq. 2 with the threshold of
+    eq. 10 applied to each sensory activation before the sum, rescaled so that a full peak still gives
+    1); 0 is the paper's eq. (2). Beyond the paper."""
     eps_sensory: Positive = 12.0
     eps_motor: Positive = 4.0
     dt: Annotated[float, Field(gt=0, le=0.05)] = 0.01

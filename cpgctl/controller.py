@@ -71,6 +71,19 @@ def initial_state(net: NetworkConfig, modulation: Modulation, rng: np.random.Gen
     )
 
 
+def layer_coupling(net: NetworkConfig) -> tuple[np.ndarray, np.ndarray] | None:
+    """Per-row (lambda1, lambda2), each (30,): 18 sensory then 12 motor CPGs, the layers'
+    ``sensory_coupling`` / ``motor_coupling`` over the shared ``matsuoka`` values; None when both
+    layers use the shared set (the paper's default: then nothing changes, bit for bit)."""
+    shared = net.matsuoka
+    layers = [(net.sensory_coupling, 18), (net.motor_coupling, 12)]
+    if all(c.lambda1 is None and c.lambda2 is None for c, _ in layers):
+        return None
+    lam1 = np.concatenate([np.full(n, shared.lambda1 if c.lambda1 is None else c.lambda1) for c, n in layers])
+    lam2 = np.concatenate([np.full(n, shared.lambda2 if c.lambda2 is None else c.lambda2) for c, n in layers])
+    return lam1, lam2
+
+
 class PhaseController:
     """Holds the state and applies one network step of SPEC 4 (steps 2-4)."""
 
@@ -79,6 +92,7 @@ class PhaseController:
         self.w = w
         self.modulation = modulation
         self.state = state
+        self.coupling = layer_coupling(net)
 
     @classmethod
     def from_run(cls, run: RunConfig, seed: int | None = None) -> "PhaseController":
@@ -91,7 +105,9 @@ class PhaseController:
         """a^sens (18, 12), c (12,) of eq. (2) routed by W, a^e (12,), a^f (12,) at the current state."""
         s = self.state
         a_sens = phi(s.y_sens[:, None, :], s.m_sens, self.net.eps_sensory)
-        c = np.einsum("ij,ij->j", self.w, a_sens)
+        theta = self.net.activation_threshold
+        drive = a_sens if not theta else np.maximum(a_sens - theta, 0.0) / (1.0 - theta)
+        c = np.einsum("ij,ij->j", self.w, drive)
         # the 24 motor RBF neurons (extensor, flexor of each joint) as one (12, 2) population
         a_mot = phi(s.y_mot[:, None, :], s.m_mot, self.net.eps_motor)
         return a_sens, c, a_mot[:, 0], a_mot[:, 1]
@@ -107,7 +123,7 @@ class PhaseController:
         nu = velocity(a, s.p, self.modulation)
         record = StepRecord(x, s.y_sens, a_sens, c, s.y_mot, a_e, a_f, a, nu, s.p)
         # all 30 CPGs (18 sensory driven by x, 12 motor driven by c) advance as one array
-        y = euler_step(np.concatenate((s.y_sens, s.y_mot)), np.concatenate((x, c)), net.matsuoka, dt)
+        y = euler_step(np.concatenate((s.y_sens, s.y_mot)), np.concatenate((x, c)), net.matsuoka, dt, self.coupling)
         if eta:
             s.m_sens = grossberg_step(s.m_sens, s.y_sens[:, None, :], d_e[None, :], eta, dt)
             d_mot = np.empty((12, 2))

@@ -314,7 +314,7 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
     complete = status == "complete"
     final = metrics.mean_last(error[after], time[after], FINAL_WINDOW) if complete and after.any() else float("nan")
     recovery = (
-        metrics.recovery_time(error, time, scenario.t_shift, scenario.recovery_threshold)
+        metrics.cycle_recovery_time(error, time, scenario.t_shift, scenario.recovery_threshold, run.gait.period)
         if complete and after.any() else float("nan")
     )
     return {

@@ -38,7 +38,8 @@ def _coefficients(p: MatsuokaConfig) -> tuple[np.ndarray, np.ndarray, float]:
     return k, bias, p.lambda2 / g
 
 
-def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig) -> np.ndarray:
+def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig,
+                        coupling: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """dy/dt of eq. (7)-(10):
 
         tau   dv1/dt = h(u1) - v1
@@ -47,17 +48,23 @@ def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig)
         gamma du2/dt = -u2 - alpha h(u1) - beta v2 + 1 + lambda2 h(c - lambda1)
 
     y: (..., 4) states (u1, u2, v1, v2); c: (...) input c(t) entraining u2. Returns (..., 4).
+    ``coupling``: optional (lambda1, lambda2) arrays of shape (...) replacing p's, one per oscillator
+    (per-layer coupling); None uses p's shared values.
     Evaluated as one matrix product (see ``_coefficients``) because it runs 30 times a step.
     """
     k, bias, gain = _coefficients(p)
+    lambda1 = p.lambda1
+    if coupling is not None:
+        lambda1, gain = coupling[0], coupling[1] / p.gamma
     dy = np.concatenate([y, relu(y)], axis=-1) @ k + bias
-    dy[..., U2] += gain * relu(np.asarray(c) - p.lambda1)
+    dy[..., U2] += gain * relu(np.asarray(c) - lambda1)
     return dy
 
 
-def euler_step(y: np.ndarray, c, p: MatsuokaConfig, dt: float) -> np.ndarray:
+def euler_step(y: np.ndarray, c, p: MatsuokaConfig, dt: float,
+               coupling: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """One explicit Euler step y + dt * f(y, c) (Sec. V-A: Euler, dt = 0.01)."""
-    return y + dt * matsuoka_derivative(y, c, p)
+    return y + dt * matsuoka_derivative(y, c, p, coupling)
 
 
 def simulate(y0: np.ndarray, c: np.ndarray, p: MatsuokaConfig, dt: float) -> np.ndarray:

@@ -206,6 +206,39 @@ def recovery_time(error: np.ndarray, time: np.ndarray, t_shift: float, threshold
     return float(time[last_above + 1] - t_shift)
 
 
+def cycle_recovery_time(error: np.ndarray, time: np.ndarray, t_shift: float, threshold: float,
+                        period: float) -> float:
+    """Recovery judged on the cycle (issue 12): seconds after t_shift from which the error's RMS over
+    one gait period stays below ``threshold`` to the end; NaN if it never does.
+
+    r(t) = sqrt(mean of e^2 over the P = round(period / dt) samples ending at t) (a trailing window:
+    what an observer knows at t; just after t_shift it includes samples before it, where e ~ 0 by
+    construction; near the start of the record it is over the samples there are). Recovery
+    is at the first t >= t_shift with r(t') < threshold for every t' >= t, and the record must go on
+    for at least one full period after it (P samples from t on): a trace that dips below only in its
+    last samples has not recovered. With the error already below on every cycle, 0.
+    """
+    e2 = np.asarray(error, dtype=np.float64) ** 2
+    time = np.asarray(time, dtype=np.float64)
+    n = len(e2)
+    if n == 0:
+        return float("nan")
+    dt = float(time[1] - time[0]) if n > 1 else 1.0
+    p = max(1, int(round(period / dt)))
+    cs = np.concatenate([[0.0], np.cumsum(e2)])
+    end = np.arange(1, n + 1)  # window of sample i: [max(0, i + 1 - p), i + 1)
+    start = np.maximum(end - p, 0)
+    rms = np.sqrt(np.maximum(cs[end] - cs[start], 0.0) / (end - start))
+    first = int(np.searchsorted(time, t_shift - 1e-9, side="left"))
+    above = np.flatnonzero(rms[first:] >= threshold)
+    if first < n and not len(above) and n - first >= p:
+        return 0.0
+    rec = first if not len(above) else first + int(above[-1]) + 1
+    if rec >= n or n - rec < p:
+        return float("nan")
+    return max(0.0, float(time[rec] - t_shift))
+
+
 def mean_last(values: np.ndarray, time: np.ndarray, last: float = 20.0) -> float:
     """Mean over the last ``last`` seconds."""
     return float(np.mean(values[tail(time, last)]))

@@ -1,0 +1,249 @@
+"""Search for a network config for which the synchronisation claims of Fig. 8 hold (issue 12, item 5).
+
+For each network config, seed and architecture: a 400 s tripod training (``cpgctl.train.train``),
+then the 150 s phase-shift and sensory-cut scenarios of SPEC 7 (t_shift 44.6 s) for three shifts of
+the front legs: lag T/4 (Delta 0.5575 s), lag T/8 (0.27875 s), lead T/4 (Delta = 3T/4 = 1.6725 s).
+One JSON line per scenario run is appended to ``OUT/rows.jsonl`` as soon as it is done (partial
+results survive); scenario logs are deleted after their numbers are read unless ``--keep-logs``.
+
+    nice -n 19 python scripts/sync_search.py run OUT --network NET.yaml [...] --seeds 0 1 --jobs 2
+    python scripts/sync_search.py report OUT [--csv results/synchronisation-search.csv]
+
+Claims per (network, seed, shift), final error = mean pose error (legs 3-6) over the last 20 s:
+(a) self-sense fails the phase shift (>= 5 deg), (b) circ-sense recovers it (< 5 deg), (c) proposed
+ends lowest in both the phase shift and the sensory cut; "all" also needs the proposed training
+within the paper's overlap bounds and walking (``reproduce.training_claims``' walking test).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+SHIFTS = {"lag4": 0.5575, "lag8": 0.27875, "lead4": 1.6725}
+KINDS = ("phase-shift", "sensory-cut")
+ARCHS = ("self-sense", "circ-sense", "proposed")
+THRESHOLD = 5.0
+TRAIN_KEYS = ("overlap_sensory_min", "overlap_extensor_min", "overlap_flexor_min", "net_speed", "straightness",
+              "tripod_spread", "tripod_antiphase", "torso_height")
+
+
+def training_ok(t: dict) -> bool:
+    """The paper's final overlap bounds (Sec. V-B) and the tripod walking test of ``reproduce``."""
+    return bool(t["overlap_sensory_min"] >= 0.917 and t["overlap_extensor_min"] >= 0.995
+                and t["overlap_flexor_min"] >= 0.995 and t["net_speed"] >= 0.05 and t["straightness"] >= 0.8
+                and t["tripod_spread"] <= 30 and t["tripod_antiphase"] >= 150)
+
+
+def scenario_file(out: Path, kind: str, shift: str) -> Path:
+    import yaml
+
+    path = out / "scenarios" / f"{kind}-{shift}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not path.exists():
+        data = dict(name=f"{kind}-{shift}", kind=kind, duration=150.0, t_shift=44.6, delta=SHIFTS[shift],
+                    forced_legs=[1, 2], cut_legs=[6] if kind == "sensory-cut" else [], error_legs=[3, 4, 5, 6],
+                    recovery_threshold=THRESHOLD)
+        path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool) -> list[dict]:
+    """Train one controller and run its six scenarios; append one row per scenario to rows.jsonl."""
+    from cpgctl import metrics
+    from cpgctl.config import load_run
+    from cpgctl.evaluate import evaluate, leg_joints
+    from cpgctl.log import read_status
+    from cpgctl.train import summarise, train
+
+    label = network.stem
+    folder = out / label / f"tripod-{arch}-seed{seed}"
+    run = load_run(gait="tripod", architecture=arch, network=network, seed=seed)
+    if read_status(folder / "train.h5") == "complete":
+        with h5py.File(folder / "train.h5") as f:
+            tsum = json.loads(f.attrs["summary"]) if "summary" in f.attrs else None
+        tsum = tsum or summarise(folder / "train.h5")
+    else:
+        result = train(run, folder, force=True)
+        if result.status != "complete":
+            row = dict(network=label, seed=seed, arch=arch, status=f"training {result.status}")
+            _append(out, row)
+            return [row]
+        tsum = result.summary
+    rows = []
+    for shift in SHIFTS:
+        for kind in KINDS:
+            r = evaluate(folder, kind, scenario=scenario_file(out, kind, shift), force=True)
+            s = r.summary
+            with h5py.File(r.path) as f:
+                p = f["control/p"][()].astype(np.float64)
+                pref = f["evaluation/p_ref_shifted"][()]
+                time = f["time"][()]
+                err = f["evaluation/error"][()]
+            after = time >= 44.6 - 1e-9
+            e345 = metrics.pose_error(p, pref, leg_joints([3, 4, 5]))
+            e6 = metrics.pose_error(p, pref, leg_joints([6]))
+            row = dict(network=label, seed=seed, arch=arch, shift=shift, delta=SHIFTS[shift], scenario=kind,
+                       status=s["status"], final_error=s["final_error"],
+                       final_error_legs345=metrics.mean_last(e345[after], time[after], metrics.FINAL_WINDOW),
+                       final_error_leg6=metrics.mean_last(e6[after], time[after], metrics.FINAL_WINDOW),
+                       recovery_cycle=s["recovery_time"],
+                       recovery_cycle_legs345=metrics.cycle_recovery_time(e345, time, 44.6, THRESHOLD, 2.23),
+                       recovery_per_step=metrics.recovery_time(err, time, 44.6, THRESHOLD),
+                       peak_error=s["peak_error"], pre_shift_error=s["pre_shift_error"],
+                       **{f"train_{k}": tsum[k] for k in TRAIN_KEYS}, train_ok=training_ok(tsum))
+            _append(out, row)
+            rows.append(row)
+            if not keep_logs:
+                r.path.unlink()
+    return rows
+
+
+def _append(out: Path, row: dict) -> None:
+    with open(out / "rows.jsonl", "a") as f:
+        f.write(json.dumps(row, default=float) + "\n")
+
+
+def done_jobs(out: Path) -> set[tuple[str, int, str]]:
+    """(network, seed, arch) whose six scenario rows are all in rows.jsonl."""
+    path = out / "rows.jsonl"
+    if not path.exists():
+        return set()
+    count: dict = {}
+    for line in path.read_text().splitlines():
+        r = json.loads(line)
+        key = (r["network"], r["seed"], r["arch"])
+        count[key] = count.get(key, 0) + 1
+    return {k for k, v in count.items() if v >= len(SHIFTS) * len(KINDS)}
+
+
+def cmd_run(args) -> None:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for kind in KINDS:
+        for shift in SHIFTS:
+            scenario_file(out, kind, shift)
+    done = done_jobs(out)
+    todo = [(Path(n).resolve(), s, a) for s in args.seeds for n in args.network for a in ARCHS
+            if (Path(n).stem, s, a) not in done]
+    print(f"{len(todo)} jobs ({len(done)} already done)", flush=True)
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        futs = {pool.submit(job, out, n, s, a, args.keep_logs): (n.stem, s, a) for n, s, a in todo}
+        for fut in as_completed(futs):
+            try:
+                rows = fut.result()
+                print(futs[fut], " ".join(f"{r.get('shift')}/{r.get('scenario', '')[:2]} {r.get('final_error', float('nan')):.1f}"
+                                          for r in rows), flush=True)
+            except Exception as err:  # noqa: BLE001 - report and go on with the other jobs
+                print(futs[fut], "failed:", err, flush=True)
+
+
+def load_rows(out: Path):
+    import pandas as pd
+
+    rows = [json.loads(line) for line in (out / "rows.jsonl").read_text().splitlines()]
+    df = pd.DataFrame(rows).drop_duplicates(["network", "seed", "arch", "shift", "scenario"], keep="last")
+    return df.sort_values(["network", "seed", "shift", "scenario", "arch"]).reset_index(drop=True)
+
+
+def claims(df):
+    """One row per (network, seed, shift) with the claims and the numbers they rest on."""
+    import pandas as pd
+
+    out = []
+    for (net, seed, shift), g in df.groupby(["network", "seed", "shift"]):
+        fe = {(r.arch, r.scenario): r.final_error for r in g.itertuples()}
+        f345 = {(r.arch, r.scenario): r.final_error_legs345 for r in g.itertuples()}
+        if len(fe) < 6:
+            continue
+        ok_train = bool(g[g.arch == "proposed"].train_ok.iloc[0])
+        lowest = {k: min(ARCHS, key=lambda a: fe[a, k]) for k in KINDS}
+        row = dict(network=net, seed=seed, shift=shift,
+                   self_ps=fe["self-sense", "phase-shift"], circ_ps=fe["circ-sense", "phase-shift"],
+                   prop_ps=fe["proposed", "phase-shift"], self_sc=fe["self-sense", "sensory-cut"],
+                   circ_sc=fe["circ-sense", "sensory-cut"], prop_sc=fe["proposed", "sensory-cut"],
+                   prop_sc_345=f345["proposed", "sensory-cut"],
+                   a=fe["self-sense", "phase-shift"] >= THRESHOLD, b=fe["circ-sense", "phase-shift"] < THRESHOLD,
+                   c=lowest["phase-shift"] == "proposed" and lowest["sensory-cut"] == "proposed",
+                   c_345=all(min(ARCHS, key=lambda a: f345[a, k]) == "proposed" for k in KINDS),
+                   circ_fails_sc=fe["circ-sense", "sensory-cut"] >= THRESHOLD, train_ok=ok_train)
+        row["all"] = bool(row["a"] and row["b"] and row["c"] and ok_train)
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def markdown(cl) -> str:
+    """Claim rates per network over (seed, shift) pairs, with the numbers they rest on, as Markdown."""
+    lines = ["| network | seeds | pairs | (a) self fails PS | (b) circ recovers PS | (c) proposed lowest PS+SC | "
+             "proposed training ok | all three + training | circ PS, deg (median, max) | proposed PS max | "
+             "proposed SC legs 3-6 / 3-5 (mean) |", "|---" * 11 + "|"]
+    for net, g in cl.groupby("network"):
+        n = len(g)
+        def rate(col):
+            return f"{int(g[col].sum())}/{n}"
+        seeds = ",".join(str(s) for s in sorted(g.seed.unique()))
+        lines.append(f"| {net} | {seeds} | {n} | {rate('a')} | {rate('b')} | {rate('c')} | {rate('train_ok')} | "
+                     f"**{rate('all')}** | {g.circ_ps.median():.1f}, {g.circ_ps.max():.1f} | {g.prop_ps.max():.1f} | "
+                     f"{g.prop_sc.mean():.1f} / {g.prop_sc_345.mean():.1f} |")
+    return "\n".join(lines)
+
+
+def cmd_report(args) -> None:
+    import pandas as pd
+
+    pd.set_option("display.width", 250)
+    pd.set_option("display.max_columns", 40)
+    out = Path(args.out)
+    df = load_rows(out)
+    if args.csv:
+        df.to_csv(args.csv, index=False, float_format="%.4g")
+    cl = claims(df)
+    if cl.empty:
+        print("no complete (network, seed, shift) yet")
+        return
+    if args.seeds:
+        cl = cl[cl.seed.isin(args.seeds)]
+    print(cl.round(2).to_string(index=False))
+    print()
+    rate = cl.groupby("network")[["a", "b", "c", "c_345", "circ_fails_sc", "train_ok", "all"]].mean()
+    rate["pairs"] = cl.groupby("network").size()
+    print(rate.round(2).to_string())
+    print()
+    print(cl.groupby(["network", "shift"])[["a", "b", "c", "all"]].mean().round(2).to_string())
+    if args.markdown:
+        print()
+        print(markdown(cl))
+    tr = df[df.scenario == "phase-shift"].drop_duplicates(["network", "seed", "arch"])
+    cols = ["network", "seed", "arch"] + [f"train_{k}" for k in TRAIN_KEYS] + ["train_ok"]
+    print()
+    print(tr[cols].round(3).to_string(index=False))
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("out")
+    r.add_argument("--network", nargs="+", required=True, help="network config YAML files (label = file stem)")
+    r.add_argument("--seeds", nargs="+", type=int, default=[0])
+    r.add_argument("--jobs", type=int, default=2)
+    r.add_argument("--keep-logs", action="store_true")
+    r.set_defaults(func=cmd_run)
+    p = sub.add_parser("report")
+    p.add_argument("out")
+    p.add_argument("--csv")
+    p.add_argument("--seeds", nargs="+", type=int)
+    p.add_argument("--markdown", action="store_true", help="also print the claim rates as a Markdown table")
+    p.set_defaults(func=cmd_report)
+    args = ap.parse_args(argv)
+    args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
