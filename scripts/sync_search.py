@@ -7,7 +7,7 @@ One JSON line per scenario run is appended to ``OUT/rows.jsonl`` as soon as it i
 results survive); scenario logs are deleted after their numbers are read unless ``--keep-logs``.
 
     nice -n 19 python scripts/sync_search.py run OUT --network NET.yaml [...] --seeds 0 1 --jobs 2
-    python scripts/sync_search.py report OUT [--csv results/synchronisation-search.csv]
+    python scripts/sync_search.py report OUT [OUT ...] [--markdown] [--csv results/synchronisation-search.csv]
 
 Claims per (network, seed, shift), final error = mean pose error (legs 3-6) over the last 20 s:
 (a) self-sense fails the phase shift (>= 5 deg), (b) circ-sense recovers it (< 5 deg), (c) proposed
@@ -41,20 +41,21 @@ def training_ok(t: dict) -> bool:
                 and t["tripod_spread"] <= 30 and t["tripod_antiphase"] >= 150)
 
 
-def scenario_file(out: Path, kind: str, shift: str) -> Path:
+def scenario_file(out: Path, kind: str, shift: str, duration: float = 150.0) -> Path:
     import yaml
 
-    path = out / "scenarios" / f"{kind}-{shift}.yaml"
+    name = f"{kind}-{shift}" + ("" if duration == 150.0 else f"-{duration:g}s")
+    path = out / "scenarios" / f"{name}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     if not path.exists():
-        data = dict(name=f"{kind}-{shift}", kind=kind, duration=150.0, t_shift=44.6, delta=SHIFTS[shift],
+        data = dict(name=name, kind=kind, duration=float(duration), t_shift=44.6, delta=SHIFTS[shift],
                     forced_legs=[1, 2], cut_legs=[6] if kind == "sensory-cut" else [], error_legs=[3, 4, 5, 6],
                     recovery_threshold=THRESHOLD)
         path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
 
-def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool) -> list[dict]:
+def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duration: float = 150.0) -> list[dict]:
     """Train one controller and run its six scenarios; append one row per scenario to rows.jsonl."""
     from cpgctl import metrics
     from cpgctl.config import load_run
@@ -79,7 +80,7 @@ def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool) -> list
     rows = []
     for shift in SHIFTS:
         for kind in KINDS:
-            r = evaluate(folder, kind, scenario=scenario_file(out, kind, shift), force=True)
+            r = evaluate(folder, kind, scenario=scenario_file(out, kind, shift, duration), force=True)
             s = r.summary
             with h5py.File(r.path) as f:
                 p = f["control/p"][()].astype(np.float64)
@@ -90,6 +91,7 @@ def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool) -> list
             e345 = metrics.pose_error(p, pref, leg_joints([3, 4, 5]))
             e6 = metrics.pose_error(p, pref, leg_joints([6]))
             row = dict(network=label, seed=seed, arch=arch, shift=shift, delta=SHIFTS[shift], scenario=kind,
+                       duration=duration,
                        status=s["status"], final_error=s["final_error"],
                        final_error_legs345=metrics.mean_last(e345[after], time[after], metrics.FINAL_WINDOW),
                        final_error_leg6=metrics.mean_last(e6[after], time[after], metrics.FINAL_WINDOW),
@@ -128,13 +130,13 @@ def cmd_run(args) -> None:
     out.mkdir(parents=True, exist_ok=True)
     for kind in KINDS:
         for shift in SHIFTS:
-            scenario_file(out, kind, shift)
+            scenario_file(out, kind, shift, args.duration)
     done = done_jobs(out)
     todo = [(Path(n).resolve(), s, a) for s in args.seeds for n in args.network for a in ARCHS
             if (Path(n).stem, s, a) not in done]
     print(f"{len(todo)} jobs ({len(done)} already done)", flush=True)
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futs = {pool.submit(job, out, n, s, a, args.keep_logs): (n.stem, s, a) for n, s, a in todo}
+        futs = {pool.submit(job, out, n, s, a, args.keep_logs, args.duration): (n.stem, s, a) for n, s, a in todo}
         for fut in as_completed(futs):
             try:
                 rows = fut.result()
@@ -144,12 +146,21 @@ def cmd_run(args) -> None:
                 print(futs[fut], "failed:", err, flush=True)
 
 
-def load_rows(out: Path):
+def load_rows(outs: list[Path]):
+    """The rows of one or more OUT folders; a row without a duration is a 150 s scenario."""
     import pandas as pd
 
-    rows = [json.loads(line) for line in (out / "rows.jsonl").read_text().splitlines()]
-    df = pd.DataFrame(rows).drop_duplicates(["network", "seed", "arch", "shift", "scenario"], keep="last")
-    return df.sort_values(["network", "seed", "shift", "scenario", "arch"]).reset_index(drop=True)
+    rows = [json.loads(line) for out in outs for line in (Path(out) / "rows.jsonl").read_text().splitlines()]
+    df = pd.DataFrame(rows)
+    df["duration"] = df.get("duration", pd.Series(150.0, index=df.index)).fillna(150.0)
+    key = ["network", "duration", "seed", "arch", "shift", "scenario"]
+    df = df.drop_duplicates(key, keep="last")
+    cols = ["network", "duration"] + [c for c in df.columns if c not in ("network", "duration")]
+    return df[cols].sort_values(["network", "duration", "seed", "shift", "scenario", "arch"]).reset_index(drop=True)
+
+
+def _or_inf(v) -> float:
+    return float("inf") if v is None or not np.isfinite(v) else float(v)
 
 
 def claims(df):
@@ -157,14 +168,16 @@ def claims(df):
     import pandas as pd
 
     out = []
-    for (net, seed, shift), g in df.groupby(["network", "seed", "shift"]):
-        fe = {(r.arch, r.scenario): r.final_error for r in g.itertuples()}
-        f345 = {(r.arch, r.scenario): r.final_error_legs345 for r in g.itertuples()}
+    for (net, duration, seed, shift), g in df.groupby(["network", "duration", "seed", "shift"]):
+        # a run that diverged (robot flipped: no final error) ranks as the highest error
+        fe = {(r.arch, r.scenario): _or_inf(r.final_error) for r in g.itertuples()}
+        f345 = {(r.arch, r.scenario): _or_inf(r.final_error_legs345) if r.status == "complete" else float("inf")
+                for r in g.itertuples()}
         if len(fe) < 6:
             continue
         ok_train = bool(g[g.arch == "proposed"].train_ok.iloc[0])
         lowest = {k: min(ARCHS, key=lambda a: fe[a, k]) for k in KINDS}
-        row = dict(network=net, seed=seed, shift=shift,
+        row = dict(network=net, duration=duration, seed=seed, shift=shift,
                    self_ps=fe["self-sense", "phase-shift"], circ_ps=fe["circ-sense", "phase-shift"],
                    prop_ps=fe["proposed", "phase-shift"], self_sc=fe["self-sense", "sensory-cut"],
                    circ_sc=fe["circ-sense", "sensory-cut"], prop_sc=fe["proposed", "sensory-cut"],
@@ -180,15 +193,15 @@ def claims(df):
 
 def markdown(cl) -> str:
     """Claim rates per network over (seed, shift) pairs, with the numbers they rest on, as Markdown."""
-    lines = ["| network | seeds | pairs | (a) self fails PS | (b) circ recovers PS | (c) proposed lowest PS+SC | "
+    lines = ["| network | scenario length, s | seeds | pairs | (a) self fails PS | (b) circ recovers PS | (c) proposed lowest PS+SC | "
              "proposed training ok | all three + training | circ PS, deg (median, max) | proposed PS max | "
-             "proposed SC legs 3-6 / 3-5 (mean) |", "|---" * 11 + "|"]
-    for net, g in cl.groupby("network"):
+             "proposed SC legs 3-6 / 3-5 (mean) |", "|---" * 12 + "|"]
+    for (net, duration), g in cl.groupby(["network", "duration"]):
         n = len(g)
         def rate(col):
             return f"{int(g[col].sum())}/{n}"
         seeds = ",".join(str(s) for s in sorted(g.seed.unique()))
-        lines.append(f"| {net} | {seeds} | {n} | {rate('a')} | {rate('b')} | {rate('c')} | {rate('train_ok')} | "
+        lines.append(f"| {net} | {duration:g} | {seeds} | {n} | {rate('a')} | {rate('b')} | {rate('c')} | {rate('train_ok')} | "
                      f"**{rate('all')}** | {g.circ_ps.median():.1f}, {g.circ_ps.max():.1f} | {g.prop_ps.max():.1f} | "
                      f"{g.prop_sc.mean():.1f} / {g.prop_sc_345.mean():.1f} |")
     return "\n".join(lines)
@@ -199,8 +212,7 @@ def cmd_report(args) -> None:
 
     pd.set_option("display.width", 250)
     pd.set_option("display.max_columns", 40)
-    out = Path(args.out)
-    df = load_rows(out)
+    df = load_rows(args.out)
     if args.csv:
         df.to_csv(args.csv, index=False, float_format="%.4g")
     cl = claims(df)
@@ -211,11 +223,11 @@ def cmd_report(args) -> None:
         cl = cl[cl.seed.isin(args.seeds)]
     print(cl.round(2).to_string(index=False))
     print()
-    rate = cl.groupby("network")[["a", "b", "c", "c_345", "circ_fails_sc", "train_ok", "all"]].mean()
-    rate["pairs"] = cl.groupby("network").size()
+    rate = cl.groupby(["network", "duration"])[["a", "b", "c", "c_345", "circ_fails_sc", "train_ok", "all"]].mean()
+    rate["pairs"] = cl.groupby(["network", "duration"]).size()
     print(rate.round(2).to_string())
     print()
-    print(cl.groupby(["network", "shift"])[["a", "b", "c", "all"]].mean().round(2).to_string())
+    print(cl.groupby(["network", "duration", "shift"])[["a", "b", "c", "all"]].mean().round(2).to_string())
     if args.markdown:
         print()
         print(markdown(cl))
@@ -234,9 +246,12 @@ def main(argv=None) -> None:
     r.add_argument("--seeds", nargs="+", type=int, default=[0])
     r.add_argument("--jobs", type=int, default=2)
     r.add_argument("--keep-logs", action="store_true")
+    r.add_argument("--duration", type=float, default=150.0,
+                   help="scenario length, s (150: the paper's protocol; use another OUT, e.g. one whose network "
+                        "folders link to the 150 s one's trainings)")
     r.set_defaults(func=cmd_run)
     p = sub.add_parser("report")
-    p.add_argument("out")
+    p.add_argument("out", nargs="+", help="one or more OUT folders of `run`")
     p.add_argument("--csv")
     p.add_argument("--seeds", nargs="+", type=int)
     p.add_argument("--markdown", action="store_true", help="also print the claim rates as a Markdown table")
