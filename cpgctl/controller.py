@@ -110,6 +110,19 @@ def initial_state(net: NetworkConfig, modulation: Modulation, rng: np.random.Gen
     )
 
 
+def layer_coupling(net: NetworkConfig) -> tuple[np.ndarray, np.ndarray] | None:
+    """Per-row (lambda1, lambda2), each (30,): 18 sensory then 12 motor CPGs, the layers'
+    ``sensory_coupling`` / ``motor_coupling`` over the shared ``matsuoka`` values; None when both
+    layers use the shared set (the paper's default: then nothing changes, bit for bit)."""
+    shared = net.matsuoka
+    layers = [(net.sensory_coupling, N_SENS), (net.motor_coupling, N_MOT)]
+    if all(c.lambda1 is None and c.lambda2 is None for c, _ in layers):
+        return None
+    lam1 = np.concatenate([np.full(n, shared.lambda1 if c.lambda1 is None else c.lambda1) for c, n in layers])
+    lam2 = np.concatenate([np.full(n, shared.lambda2 if c.lambda2 is None else c.lambda2) for c, n in layers])
+    return lam1, lam2
+
+
 class PhaseController:
     """Holds the state of B members and applies one network step of SPEC 4 (steps 2-4) to all.
 
@@ -133,7 +146,9 @@ class PhaseController:
         )
         for f in fields(state):
             getattr(self.state, f.name)[...] = getattr(state, f.name)
-        self.coef = Coefficients([n.matsuoka for n in self.nets])
+        self.coef = Coefficients([n.matsuoka for n in self.nets], [layer_coupling(n) for n in self.nets])
+        theta = np.array([n.activation_threshold for n in self.nets])
+        self._theta = theta[:, None, None] if theta.any() else None  # per-activation threshold (beyond eq. 2)
         self.dt = np.array([n.dt for n in self.nets])
         self.neg_eps = np.array([[-n.eps_sensory] * 216 + [-n.eps_motor] * 24 for n in self.nets])
         self.rec = np.zeros((b, RECORD_SIZE))
@@ -190,7 +205,10 @@ class PhaseController:
         sq_norm(self._diff, out=self._a)
         self._a *= self.neg_eps  # -eps |y - m|^2
         np.exp(self._a, out=self._a)
-        np.einsum("bij,bij->bj", self.w, rec.a_sens, out=self._c)  # eq. (2)
+        drive = rec.a_sens
+        if self._theta is not None:  # h(a - theta) / (1 - theta) of each activation (0 gives a itself)
+            drive = np.maximum(drive - self._theta, 0.0) / (1.0 - self._theta)
+        np.einsum("bij,bij->bj", self.w, drive, out=self._c)  # eq. (2)
         phase_control(rec.a_e, rec.a_f, self._x[:, :6], mod, out=rec.a)
         velocity(rec.a, self.p, mod, out=rec.nu)
         return rec

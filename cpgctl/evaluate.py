@@ -38,7 +38,8 @@ Protocol
 * **Pose error** e(t) (degrees): RMS over the coxa and femur joints of ``error_legs`` of
   p_j(t) - p^ref_j(t - Delta [t >= t_shift]) (``metrics.shifted_reference``, ``pose_error``).
   Summary: mean e over the last 20 s (after t_shift), the recovery time
-  (``metrics.recovery_time`` with the scenario's threshold), and the mean e over the 5 s before
+  on the cycle (``metrics.cycle_recovery_time``: the first time after t_shift from which the RMS of e
+  over one gait period stays below the scenario's threshold to the end), and the mean e over the 5 s before
   t_shift (~0 by construction; a larger value means the reference does not match the run).
 
 Each scenario writes ``DIR/<kind>.h5`` with the step datasets of ``train.h5`` (no weights),
@@ -314,7 +315,7 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
     complete = status == "complete"
     final = metrics.mean_last(error[after], time[after], FINAL_WINDOW) if complete and after.any() else float("nan")
     recovery = (
-        metrics.recovery_time(error, time, scenario.t_shift, scenario.recovery_threshold)
+        metrics.cycle_recovery_time(error, time, scenario.t_shift, scenario.recovery_threshold, run.gait.period)
         if complete and after.any() else float("nan")
     )
     return ScenarioSummary(
@@ -450,9 +451,9 @@ def format_scenario_summary(s: ScenarioSummary) -> list[str]:
     )
     rec = s.recovery_time
     if rec is None or not np.isfinite(rec):
-        rec_line = f"recovery (error < {s.recovery_threshold:.3g} deg to the end): never"
+        rec_line = f"recovery (RMS over a cycle < {s.recovery_threshold:.3g} deg to the end): never"
     else:
-        rec_line = f"recovery (error < {s.recovery_threshold:.3g} deg to the end): {rec:.2f} s after the shift"
+        rec_line = f"recovery (RMS over a cycle < {s.recovery_threshold:.3g} deg to the end): {rec:.2f} s after the shift"
     if s.unbound_joints:
         rec_line += f"; joints without sensory entrainment: {', '.join(s.unbound_joints)}"
     return [head, err, rec_line]

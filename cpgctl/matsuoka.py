@@ -42,12 +42,22 @@ class Coefficients:
     """Eq. (7)-(10) of B oscillator populations with their own parameters, batch axis first:
     k (B, 8, 4), bias (B, 1, 4), gain = lambda2 / gamma (B, 1), lambda1 (B, 1)."""
 
-    def __init__(self, params: list[MatsuokaConfig]):
+    def __init__(self, params: list[MatsuokaConfig],
+                 couplings: list[tuple[np.ndarray, np.ndarray] | None] | None = None):
+        """``couplings[b]``: member b's per-oscillator (lambda1, lambda2), each (n,), replacing its
+        shared values (per-layer coupling); None, or all None, keeps one shared pair per member."""
         parts = [_coefficients(p) for p in params]
         self.k = np.stack([k for k, _, _ in parts])
         self.bias = np.stack([b for _, b, _ in parts])[:, None, :]
-        self.gain = np.array([[g] for _, _, g in parts])
-        self.lambda1 = np.array([[p.lambda1] for p in params])
+        couplings = couplings or [None] * len(params)
+        if all(c is None for c in couplings):
+            self.gain = np.array([[g] for _, _, g in parts])
+            self.lambda1 = np.array([[p.lambda1] for p in params])
+        else:
+            n = len(next(c for c in couplings if c is not None)[0])
+            self.lambda1 = np.array([np.full(n, p.lambda1) if c is None else c[0] for p, c in zip(params, couplings)])
+            self.gain = np.array([np.full(n, g) if c is None else c[1] / p.gamma
+                                  for (_, _, g), p, c in zip(parts, params, couplings)])
 
 
 def derivative(y: np.ndarray, c: np.ndarray, coef: Coefficients, out: np.ndarray | None = None,
@@ -69,7 +79,8 @@ def derivative(y: np.ndarray, c: np.ndarray, coef: Coefficients, out: np.ndarray
     return out
 
 
-def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig) -> np.ndarray:
+def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig,
+                        coupling: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """dy/dt of eq. (7)-(10):
 
         tau   dv1/dt = h(u1) - v1
@@ -78,17 +89,23 @@ def matsuoka_derivative(y: np.ndarray, c: np.ndarray | float, p: MatsuokaConfig)
         gamma du2/dt = -u2 - alpha h(u1) - beta v2 + 1 + lambda2 h(c - lambda1)
 
     y: (..., 4) states (u1, u2, v1, v2); c: (...) input c(t) entraining u2. Returns (..., 4).
+    ``coupling``: optional (lambda1, lambda2) arrays of shape (...) replacing p's, one per oscillator
+    (per-layer coupling); None uses p's shared values.
     Evaluated as one matrix product (see ``_coefficients``).
     """
     k, bias, gain = _coefficients(p)
+    lambda1 = p.lambda1
+    if coupling is not None:
+        lambda1, gain = coupling[0], coupling[1] / p.gamma
     dy = np.concatenate([y, relu(y)], axis=-1) @ k + bias
-    dy[..., U2] += gain * relu(np.asarray(c) - p.lambda1)
+    dy[..., U2] += gain * relu(np.asarray(c) - lambda1)
     return dy
 
 
-def euler_step(y: np.ndarray, c, p: MatsuokaConfig, dt: float) -> np.ndarray:
+def euler_step(y: np.ndarray, c, p: MatsuokaConfig, dt: float,
+               coupling: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """One explicit Euler step y + dt * f(y, c) (Sec. V-A: Euler, dt = 0.01)."""
-    return y + dt * matsuoka_derivative(y, c, p)
+    return y + dt * matsuoka_derivative(y, c, p, coupling)
 
 
 def simulate(y0: np.ndarray, c: np.ndarray, p: MatsuokaConfig, dt: float) -> np.ndarray:

@@ -5,11 +5,13 @@ architecture: the commanded angle p of the forced front-left coxa(1) (black) and
 controlled hind-left coxa(3) (green) around t_shift (red line) and at the end of the run. (d, e) The pose error e(t)
 (``evaluation/error``: RMS over the joints of legs 3-6 of p - p^ref(t - Delta [t >= t_shift]),
 degrees) of the phase-shift and the sensory-cut scenario, one line per architecture; the
-legend gives the mean over the last 20 s (``metrics.mean_last``) and the recovery time
-(``metrics.recovery_time``).
+legend gives the mean over the last 20 s (``metrics.mean_last``) and the recovery time on the cycle
+(``metrics.cycle_recovery_time``: from when the error's RMS over one gait period stays below the threshold).
 """
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
@@ -136,7 +138,8 @@ def error_data(run: Run, kind: str) -> dict:
     threshold = float(attrs.get("recovery_threshold", 5.0))
     after = t >= t_shift
     final = metrics.mean_last(e[after], t[after], FINAL_WINDOW) if after.any() else float("nan")
-    recovery = metrics.recovery_time(e, t, t_shift, threshold) if after.any() else float("nan")
+    period = float(json.loads(attrs["config"])["gait"]["period"])
+    recovery = metrics.cycle_recovery_time(e, t, t_shift, threshold, period) if after.any() else float("nan")
     return {"time": t, "error": e, "attrs": attrs, "t_shift": t_shift, "final": final, "recovery": recovery,
             "threshold": threshold}
 
@@ -215,5 +218,7 @@ def figure_8(dirs):
         f"dashed axis, the last {END:g} s of the run. (d) and (e): the pose error e(t) for the phase-shift and sensory-cut (the sensors of "
         f"leg {cut} read 0 from t_shift) scenarios, the RMS over the coxa and femur joints of legs 3-6 of "
         f"p - p^ref(t - Delta [t >= t_shift]) in degrees: thin, per step; thick, its RMS over the preceding "
-        f"{SMOOTH:g} s (one cycle). Mean over the last {FINAL_WINDOW:g} s and recovery time: " + "; ".join(err_text) + "."
+        f"{SMOOTH:g} s (one cycle). Mean over the last {FINAL_WINDOW:g} s and recovery time (the first time after "
+        f"t_shift from which the error's RMS over one gait period stays below the threshold to the end of the run, "
+        f"with a period of record left): " + "; ".join(err_text) + "."
     ))
