@@ -133,10 +133,20 @@ def touchdowns(contact: np.ndarray, time: np.ndarray, min_swing: float = 0.1) ->
     return out
 
 
+def _resultant(angles: np.ndarray) -> complex:
+    """Mean of the unit vectors of ``angles`` (degrees): its angle is the circular mean, its length R."""
+    return complex(np.exp(1j * np.radians(np.asarray(angles, float))).mean())
+
+
 def circ_mean_deg(angles: np.ndarray) -> float:
     """Circular mean (degrees in [0, 360))."""
-    r = np.exp(1j * np.radians(angles)).mean()
-    return float(np.degrees(np.angle(r)) % 360.0)
+    return float(np.degrees(np.angle(_resultant(angles))) % 360.0)
+
+
+def resultant_length(angles: np.ndarray) -> float:
+    """Mean resultant length R of ``angles`` (degrees): 1 when they all coincide, 0 when they cancel
+    (two angles 180 deg apart; evenly spread ones); NaN for none."""
+    return abs(_resultant(angles)) if len(angles) else float("nan")
 
 
 def circ_diff_deg(a: float, b: float) -> float:
@@ -144,30 +154,78 @@ def circ_diff_deg(a: float, b: float) -> float:
     return float(abs((a - b + 180.0) % 360.0 - 180.0))
 
 
-def contact_phases(contact: np.ndarray, time: np.ndarray, ref_leg: int = 0, last: float = 50.0) -> np.ndarray:
-    """Touch-down phase of every leg relative to the reference leg's stride (degrees, (legs,)).
+def touchdown_phases(contact: np.ndarray, time: np.ndarray, ref_leg: int = 0, last: float = 50.0) -> list[np.ndarray]:
+    """Phase of each touch-down of every leg within the reference leg's strides (degrees in [0, 360), one
+    array a leg).
 
-    Each touch-down of leg k within a reference stride [t_n, t_{n+1}) of the reference leg
-    gives 360 (t - t_n) / (t_{n+1} - t_n); the circular mean over the last ``last`` s. NaN for
-    a leg with no touch-down there. Touch-downs are found in the whole record, so that one early in
-    the window whose swing began before it counts.
+    Each touch-down of leg k at t in the last ``last`` s within a complete reference stride
+    [t_n, t_{n+1}) of the reference leg gives 360 (t - t_n) / (t_{n+1} - t_n). Touch-downs are found in
+    the whole record, so that one early in the window whose swing began before it counts. The
+    reference leg's own phases are all 0 (its R is 1 by construction: steps_per_cycle judges it).
     """
+    n_legs = np.shape(contact)[1]
     sel = tail(time, last)
     if not sel.any():
-        return np.full(np.shape(contact)[1], np.nan)
+        return [np.zeros(0) for _ in range(n_legs)]
     start = time[sel][0]
     downs = [tk[tk >= start] for tk in touchdowns(contact, time)]
     ref = downs[ref_leg]
-    out = np.full(len(downs), np.nan)
     if len(ref) < 2:
-        return out
-    for k, tk in enumerate(downs):
+        return [np.zeros(0) for _ in range(n_legs)]
+    out = []
+    for tk in downs:
         n = np.searchsorted(ref, tk, side="right") - 1
         ok = (n >= 0) & (n < len(ref) - 1)
-        if ok.any():
-            n = n[ok]
-            out[k] = circ_mean_deg(360.0 * (tk[ok] - ref[n]) / (ref[n + 1] - ref[n]))
+        n = n[ok]
+        out.append(360.0 * (tk[ok] - ref[n]) / (ref[n + 1] - ref[n]))
     return out
+
+
+def contact_phases(contact: np.ndarray, time: np.ndarray, ref_leg: int = 0, last: float = 50.0) -> np.ndarray:
+    """Touch-down phase of every leg relative to the reference leg's stride (degrees, (legs,)): the
+    circular mean of its :func:`touchdown_phases`; NaN for a leg with no touch-down there."""
+    return np.array([circ_mean_deg(ph) if len(ph) else np.nan
+                     for ph in touchdown_phases(contact, time, ref_leg, last)])
+
+
+def phase_concentration(contact: np.ndarray, time: np.ndarray, ref_leg: int = 0, last: float = 50.0) -> np.ndarray:
+    """Phase concentration R of every leg's touch-downs (the mean resultant length of its
+    :func:`touchdown_phases`, (legs,)): 1 for a leg that touches down at one phase of the stride, lower
+    for one that double-steps or drifts; NaN for a leg with no touch-down there."""
+    return np.array([resultant_length(ph) for ph in touchdown_phases(contact, time, ref_leg, last)])
+
+
+def steps_per_cycle(contact: np.ndarray, time: np.ndarray, period: float, last: float = 50.0) -> np.ndarray:
+    """Touch-downs (:func:`touchdowns`, after a real swing) of every leg per gait cycle, (legs,).
+
+    Counted over the last whole number K of gait cycles (``period`` s) in the last ``last`` s: the
+    last round(K period / dt) samples, so that a leg stepping once a period counts exactly K,
+    wherever its touch-downs fall. 0 for a leg that never lifts; NaN if the window holds no cycle.
+    """
+    n_legs = np.shape(contact)[1]
+    sel = tail(time, last)
+    if not sel.any():
+        return np.full(n_legs, np.nan)
+    dt = float(time[1] - time[0]) if len(time) > 1 else float(period)
+    cycles = int(np.floor(sel.sum() * dt / period + 1e-9))
+    if cycles < 1:
+        return np.full(n_legs, np.nan)
+    first = time[len(time) - int(round(cycles * period / dt))]
+    return np.array([np.sum(tk >= first - 0.5 * dt) / cycles for tk in touchdowns(contact, time)], float)
+
+
+STEPS_PER_CYCLE = (0.9, 1.1)
+"""Touch-downs per cycle of a leg that steps once per cycle (issue 15)."""
+MIN_CONCENTRATION = 0.9
+"""Least phase concentration R of the touch-downs of a leg that steps at one phase (issue 15)."""
+
+
+def clean_legs(steps: np.ndarray, concentration: np.ndarray) -> np.ndarray:
+    """Legs that step cleanly, (legs,) booleans: once per cycle (STEPS_PER_CYCLE) at one phase
+    (R >= MIN_CONCENTRATION); a NaN fails. A leg that double-steps or drags fails, whatever its mean phase."""
+    s, r = np.asarray(steps, float), np.asarray(concentration, float)
+    lo, hi = STEPS_PER_CYCLE
+    return (s >= lo) & (s <= hi) & (r >= MIN_CONCENTRATION)
 
 
 def group_spread(phases: np.ndarray, group: list[int]) -> float:
@@ -181,9 +239,13 @@ def target_phases(swing_start: dict[int, float], ref_leg: int = 1) -> np.ndarray
     return np.array([((swing_start[k] - swing_start[ref_leg]) % 1.0) * 360.0 for k in range(1, 7)])
 
 
-def gait_phase_error(phases: np.ndarray, target: np.ndarray) -> float:
-    """Mean circular difference (degrees) between measured and prescribed leg phases."""
-    return float(np.mean([circ_diff_deg(a, b) for a, b in zip(phases, target)]))
+def gait_phase_error(phases: np.ndarray, target: np.ndarray, legs: np.ndarray | None = None) -> float:
+    """Mean circular difference (degrees) between measured and prescribed leg phases, over the legs
+    where ``legs`` (booleans) is true (all legs without it); NaN over no leg. The summary passes
+    :func:`clean_legs`: the mean phase of a leg that does not step once per cycle means nothing."""
+    keep = np.ones(len(phases), bool) if legs is None else np.asarray(legs, bool)
+    diffs = [circ_diff_deg(a, b) for a, b, k in zip(phases, target, keep) if k]
+    return float(np.mean(diffs)) if diffs else float("nan")
 
 
 def duty_factor(contact: np.ndarray, time: np.ndarray, last: float = 50.0) -> np.ndarray:

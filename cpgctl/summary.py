@@ -39,6 +39,12 @@ class TrainSummary:
 
     Stored in the log's ``summary`` attribute as one flat JSON object (``to_json``): the overlap of
     kind k as ``overlap_<k>_min`` / ``overlap_<k>_max``, every other field under its own name.
+
+    Stepping (issue 15): per leg the touch-downs per gait cycle and the phase concentration R of its
+    touch-downs; a leg is clean when it steps once per cycle (0.9..1.1) at one phase (R >= 0.9), the
+    gait steps cleanly when all six are, and ``gait_phase_error`` is over the clean legs only (NaN if
+    none); ``gait_phase_error_all_legs`` is the mean over every leg that summaries before issue 15
+    called ``gait_phase_error``, which a double-stepping or dragging leg does not raise.
     """
 
     duration: float
@@ -50,7 +56,12 @@ class TrainSummary:
     final_heading: float
     torso_height: float
     contact_phases: list[float]  # legs 1..6, relative to leg 1
-    gait_phase_error: float
+    steps_per_cycle: list[float]  # legs 1..6, touch-downs per gait cycle
+    phase_concentration: list[float]  # legs 1..6, R of the touch-down phases (leg 1: 1 by construction)
+    clean_legs: list[bool]  # legs 1..6: once per cycle at one phase
+    steps_cleanly: bool  # every leg clean
+    gait_phase_error: float  # over the clean legs
+    gait_phase_error_all_legs: float
     duty_factor: list[float]
     tripod_spread: float
     tripod_antiphase: float
@@ -63,7 +74,14 @@ class TrainSummary:
 
     @classmethod
     def from_json(cls, text: str) -> TrainSummary:
+        """The summary of ``to_json``; one written before issue 15 (no stepping fields) reads with the
+        stepping unknown (NaN, not clean) and its all-leg error as ``gait_phase_error_all_legs``."""
         flat = json.loads(text)
+        if "steps_per_cycle" not in flat:
+            legs = len(flat["contact_phases"])
+            flat.update(steps_per_cycle=[float("nan")] * legs, phase_concentration=[float("nan")] * legs,
+                        clean_legs=[False] * legs, steps_cleanly=False,
+                        gait_phase_error_all_legs=flat.pop("gait_phase_error"), gait_phase_error=float("nan"))
         overlap = {kind: Overlap(flat.pop(f"overlap_{kind}_min"), flat.pop(f"overlap_{kind}_max"))
                    for kind in PAPER_OVERLAP}
         return cls(overlap=overlap, **flat)
@@ -82,6 +100,9 @@ def train_summary(arrays: dict, config: dict, last: float = 50.0) -> TrainSummar
     contact = arrays["robot/contact"]
     phases = metrics.contact_phases(contact, time, 0, last)
     target = metrics.target_phases({int(k): v for k, v in config["gait"]["swing_start"].items()})
+    steps = metrics.steps_per_cycle(contact, time, period, last)
+    concentration = metrics.phase_concentration(contact, time, 0, last)
+    clean = metrics.clean_legs(steps, concentration)
     g1, g2 = TRIPOD_GROUPS
     return TrainSummary(
         duration=float(time[-1] + (time[1] - time[0] if len(time) > 1 else 0.0)),
@@ -93,7 +114,12 @@ def train_summary(arrays: dict, config: dict, last: float = 50.0) -> TrainSummar
         final_heading=float(yaw[-1]),
         torso_height=float(base[metrics.tail(time, last), 2].mean()),
         contact_phases=[float(p) for p in phases],
-        gait_phase_error=metrics.gait_phase_error(phases, target),
+        steps_per_cycle=[float(v) for v in steps],
+        phase_concentration=[float(v) for v in concentration],
+        clean_legs=[bool(v) for v in clean],
+        steps_cleanly=bool(clean.all()),
+        gait_phase_error=metrics.gait_phase_error(phases, target, clean),
+        gait_phase_error_all_legs=metrics.gait_phase_error(phases, target),
         duty_factor=[float(v) for v in metrics.duty_factor(contact, time, last)],
         tripod_spread=max(metrics.group_spread(phases, g1), metrics.group_spread(phases, g2)),
         tripod_antiphase=metrics.circ_diff_deg(metrics.circ_mean_deg(phases[g1]), metrics.circ_mean_deg(phases[g2])),
@@ -111,7 +137,29 @@ def format_train_summary(s: TrainSummary, gait: str) -> list[str]:
         f"straightness {s.straightness:.2f}, turn {s.heading_change:.0f} deg, torso {100 * s.torso_height:.1f} cm"
     )
     ph = ", ".join("nan" if np.isnan(p) else f"{p:.0f}" for p in s.contact_phases)
-    lines.append(f"touch-down phase vs leg 1 (deg, legs 1..6): {ph}; mean error to the {gait} pattern {s.gait_phase_error:.0f} deg")
+    lines.append(f"touch-down phase vs leg 1 (deg, legs 1..6): {ph}")
+    lines += stepping_lines(s, gait)
     if gait == "tripod":
         lines.append(f"tripod groups: spread {s.tripod_spread:.0f} deg (<= 30), apart {s.tripod_antiphase:.0f} deg (>= 150)")
     return lines
+
+
+def _legs(values: list[float], fmt: str) -> str:
+    return ", ".join("nan" if np.isnan(v) else format(v, fmt) for v in values)
+
+
+def stepping_lines(s: TrainSummary, gait: str) -> list[str]:
+    """Per-leg steps per cycle and R, whether the gait steps cleanly, and the phase error over the clean legs."""
+    lo, hi = metrics.STEPS_PER_CYCLE
+    bad = [f"leg {k}: {n:.2f} steps/cycle, R {r:.2f}" for k, (n, r, ok)
+           in enumerate(zip(s.steps_per_cycle, s.phase_concentration, s.clean_legs), 1) if not ok]
+    clean = sum(s.clean_legs)
+    error = "no clean leg" if not clean else f"over the {clean} clean legs {s.gait_phase_error:.0f} deg"
+    return [
+        f"steps per cycle (legs 1..6): {_legs(s.steps_per_cycle, '.2f')}; "
+        f"touch-down R (in leg 1's strides): {_legs(s.phase_concentration, '.2f')}",
+        f"steps cleanly ({lo:g}..{hi:g} steps per cycle, R >= {metrics.MIN_CONCENTRATION:g}): "
+        + ("yes" if s.steps_cleanly else "no (" + "; ".join(bad) + ")"),
+        f"phase error to the {gait} pattern: {error} (over all six legs: "
+        f"{s.gait_phase_error_all_legs:.0f} deg)",
+    ]

@@ -225,6 +225,82 @@ def test_contact_phases_count_a_touchdown_whose_swing_began_before_the_window():
     np.testing.assert_allclose(phases, [0.0, np.degrees(np.arctan2(1.0, -2.0))], atol=1e-6)
 
 
+def test_resultant_length_of_known_angles():
+    assert metrics.resultant_length(np.array([40.0, 40.0, 40.0])) == pytest.approx(1.0)
+    assert metrics.resultant_length(np.array([0.0, 180.0])) == pytest.approx(0.0, abs=1e-12)  # they cancel
+    assert metrics.resultant_length(np.array([0.0, 90.0])) == pytest.approx(np.sqrt(2) / 2)  # |(1, 1)| / 2
+    assert metrics.resultant_length(np.array([350.0, 10.0])) == pytest.approx(np.cos(np.radians(10.0)))  # across 0
+    assert metrics.resultant_length(np.array([0.0, 120.0, 240.0])) == pytest.approx(0.0, abs=1e-12)
+    assert np.isnan(metrics.resultant_length(np.zeros(0)))
+
+
+def stepping_legs():
+    """Six hand-made legs over 11 s (rows 0..1099), gait period T = 1 s (100 rows), leg 1 the reference.
+
+    leg 1 touches down at rows 50 + 100 m (m = 0..10): 11 steps in 11 cycles, strides [50 + 100 m, 150 + 100 m)
+    for m = 0..9 complete; leg 2 at 75 + 100 m: 90 deg; leg 3 twice a stride, at 50 + 100 m and 75 + 100 m
+    (0 and 90 deg, stance 0.1 s): 22 steps; leg 4 never lifts; leg 5 at 90 + 100 m +- 5 rows (+ for even
+    m): 144 +- 18 deg; leg 6 at 50 + 100 m +- 10 rows: 36 deg and (40 + 100 m, in stride m - 1) 324 deg.
+    """
+    n = 1100
+    jitter5 = [90 + 100 * m + (5 if m % 2 == 0 else -5) for m in range(11)]
+    jitter10 = [50 + 100 * m + (10 if m % 2 == 0 else -10) for m in range(11)]
+    legs = [contact_train(n, [50 + 100 * m for m in range(11)], 40),
+            contact_train(n, [75 + 100 * m for m in range(11)], 40),
+            contact_train(n, [d + 100 * m for m in range(11) for d in (50, 75)], 10),
+            np.ones(n), contact_train(n, jitter5, 40), contact_train(n, jitter10, 40)]
+    return np.stack(legs, axis=1), times(n)
+
+
+def test_steps_per_cycle_and_phase_concentration_of_hand_made_legs():
+    contact, time = stepping_legs()
+    steps = metrics.steps_per_cycle(contact, time, period=1.0, last=100.0)
+    np.testing.assert_allclose(steps, [11 / 11, 11 / 11, 22 / 11, 0 / 11, 11 / 11, 11 / 11])
+    r = metrics.phase_concentration(contact, time, last=100.0)
+    # leg 3: 10 x 0 deg and 10 x 90 deg; leg 5: 5 x 144 + 18 and 5 x 144 - 18; leg 6: 5 x 36 and 5 x 324
+    np.testing.assert_allclose(r[[0, 1, 2, 4, 5]], [1.0, 1.0, abs(10 + 10j) / 20, np.cos(np.radians(18.0)),
+                                                    np.cos(np.radians(36.0))])
+    assert np.isnan(r[3])  # no touch-down: no phase
+    phases = metrics.contact_phases(contact, time, last=100.0)
+    np.testing.assert_allclose(phases[[0, 1, 2, 4]], [0.0, 90.0, 45.0, 144.0], atol=1e-9)
+    assert metrics.circ_diff_deg(phases[5], 0.0) == pytest.approx(0.0, abs=1e-9)  # 36 and 324 mean 0, not 180
+    np.testing.assert_array_equal(metrics.clean_legs(steps, r), [True, True, False, False, True, False])
+
+
+def test_the_gait_phase_error_is_over_the_clean_legs_only():
+    contact, time = stepping_legs()
+    steps = metrics.steps_per_cycle(contact, time, period=1.0, last=100.0)
+    phases = metrics.contact_phases(contact, time, last=100.0)
+    clean = metrics.clean_legs(steps, metrics.phase_concentration(contact, time, last=100.0))
+    # the prescribed phases: legs 3 and 6 sit exactly on their mean phase (45, 0), yet double-step / jitter
+    # (leg 1's target 350 deg is 10 deg from its 0 across the wrap)
+    target = np.array([350.0, 100.0, 45.0, 0.0, 124.0, 0.0])
+    assert metrics.gait_phase_error(phases, target, clean) == pytest.approx((10 + 10 + 20) / 3)  # legs 1, 2, 5
+    keep = np.array([True, True, True, False, True, True])  # every leg that has a phase: 3 and 6 hide
+    assert metrics.gait_phase_error(phases, target, keep) == pytest.approx((10 + 10 + 0 + 20 + 0) / 5)
+    assert np.isnan(metrics.gait_phase_error(phases, target, np.zeros(6, bool)))  # no clean leg
+
+
+def test_clean_legs_bounds():
+    steps = np.array([0.9, 1.1, 0.89, 1.11, 1.0, np.nan, 1.0])
+    r = np.array([0.9, 0.9, 1.0, 1.0, 0.89, 1.0, np.nan])
+    np.testing.assert_array_equal(metrics.clean_legs(steps, r), [True, True, False, False, False, False, False])
+
+
+def test_steps_per_cycle_count_whole_cycles_at_the_end():
+    # 10 s (rows 0..999) and T = 1.5 s: 6 whole cycles, the last 900 rows [100, 1000)
+    n = 1000
+    a = contact_train(n, [100 + 150 * m for m in range(6)], 50)  # a step on the window's first row
+    b = contact_train(n, [99 + 150 * m for m in range(7)], 50)  # one row before it, and one on the last row
+    c = contact_train(n, [60 + 100 * m for m in range(10)], 50)  # once a second: 160 .. 960 in the window
+    contact = np.stack([a, b, c], axis=1)
+    np.testing.assert_allclose(metrics.steps_per_cycle(contact, times(n), 1.5, last=100.0), [6 / 6, 6 / 6, 9 / 6])
+    # the last 4.005 s hold rows 599..999 (4.01 s): 2 whole cycles, rows [700, 1000)
+    np.testing.assert_allclose(metrics.steps_per_cycle(contact, times(n), 1.5, last=4.005), [2 / 2, 2 / 2, 3 / 2])
+    assert np.isnan(metrics.steps_per_cycle(contact[:140], times(140), 1.5)).all()  # 1.4 s: no whole cycle
+    assert np.isnan(metrics.steps_per_cycle(np.zeros((0, 3)), np.zeros(0), 1.5)).all()
+
+
 def test_group_spread_across_the_wrap():
     phases = np.array([355.0, 90.0, 10.0, 0.0, 270.0, 5.0])
     assert metrics.group_spread(phases, [0, 2, 5]) == pytest.approx(15.0)  # 355 vs 10, not 345
@@ -243,6 +319,8 @@ def test_target_phases_of_a_gait():
 def test_gait_phase_error_is_the_mean_wrapped_difference():
     assert metrics.gait_phase_error(np.array([10.0, 350.0, 90.0]), np.array([0.0, 0.0, 0.0])) == pytest.approx(
         (10 + 10 + 90) / 3)
+    assert metrics.gait_phase_error(np.array([10.0, 350.0, 90.0]), np.array([0.0, 0.0, 0.0]),
+                                    np.array([False, True, False])) == pytest.approx(10.0)
 
 
 def test_duty_factor():
@@ -376,7 +454,7 @@ def test_cpg_periods_from_u2_minus_u1():
 # --------------------------------------------------------------------------- the training summary
 def test_train_summary_of_a_hand_made_log_round_trips_json():
     from cpgctl.config import load_run
-    from cpgctl.summary import TrainSummary, train_summary
+    from cpgctl.summary import TrainSummary, format_train_summary, train_summary
 
     n = 1000  # 10 s at 0.01
     time = times(n)
@@ -385,14 +463,17 @@ def test_train_summary_of_a_hand_made_log_round_trips_json():
     a = np.zeros((n, 12))
     a[120] = np.linspace(0.5, 0.6, 12)  # peaks 0.5 .. 0.6
     tripod = [0.0, 0.5, 0.0, 0.5, 0.5, 0.0]  # swing starts: legs {1,6,3} and {2,5,4} half a stride apart
-    contact = np.stack([contact_train(n, [int(100 * (o + k)) for k in range(10)], 50) for o in tripod], axis=1)
+    # touch-downs at rows 30 + 100 k and 80 + 100 k (k = 0..9), after 0.3 s off the ground at the start
+    contact = np.stack([contact_train(n, [30 + int(100 * (o + k)) for k in range(10)], 50) for o in tripod], axis=1)
     arrays = {
         "time": time, "sensory_rbf/a": np.repeat(a[:, None, :], 18, axis=1), "motor_rbf/a_e": a,
         "motor_rbf/a_f": 0.5 * a, "targets/d_e": d, "targets/d_f": d, "robot/contact": contact,
         "robot/base_pos": np.c_[0.1 * time, np.zeros(n), np.full(n, 0.1)],
         "robot/quat": np.tile(quat_z(0.0), (n, 1)),
     }
-    s = train_summary(arrays, json.loads(load_run(gait="tripod").to_json()), last=20.0)
+    config = json.loads(load_run(gait="tripod").to_json())
+    config["gait"]["period"] = 1.0  # the period of the hand-made log
+    s = train_summary(arrays, config, last=20.0)
     assert s.duration == pytest.approx(10.0)
     assert (s.overlap["sensory"].min, s.overlap["sensory"].max) == pytest.approx((0.5, 0.6))
     assert (s.overlap["flexor"].min, s.overlap["flexor"].max) == pytest.approx((0.25, 0.3))
@@ -401,11 +482,42 @@ def test_train_summary_of_a_hand_made_log_round_trips_json():
     assert s.torso_height == pytest.approx(0.1)
     np.testing.assert_allclose(s.contact_phases, [0, 180, 0, 180, 180, 0], atol=1e-6)
     assert s.gait_phase_error == pytest.approx(0.0, abs=1e-6)
-    np.testing.assert_allclose(s.duty_factor, 0.5)
+    np.testing.assert_allclose(s.duty_factor, [0.5, 0.47, 0.5, 0.47, 0.47, 0.5])  # [980, 1000): 30 rows cut
+    np.testing.assert_allclose(s.steps_per_cycle, 10 / 10)
+    np.testing.assert_allclose(s.phase_concentration, 1.0)
+    assert s.clean_legs == [True] * 6 and s.steps_cleanly
+    assert s.gait_phase_error_all_legs == pytest.approx(0.0, abs=1e-6)
     assert s.tripod_spread == pytest.approx(0.0, abs=1e-6) and s.tripod_antiphase == pytest.approx(180.0)
     flat = json.loads(s.to_json())
     assert flat["overlap_extensor_min"] == pytest.approx(0.5) and flat["net_speed"] == pytest.approx(0.1)
     assert TrainSummary.from_json(s.to_json()) == s
+    assert "steps cleanly (0.9..1.1 steps per cycle, R >= 0.9): yes" in format_train_summary(s, "tripod")
+
+    # leg 3 double-steps around its tripod phase: at 15 + 100 k and 45 + 100 k (306 and 54 deg in leg 1's
+    # strides [30 + 100 k, 130 + 100 k)), so its mean phase is right (0 deg) and the all-leg error 0
+    arrays["robot/contact"] = contact.copy()
+    arrays["robot/contact"][:, 2] = contact_train(n, [d + 100 * k for k in range(10) for d in (15, 45)], 15)
+    s = train_summary(arrays, config, last=20.0)
+    np.testing.assert_allclose(s.steps_per_cycle, [1, 1, 20 / 10, 1, 1, 1])
+    assert s.phase_concentration[2] == pytest.approx(np.cos(np.radians(54.0)))
+    assert s.clean_legs == [True, True, False, True, True, True] and not s.steps_cleanly
+    assert s.contact_phases[2] == pytest.approx(0.0, abs=1e-6) and s.gait_phase_error_all_legs == pytest.approx(0.0, abs=1e-6)
+    assert s.gait_phase_error == pytest.approx(0.0, abs=1e-6)  # over the five clean legs
+    lines = format_train_summary(s, "tripod")
+    assert "steps cleanly (0.9..1.1 steps per cycle, R >= 0.9): no (leg 3: 2.00 steps/cycle, R 0.59)" in lines
+
+
+def test_a_summary_from_before_the_stepping_metrics_still_reads():
+    from cpgctl.summary import TrainSummary
+
+    old = {"duration": 400.0, "net_speed": 0.08, "forward_speed": 0.08, "straightness": 1.0, "heading_change": 4.0,
+           "final_heading": 10.0, "torso_height": 0.1, "contact_phases": [0, 180, 339, 171, 180, 0],
+           "gait_phase_error": 5.0, "duty_factor": [0.5] * 6, "tripod_spread": 21.0, "tripod_antiphase": 176.0,
+           **{f"overlap_{k}_{m}": 0.99 for k in ("sensory", "extensor", "flexor") for m in ("min", "max")}}
+    s = TrainSummary.from_json(json.dumps(old))
+    assert s.gait_phase_error_all_legs == 5.0 and np.isnan(s.gait_phase_error)  # its error was over every leg
+    assert np.isnan(s.steps_per_cycle).all() and np.isnan(s.phase_concentration).all()
+    assert not s.steps_cleanly and s.clean_legs == [False] * 6
 
 
 # --------------------------------------------------------------------------- the report's rows
