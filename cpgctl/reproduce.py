@@ -18,6 +18,7 @@ import os
 import signal
 import shutil
 import sys
+import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
@@ -33,7 +34,7 @@ from cpgctl.log import LogError, load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
 from cpgctl.routing import BACK1
 from cpgctl.runfolder import RunExists
-from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary
+from cpgctl.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
@@ -197,7 +198,13 @@ def _summary(path: Path) -> dict:
 
 
 def _train_summary(path: Path) -> TrainSummary:
-    return TrainSummary.from_json(_summary_text(path))
+    """The log's training summary; one stored before the stepping metrics (issue 15) is measured again
+    from the log's own series, so that a kept older log is reported with them."""
+    text = _summary_text(path)
+    if "steps_per_cycle" in json.loads(text):
+        return TrainSummary.from_json(text)
+    arrays, attrs = load_arrays(path, TRAIN_NAMES)
+    return train_summary(arrays, json.loads(attrs["config"]))
 
 
 def training_claims(folder: Path, gait: str) -> list[Claim]:
@@ -224,15 +231,23 @@ def training_claims(folder: Path, gait: str) -> list[Claim]:
     n_seg = metrics.count_segments(metrics.binding_phases(final[:6], cycle))
     rows.append(Claim(claim=f"{gait}: coxa weights m_back(1),coxa(k) bind to {PAPER_SEGMENTS[gait]} segments (Fig. 4)",
                      paper=str(PAPER_SEGMENTS[gait]), measured=n_seg, unit="", holds=n_seg == PAPER_SEGMENTS[gait]))
+    lo, hi = metrics.STEPS_PER_CYCLE
+    rows.append(Claim(claim=f"{gait}: steps cleanly, every leg {lo:g}-{hi:g} touch-downs per cycle with phase "
+                            f"concentration R >= {metrics.MIN_CONCENTRATION:g} (beyond the paper, issue 15)",
+                     paper="not stated", measured=int(sum(s.clean_legs)), unit="of 6 legs clean",
+                     holds=s.steps_cleanly))
+    rows.append(Claim(claim=f"{gait}: touch-down phase error to the {gait} pattern over the clean legs",
+                     paper="not stated", measured=s.gait_phase_error, unit="deg", holds=None))
     if gait == "tripod":
         sim = metrics.cosine_similarity(final)
         within, between = metrics.group_similarity(sim[:6, :6], list(TRIPOD_GROUPS))
         rows.append(Claim(claim="tripod: coxa weights similar within {1,6,3} / {2,5,4}, dissimilar across (Fig. 4b)",
                          paper="within > across", measured=within - between, unit="(within - across)",
                          holds=within > between))
-        walks = (s.net_speed >= 0.05 and s.straightness >= 0.8 and s.tripod_spread <= 30
+        walks = (s.net_speed >= 0.05 and s.straightness >= 0.8 and s.steps_cleanly and s.tripod_spread <= 30
                  and s.tripod_antiphase >= 150)
-        rows.append(Claim(claim="tripod: the robot walks the tripod gait at the end of training",
+        rows.append(Claim(claim="tripod: the robot walks the tripod gait at the end of training (>= 5 cm/s, "
+                                "straightness >= 0.8, steps cleanly, groups within 30 deg and >= 150 deg apart)",
                          paper="walks", measured=100 * s.net_speed, unit="cm/s net", holds=bool(walks)))
         rows.append(Claim(claim="tripod: touch-down spread within a tripod group <= 30 deg",
                          paper="in phase", measured=s.tripod_spread, unit="deg", holds=s.tripod_spread <= 30))
@@ -304,7 +319,10 @@ def aggregate(per_seed: list[list[Claim]]) -> list[ClaimOverSeeds]:
     for i, first in enumerate(per_seed[0]):
         values = np.array([float(rs[i].measured) for rs in per_seed])
         holds = [rs[i].holds for rs in per_seed]
-        rows.append(ClaimOverSeeds(first, float(np.nanmean(values)), float(np.nanstd(values)),
+        with warnings.catch_warnings():  # NaN on every seed (no clean leg) is a NaN mean, not a warning
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mean, std = float(np.nanmean(values)), float(np.nanstd(values))
+        rows.append(ClaimOverSeeds(first, mean, std,
                                    None if holds[0] is None else f"{sum(bool(h) for h in holds)}/{len(holds)}"))
     return rows
 
@@ -365,6 +383,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
             minima = " / ".join(f"{sm.overlap[kind].min:.3f}" for kind in PAPER_OVERLAP)
             lines.append(f"- {gait}/{arch}, seed {s}: net {100 * sm.net_speed:.1f} cm/s, straightness "
                          f"{sm.straightness:.2f}, torso {100 * sm.torso_height:.1f} cm, overlap min {minima}")
+            lines += [f"  - {line}" for line in stepping_lines(sm, gait)]
     lines += ["", "## Figures (seed 0)", ""]
     for fig in figures:
         if fig.suffix in (".png", ".svg"):

@@ -29,11 +29,14 @@ def test_report_has_a_row_for_every_claim(finished):
         "phase-shift: proposed ends with the lowest", "sensory-cut: proposed ends with the lowest",
         "phase-shift: self-sense fails", "phase-shift: circ-sense recovers", "sensory-cut: circ-sense fails",
         "walks the tripod gait", "ripple: walks poorly", "caterpillar: walks poorly",
+        *[f"{gait}: steps cleanly, every leg 0.9-1.1 touch-downs per cycle" for gait in PAPER_SEGMENTS],
+        *[f"{gait}: touch-down phase error to the {gait} pattern over the clean legs" for gait in PAPER_SEGMENTS],
     ]
     for claim in expected:
         assert any(claim in row for row in rows), claim
     for row in rows:
         assert row.rstrip().endswith(("| yes |", "| **no** |", "| n/a |")), row
+    assert text.count("steps per cycle (legs 1..6): ") == 5  # per training, with R and the clean-leg error
     assert "compare.csv" in [p.name for p in out.iterdir()]
     for n in range(1, 10):
         assert f"figures/fig{n}" in text, n
