@@ -35,7 +35,8 @@ TRAIN_KEYS = ("overlap_sensory_min", "overlap_extensor_min", "overlap_flexor_min
 
 
 def training_ok(t: dict) -> bool:
-    """The paper's final overlap bounds (Sec. V-B) and the tripod walking test of ``reproduce``."""
+    """The paper's final overlap bounds (Sec. V-B) and the tripod walking test of ``reproduce`` as it was
+    before issue 15 (speed, straightness, groups; not its stepping criterion, which the recorded results predate)."""
     return bool(t["overlap_sensory_min"] >= 0.917 and t["overlap_extensor_min"] >= 0.995
                 and t["overlap_flexor_min"] >= 0.995 and t["net_speed"] >= 0.05 and t["straightness"] >= 0.8
                 and t["tripod_spread"] <= 30 and t["tripod_antiphase"] >= 150)
