@@ -1,6 +1,6 @@
 """Benchmark: trainings against the bare physics of the same model, motions and cores, in one run.
 
-Ratios, not absolute times, because shared machines drift (STYLE 15). The bare physics replays the
+Ratios, not absolute times, because shared machines drift. The bare physics replays the
 commanded angles of the timed trainings through the same model (command + step only), so both
 simulate the same motion and the same contacts: one run on one MjData (``mj_step``), and a batch of
 runs on ``mujoco.batch`` over every core. The batch of trainings runs once as one batch (physics on
@@ -49,7 +49,7 @@ def bare_batch_seconds(robot, p_deg: np.ndarray) -> float:
 
 
 def controller_step_us(batch: int = 1, n: int = 2000) -> float:
-    """Microseconds per controller step (SPEC 4 steps 2-4) of ``batch`` members on random binary sensors."""
+    """Microseconds per controller step (protocol §4 steps 2-4) of ``batch`` members on random binary sensors."""
     ctrl = PhaseController.stack([PhaseController.from_run(load_run(), seed=s) for s in range(batch)])
     rng = np.random.default_rng(0)
     x = (rng.random((n, batch, 18)) < 0.5).astype(float)

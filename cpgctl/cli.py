@@ -1,4 +1,4 @@
-"""The command line: parses, validates, shows progress and calls the library (STYLE 14).
+"""The command line: parses, validates, shows progress and calls the library.
 
 A user mistake (bad config, missing run folder, existing result) prints one line and exits
 with status 2; an interrupted run exits with 130 after marking its log as interrupted.

@@ -162,7 +162,7 @@ class TrainingConfig(_Model):
     log_every: between(1, 100_000, kind=int) = 10
 
 
-# --------------------------------------------------------------------------- gait (SPEC 2)
+# --------------------------------------------------------------------------- gait (protocol §2)
 class EventConfig(_Model):
     """One target event: d^e or d^f of one joint is 1 on [start, end) (fractions of the cycle, mod 1)."""
 
@@ -202,7 +202,7 @@ class GaitConfig(_Model):
         return v
 
 
-# --------------------------------------------------------------------------- architecture (SPEC 3)
+# --------------------------------------------------------------------------- architecture (protocol §3)
 class ArchitectureConfig(_Model):
     """How sensory RBF activations reach motor CPG j: c_j = sum_i W[i, j] a^sens_{i,j}.
 
@@ -224,7 +224,7 @@ class ArchitectureConfig(_Model):
         return v
 
 
-# --------------------------------------------------------------------------- scenario (SPEC 7)
+# --------------------------------------------------------------------------- scenario (protocol §7)
 class ScenarioConfig(_Model):
     name: Name
     """The log is DIR/<name>.h5: neither RESERVED_NAMES nor RESERVED_NAMES.<anything> (their partial logs)."""
@@ -270,7 +270,7 @@ class ScenarioConfig(_Model):
         return self
 
 
-# --------------------------------------------------------------------------- robot (SPEC 1, 5)
+# --------------------------------------------------------------------------- robot (protocol §1, 5)
 class PerJoint(_Model):
     coxa: between(-1000, 1000)
     femur: between(-1000, 1000)
@@ -290,7 +290,7 @@ class RobotConfig(_Model):
     tibia_stance: between(-180, 180) = 70.0
     """Tibia angle held by its own servo, degrees (70: perpendicular to the femur)."""
     p_rest: PerJoint = PerJoint(coxa=0.0, femur=20.0)
-    """Resting position of eq. (6) in degrees: the standing pose (femur down), SPEC 5 / 9."""
+    """Resting position of eq. (6) in degrees: the standing pose (femur down), protocol §5 / 9."""
     gain: PerJoint = PerJoint(coxa=0.8, femur=1.5)
     """G: p advances by G * nu degrees per network step."""
     sigma_e: PerJoint = PerJoint(coxa=1.5, femur=3.0)
@@ -304,9 +304,9 @@ class RobotConfig(_Model):
     @model_validator(mode="after")
     def _signs(self):
         if self.sigma_e.coxa <= 0 or self.sigma_e.femur <= 0:
-            raise ValueError("sigma_e must be positive (extension), SPEC 1")
+            raise ValueError("sigma_e must be positive (extension), protocol §1")
         if self.sigma_f.coxa >= 0 or self.sigma_f.femur >= 0:
-            raise ValueError("sigma_f must be negative (flexion), SPEC 1")
+            raise ValueError("sigma_f must be negative (flexion), protocol §1")
         if not all(-180 <= a <= 180 for a in (self.p_rest.coxa, self.p_rest.femur)):
             raise ValueError("p_rest must be joint angles in -180..180 degrees")
         return self
@@ -355,12 +355,12 @@ KINDS: dict[str, type[_Model]] = {
 
 
 def joint_names() -> list[str]:
-    """Joint order everywhere (SPEC 1): coxa(1..6), femur(1..6)."""
+    """Joint order everywhere (protocol §1): coxa(1..6), femur(1..6)."""
     return [f"{kind}({k})" for kind in JOINT_KINDS for k in LEGS]
 
 
 def sensor_names() -> list[str]:
-    """Sensor order everywhere (SPEC 1): touch(1..6), desc(1..6), back(1..6)."""
+    """Sensor order everywhere (protocol §1): touch(1..6), desc(1..6), back(1..6)."""
     return [f"{kind}({k})" for kind in SENSOR_KINDS for k in LEGS]
 
 

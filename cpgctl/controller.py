@@ -1,4 +1,4 @@
-"""The four-layer trainable phase controller (Sec. IV-A, Fig. 1a; eq. 1-3, 4-6; SPEC 4).
+"""The four-layer trainable phase controller (Sec. IV-A, Fig. 1a; eq. 1-3, 4-6; protocol §4).
 
 Layers: sensory CPG (18) -> sensory RBF (18 x 12) -> motor CPG (12) -> motor RBF (12 e + 12 f),
 then the phase control modulation into commanded joint angles p (degrees). The architecture
@@ -63,7 +63,7 @@ class ControllerState:
 @dataclass
 class StepRecord:
     """Values of one step t of every member (B, ...), all computed from the states at the start of step
-    t (SPEC 4). Views of the controller's record buffer: valid until its next step."""
+    t (protocol §4). Views of the controller's record buffer: valid until its next step."""
 
     x: np.ndarray  # (B, 18) sensors
     y_sens: np.ndarray  # (B, 18, 4)
@@ -124,7 +124,7 @@ def layer_coupling(net: NetworkConfig) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 class PhaseController:
-    """Holds the state of B members and applies one network step of SPEC 4 (steps 2-4) to all.
+    """Holds the state of B members and applies one network step of protocol §4 (steps 2-4) to all.
 
     ``PhaseController(net, w, modulation, state)`` is one member (B = 1); :meth:`stack` joins members.
     The state lives in three arrays, y (B, 30, 4) (18 sensory then 12 motor CPGs), m (B, 240, 4) (the
@@ -194,7 +194,7 @@ class PhaseController:
         return self.state.member(b).copy()
 
     def activate(self, x: np.ndarray) -> StepRecord:
-        """SPEC 4 steps 2-3 from sensors x (B, 18): every activation, the phase control and the velocity
+        """protocol §4 steps 2-3 from sensors x (B, 18): every activation, the phase control and the velocity
         at the current state, into ``record`` (the state is not changed)."""
         rec, mod = self.record, self.modulation
         self._x[...] = x
@@ -214,7 +214,7 @@ class PhaseController:
         return rec
 
     def advance(self, d_e: np.ndarray, d_f: np.ndarray, eta: np.ndarray) -> None:
-        """SPEC 4 step 4: one explicit Euler step dt of every state with the values of :meth:`activate`.
+        """protocol §4 step 4: one explicit Euler step dt of every state with the values of :meth:`activate`.
 
         d_e, d_f: (B, 12) targets; eta: (B,) learning rates (0 freezes a member's weights).
         """
@@ -229,7 +229,7 @@ class PhaseController:
         self.p += self.modulation.gain * self.record.nu
 
     def step(self, x: np.ndarray, d_e: np.ndarray, d_f: np.ndarray, eta) -> StepRecord:
-        """SPEC 4 steps 2-4 from sensors x (B, 18) and targets d^e, d^f (B, 12); eta (B,) or a float.
+        """protocol §4 steps 2-4 from sensors x (B, 18) and targets d^e, d^f (B, 12); eta (B,) or a float.
 
         Returns the values of this step (before the update), views valid until the next step.
         """

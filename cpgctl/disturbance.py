@@ -14,7 +14,7 @@ _TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift w
 
 
 class ScenarioDisturbance:
-    """SPEC 7 as a loop ``Disturbance``: forced joints replay ``p_target``, cut sensors read 0.
+    """protocol §7 as a loop ``Disturbance``: forced joints replay ``p_target``, cut sensors read 0.
 
     p_target: (T, 12) commanded angles, row t = p^ref(t - Delta [t >= t_shift]); after the
     controller step t, p[t+1] of the forced joints is set to row t+1 (the last step's p[T] is

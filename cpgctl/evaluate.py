@@ -1,4 +1,4 @@
-"""Synchronisation scenarios (Sec. V-C, Fig. 8; SPEC 7) on a trained run folder.
+"""Synchronisation scenarios (Sec. V-C, Fig. 8; protocol §7) on a trained run folder.
 
 Protocol
 --------

@@ -1,7 +1,7 @@
 """The MuJoCo hexapod: the only module that touches MuJoCo physics.
 
 The model is ``cpgctl/robots/<robot.mjcf>`` (a PhantomX-class hexapod, see the comment at the top of
-``phantomx.xml``). Its joint axes carry the sign convention of SPEC 1, so angles here are the
+``phantomx.xml``). Its joint axes carry the sign convention of protocol §1, so angles here are the
 controller's angles with no sign arrays: coxa positive = retraction (foot backward), femur
 positive = descend (foot down), tibia 0 = the stance.
 
@@ -54,7 +54,7 @@ def build_spec(robot: RobotConfig) -> mujoco.MjSpec:
 
 def sense(touch: np.ndarray, femur_qvel: np.ndarray, coxa_qpos: np.ndarray, back_threshold: float,
           out: np.ndarray) -> np.ndarray:
-    """The 18 sensors (..., 18) in {0., 1.} of SPEC 1 into ``out``, from the touch sensors' contact counts
+    """The 18 sensors (..., 18) in {0., 1.} of protocol §1 into ``out``, from the touch sensors' contact counts
     (..., 6), the femur velocities (..., 6, rad/s) and the coxa angles (..., 6, rad)."""
     np.greater(touch, 0, out=out[..., 0:6])
     np.greater(femur_qvel, DESC_DEADBAND, out=out[..., 6:12])
@@ -72,7 +72,7 @@ def tilt_deg(quat: np.ndarray) -> np.ndarray:
 class Hexapod:
     """One simulated hexapod: reset, command the 12 controlled joints, step, read the 18 sensors.
 
-    Joint order (SPEC 1): coxa(1..6), femur(1..6). Sensor order: touch(1..6), desc(1..6), back(1..6).
+    Joint order (protocol §1): coxa(1..6), femur(1..6). Sensor order: touch(1..6), desc(1..6), back(1..6).
     """
 
     def __init__(self, robot: RobotConfig):
@@ -144,7 +144,7 @@ class Hexapod:
 
     # ------------------------------------------------------------------ readings
     def sensors(self) -> np.ndarray:
-        """(18,) in {0., 1.}: touch(1..6), desc(1..6), back(1..6) (SPEC 1).
+        """(18,) in {0., 1.}: touch(1..6), desc(1..6), back(1..6) (protocol §1).
 
         touch: the foot is in contact with the floor (from the last physics step's contacts);
         desc: femur angular velocity > DESC_DEADBAND (descending); back: coxa angle > p_rest.coxa (behind rest).

@@ -1,4 +1,4 @@
-"""The closed loop over time (SPEC 4) of B runs at once, shared by training and the synchronisation scenarios.
+"""The closed loop over time (protocol §4) of B runs at once, shared by training and the synchronisation scenarios.
 
 A thin sequencer, the same for B = 1 (a single run) and a batch: read sensors -> (disturb) ->
 controller activations -> record -> controller update -> (force) -> command -> physics. No maths
@@ -46,7 +46,7 @@ class Physics(Protocol):
 
 
 class Disturbance(Protocol):
-    """What a scenario changes in one member's loop (SPEC 7); training has none."""
+    """What a scenario changes in one member's loop (protocol §7); training has none."""
 
     def sense(self, t: int, x: np.ndarray) -> np.ndarray:
         """The sensors x[t] (18,) as the controller sees them (e.g. a sensory cut)."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 FINAL_WINDOW = 20.0
-"""Seconds at the end of a scenario over which its final pose error is averaged (SPEC 7)."""
+"""Seconds at the end of a scenario over which its final pose error is averaged (protocol §7)."""
 
 
 # --------------------------------------------------------------------------- overlap (Fig. 6)
@@ -26,7 +26,7 @@ def target_windows(d: np.ndarray) -> list[tuple[int, int]]:
 
 
 def overlap(a: np.ndarray, d: np.ndarray, time: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Target-activation overlap (SPEC 6): for every neuron and every window where its target is 1,
+    """Target-activation overlap (protocol §6): for every neuron and every window where its target is 1,
     the peak activation inside that window.
 
     a, d: (T, n) activations and their targets (neuron n trained by target column n).
@@ -192,7 +192,7 @@ def duty_factor(contact: np.ndarray, time: np.ndarray, last: float = 50.0) -> np
     return c.mean(axis=0) if len(c) else np.full(c.shape[1], np.nan)
 
 
-# --------------------------------------------------------------------------- synchronisation (SPEC 7)
+# --------------------------------------------------------------------------- synchronisation (protocol §7)
 def shift_steps(delta: float, dt: float) -> int:
     """Delta in network steps."""
     return int(round(delta / dt))

@@ -1,7 +1,7 @@
 """Phase control modulation, eq. (4)-(6): from motor RBF activations to joint commands.
 
 Joint order coxa(1..6), femur(1..6); angles in degrees (the calibrated reading of the paper's
-units, SPEC 5): p[t+1] = p[t] + G * nu[t].
+units, protocol §5): p[t+1] = p[t] + G * nu[t].
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ from cpgctl.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
 ARCHITECTURES = ("proposed", *(a for a in config.ARCHITECTURES if a != "proposed"))  # the report lists it first
-SCENARIOS = list(SCENARIO_KINDS)  # the paper's protocol (SPEC 7), 150 s
+SCENARIOS = list(SCENARIO_KINDS)  # the paper's protocol (protocol §7), 150 s
 #: Beyond the paper: the same scenarios over 600 s, with the front legs lagging (-long) or leading (-lead).
 EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
 ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all
@@ -342,7 +342,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
              "Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots, reproduced on the MuJoCo "
              "hexapod. Every number below is read from the logs in this folder.", "",
              f"Seeds: {seeds} (0..{seeds - 1}). Wall time of this reproduction: {wall / 60:.1f} min.", "",
-             "## The paper's claims (SPEC protocol: 150 s scenarios, Delta = T/4)", ""]
+             "## The paper's claims (the protocol of docs/protocol.md §7: 150 s scenarios, Delta = T/4)", ""]
     lines += claims_table(aggregate(per_seed), seeds)
     lines += ["", "## Beyond the paper: synchronisation over 600 s", "",
               "The same scenarios run for 600 s, with the front legs lagging by T/4 (`-long`, as the paper's "

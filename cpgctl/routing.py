@@ -1,4 +1,4 @@
-"""Sensor-to-motor routing of the sensory RBF layer (eq. 2; Sec. V-C, Fig. 7; SPEC 3).
+"""Sensor-to-motor routing of the sensory RBF layer (eq. 2; Sec. V-C, Fig. 7; protocol §3).
 
 An architecture is only its routing matrix W (M = 18 sensors x N = 12 motor CPGs):
 c_j = sum_i W[i, j] * a^sens_{i,j}.

@@ -1,7 +1,7 @@
 """The log schema: which series a run log holds, with their row shapes, dtypes and units, at each log level.
 
 A step series has one row per network step t, a state logged as it was at the start of step t
-(SPEC 4); the weight series have one row every ``log_every`` steps and one after the final update.
+(protocol §4); the weight series have one row every ``log_every`` steps and one after the final update.
 
 Log levels (``--log``):
 

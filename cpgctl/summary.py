@@ -10,7 +10,7 @@ import numpy as np
 
 from cpgctl import metrics
 
-#: Final overlap bounds of the paper (Sec. V-B, SPEC 6).
+#: Final overlap bounds of the paper (Sec. V-B, protocol §6).
 PAPER_OVERLAP = {"sensory": (0.917, 0.999), "extensor": (0.995, 0.999), "flexor": (0.995, 0.999)}
 TRIPOD_GROUPS = ([0, 5, 2], [1, 4, 3])  # legs {1,6,3} and {2,5,4}, 0-based
 
@@ -27,7 +27,7 @@ def sensory_targets(d_e: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Overlap:
-    """(min, max) of the final overlap peaks of one kind of neuron (SPEC 6)."""
+    """(min, max) of the final overlap peaks of one kind of neuron (protocol §6)."""
 
     min: float
     max: float

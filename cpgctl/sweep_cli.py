@@ -1,6 +1,6 @@
 """``cpgctl sweep run SWEEP.yaml`` and ``cpgctl sweep report DIR`` (added to the CLI by ``cli.py``).
 
-Thin as the rest of the CLI (STYLE 14): a user mistake is one line on stderr and exit 2; Ctrl-C
+Thin as the rest of the CLI: a user mistake is one line on stderr and exit 2; Ctrl-C
 or SIGTERM stops the sweep cleanly (exit 130) with its table written; a sweep in which some point
 failed (an error, not a divergence) exits 1 after writing the table.
 """

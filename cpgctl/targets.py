@@ -1,4 +1,4 @@
-"""Target phase control patterns d^e(t), d^f(t) of a gait (Fig. 1b, Fig. 3; SPEC 2).
+"""Target phase control patterns d^e(t), d^f(t) of a gait (Fig. 1b, Fig. 3; protocol §2).
 
 Each joint and direction has one event per cycle: a window [start, end) of cycle fractions
 (mod 1) in which its target is 1. Arrays follow the joint order coxa(1..6), femur(1..6).
@@ -25,7 +25,7 @@ class Events:
 
 
 def gait_events(gait: GaitConfig) -> Events:
-    """Events of SPEC 2 from the gait's swing windows, then the gait's own overrides."""
+    """Events of protocol §2 from the gait's swing windows, then the gait's own overrides."""
     w = gait.swing_duration
     start = {("e", j): 0.0 for j in range(12)} | {("f", j): 0.0 for j in range(12)}
     end = dict(start)

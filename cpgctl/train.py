@@ -1,4 +1,4 @@
-"""Closed-loop training (Sec. V-B, SPEC 6): the controller drives the robot from the first step and
+"""Closed-loop training (Sec. V-B, protocol §6): the controller drives the robot from the first step and
 learns for the whole run; everything is logged to ``<run folder>/train.h5``.
 
 The run holds its folder's lock from before the first write to the end; the log is written as

@@ -1,7 +1,7 @@
 """Search for a network config for which the synchronisation claims of Fig. 8 hold (issue 12, item 5).
 
 For each network config, seed and architecture: a 400 s tripod training (``cpgctl.train.train``),
-then the 150 s phase-shift and sensory-cut scenarios of SPEC 7 (t_shift 44.6 s) for three shifts of
+then the 150 s phase-shift and sensory-cut scenarios of protocol §7 (t_shift 44.6 s) for three shifts of
 the front legs: lag T/4 (Delta 0.5575 s), lag T/8 (0.27875 s), lead T/4 (Delta = 3T/4 = 1.6725 s).
 One JSON line per scenario run is appended to ``OUT/rows.jsonl`` as soon as it is done (partial
 results survive); scenario logs are deleted after their numbers are read unless ``--keep-logs``.

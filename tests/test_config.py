@@ -31,11 +31,11 @@ def test_paper_values():
     assert run.gait.period == 2.23
     assert run.robot.sigma_e.coxa == 1.5 and run.robot.sigma_e.femur == 3.0
     assert run.robot.theta1 == pytest.approx(1 / 150)
-    assert run.robot.sigma_f.coxa == -1.5 and run.robot.sigma_f.femur == -3.0  # sigma_f = -sigma_e (SPEC 1)
+    assert run.robot.sigma_f.coxa == -1.5 and run.robot.sigma_f.femur == -3.0  # sigma_f = -sigma_e (protocol §1)
 
 
 def test_robot_defaults_are_the_shipped_calibration():
-    """The model's defaults and configs/robot/phantomx.yaml agree (the calibration of SPEC 5)."""
+    """The model's defaults and configs/robot/phantomx.yaml agree (the calibration of protocol §5)."""
     from cpgctl.config import RobotConfig
 
     assert load("robot", "phantomx") == RobotConfig()

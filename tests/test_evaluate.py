@@ -1,4 +1,4 @@
-"""Synchronisation scenarios (SPEC 7): protocol, logs, reuse of the reference, CLI errors."""
+"""Synchronisation scenarios (protocol §7): protocol, logs, reuse of the reference, CLI errors."""
 
 import re
 
@@ -72,7 +72,7 @@ def test_phase_shift_log_and_error(phase_shift, run_dir):
     assert err.shape == (n,) and arrays["evaluation/p_ref_shifted"].shape == (n, 12)
     assert np.abs(err[:N0]).max() < 1e-6  # ~0 before t_shift by construction
     assert err[N0:].max() > 1.0  # the shift is visible to the controlled legs
-    # evaluation/error is the SPEC 7 pose error against the reference Delta = 0.5575 s = 56 rows earlier
+    # evaluation/error is the protocol §7 pose error against the reference Delta = 0.5575 s = 56 rows earlier
     ref, _ = read(run_dir / REFERENCE_LOG, ["control/p"])
     shifted = ref["control/p"][:n].copy()
     shifted[N0:] = ref["control/p"][N0 - 56 : n - 56]

@@ -1,4 +1,4 @@
-"""The paper's figures from logs (STYLE 10): every plot function, draw() on synthetic logs of the
+"""The paper's figures from logs: every plot function, draw() on synthetic logs of the
 log schema, the errors a user sees, and one short real training + scenario run."""
 
 import json
@@ -180,7 +180,7 @@ def test_model_geometry_follows_the_leg_numbering(mjcf):
 
     feet = model_geometry(mujoco.MjModel.from_xml_string(mjcf), (0.0, 40.0), 0.0)["legs"][:, 3]
     x, y = feet[:, 0], feet[:, 1]
-    # SPEC 1: 1 FL, 2 FR, 3 HL, 4 HR, 5 ML, 6 MR (x forward, y left)
+    # protocol §1: 1 FL, 2 FR, 3 HL, 4 HR, 5 ML, 6 MR (x forward, y left)
     assert x[0] > 0 and y[0] > 0 and x[1] > 0 and y[1] < 0
     assert x[2] < 0 and y[2] > 0 and x[3] < 0 and y[3] < 0
     assert abs(x[4]) < 0.05 < y[4] and abs(x[5]) < 0.05 < -y[5]

@@ -1,4 +1,4 @@
-"""The MuJoCo hexapod: the model, the standing pose, the SPEC 1 sign convention and sensors."""
+"""The MuJoCo hexapod: the model, the standing pose, the protocol §1 sign convention and sensors."""
 
 import mujoco
 import numpy as np
@@ -156,7 +156,7 @@ def test_sign_convention_kinematics(model_pose):
     # tibia 0 at the stance: the tibia points down (foot below the knee) and outward
     for k in LEGS:
         assert rest[k, 2] < h.data.xpos[h.model.geom_bodyid[h.foot_geoms[k]], 2] - 0.05
-    # left legs on the left, right legs on the right, front ahead of hind (SPEC 1 numbering)
+    # left legs on the left, right legs on the right, front ahead of hind (protocol §1 numbering)
     assert (rest[[0, 2, 4], 1] > 0.1).all() and (rest[[1, 3, 5], 1] < -0.1).all()
     assert rest[0, 0] > rest[4, 0] > rest[2, 0] and rest[1, 0] > rest[5, 0] > rest[3, 0]
 

@@ -1,4 +1,4 @@
-"""The closed loop in isolation (SPEC 4), with a fake robot, a recording controller, drive and log
+"""The closed loop in isolation (protocol §4), with a fake robot, a recording controller, drive and log
 (the way dm_control's control_test.py mocks Physics and Task): the step order, what is logged at
 step t, the disturbance hooks, divergence, and members that stop on their own."""
 

@@ -1,4 +1,4 @@
-"""Every metric of the report pinned by cases worked out on paper (STYLE 16).
+"""Every metric of the report pinned by cases worked out on paper.
 
 Each array here is short and hand-made; the expected number is written as its arithmetic, so that
 an off-by-one, a missing wrap, a factor of 2 or a 1 % scale error in a metric fails one test.

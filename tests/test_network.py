@@ -1,4 +1,4 @@
-"""Routing (eq. 2, Fig. 7), gait targets (Fig. 3) and one controller step (SPEC 4)."""
+"""Routing (eq. 2, Fig. 7), gait targets (Fig. 3) and one controller step (protocol §4)."""
 
 import numpy as np
 import pytest
@@ -63,7 +63,7 @@ def test_tripod_groups_in_antiphase():
     assert (on[2] - on[1]) % 1 == pytest.approx(0.5)
     t = np.arange(223) * 0.01
     d_e, d_f = targets(gait_events(load("gait", "tripod")), t)
-    for j in range(12):  # every event lasts 1/6 of the cycle (SPEC 2)
+    for j in range(12):  # every event lasts 1/6 of the cycle (protocol §2)
         assert d_e[:, j].sum() == pytest.approx(223 / 6, abs=1.5)
         assert d_f[:, j].sum() == pytest.approx(223 / 6, abs=1.5)
     # groups share targets exactly, and the two groups are shifted by half a cycle
@@ -123,7 +123,7 @@ def test_gait_event_override(tmp_path):
 
 
 def reference_step(ctrl, x, d_e, d_f, eta):
-    """A plain per-neuron loop of SPEC 4 steps 2-4, written independently of the vectorised code."""
+    """A plain per-neuron loop of protocol §4 steps 2-4, written independently of the vectorised code."""
     s, net, dt, w = ctrl.state.member(0), ctrl.net, ctrl.net.dt, ctrl.w[0]
     mod = Modulation.from_robot(load("robot", "phantomx"))
     a_sens = np.zeros((18, 12))

@@ -1,4 +1,4 @@
-"""Closed-loop training on the MuJoCo hexapod (SPEC 4, 6): the log, determinism, interruption."""
+"""Closed-loop training on the MuJoCo hexapod (protocol §4, 6): the log, determinism, interruption."""
 
 import json
 import os

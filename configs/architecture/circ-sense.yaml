@@ -1,4 +1,4 @@
-# Circ-sense (Sec. V-C, Fig. 7, SPEC 3): coxa(k) takes back(s(k)), femur(k) takes touch(s(k)),
+# Circ-sense (Sec. V-C, Fig. 7, protocol §3): coxa(k) takes back(s(k)), femur(k) takes touch(s(k)),
 # s(k) the neighbouring leg around the body ring FL, FR, MR, HR, HL, ML taken backwards.
 name: circ-sense
 routing: single

@@ -1,4 +1,4 @@
-# Caterpillar gait (Fig. 3b, SPEC 2): one contralateral pair swings at a time: {3,4}, {1,2}, {5,6}.
+# Caterpillar gait (Fig. 3b, protocol §2): one contralateral pair swings at a time: {3,4}, {1,2}, {5,6}.
 name: caterpillar
 period: 2.23
 swing_duration: 0.3333333333333333

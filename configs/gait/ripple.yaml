@@ -1,4 +1,4 @@
-# Ripple gait (Fig. 3c, SPEC 2): one leg swings at a time in the order 3, 2, 6, 4, 1, 5.
+# Ripple gait (Fig. 3c, protocol §2): one leg swings at a time in the order 3, 2, 6, 4, 1, 5.
 name: ripple
 period: 2.23
 swing_duration: 0.16666666666666666

@@ -1,4 +1,4 @@
-# Tripod gait (Fig. 3a, SPEC 2): groups {1,6,3} and {2,5,4} alternate between stance and swing.
+# Tripod gait (Fig. 3a, protocol §2): groups {1,6,3} and {2,5,4} alternate between stance and swing.
 name: tripod
 period: 2.23          # T, seconds (Sec. V-B)
 swing_duration: 0.5   # w, fraction of the cycle

@@ -1,4 +1,4 @@
-# Phase shift (Sec. V-C, SPEC 7): front legs replay the reference, shifted by delta from t_shift on.
+# Phase shift (Sec. V-C, protocol §7): front legs replay the reference, shifted by delta from t_shift on.
 name: phase-shift
 kind: phase-shift
 duration: 150.0          # seconds

@@ -1,4 +1,4 @@
-# Sensory cut (Sec. V-C, SPEC 7): the phase shift, and leg 6's sensors read 0 from t_shift on.
+# Sensory cut (Sec. V-C, protocol §7): the phase shift, and leg 6's sensors read 0 from t_shift on.
 name: sensory-cut
 kind: sensory-cut
 duration: 150.0

@@ -1,6 +1,6 @@
 # A small study (README, "Parameter sweeps"): does the threshold lambda1 of eq. 10 decide which
-# architecture re-synchronises (SPEC 10)? 2 values of lambda1 x 3 architectures x 2 seeds: 12 trainings
-# of 400 s (the paper's), each evaluated in both 150 s scenarios of SPEC 7 (24 rows in the table).
+# architecture re-synchronises (protocol §10)? 2 values of lambda1 x 3 architectures x 2 seeds: 12 trainings
+# of 400 s (the paper's), each evaluated in both 150 s scenarios of protocol §7 (24 rows in the table).
 #   cpgctl sweep run example            # -> results/sweep/example/results.parquet
 #   cpgctl sweep report results/sweep/example
 name: example

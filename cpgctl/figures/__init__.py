@@ -1,4 +1,4 @@
-"""The paper's figures, drawn from run logs alone (STYLE 10: nothing here simulates).
+"""The paper's figures, drawn from run logs alone (nothing here simulates).
 
 One module per figure; each has ``plot_*(ax, arrays...)`` functions that draw on an Axes and a
 ``figure_N(dirs) -> Figure`` builder that reads the logs it needs (only the datasets and row

@@ -1,7 +1,7 @@
 """What every figure module shares: finding the logs in run folders, reading slices of them,
 the paper's colours, panel letters, and saving a figure with its caption.
 
-Figures come from logs alone (STYLE 10): nothing here simulates. A 400 s training log holds
+Figures come from logs alone: nothing here simulates. A 400 s training log holds
 40 000 rows per series, so readers take only the datasets and row ranges a figure needs.
 """
 

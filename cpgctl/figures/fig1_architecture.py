@@ -1,4 +1,4 @@
-"""Fig. 1: the four-layer controller (Sec. IV-A) and the target pattern of one joint pair (SPEC 2).
+"""Fig. 1: the four-layer controller (Sec. IV-A) and the target pattern of one joint pair (protocol §2).
 
 (a) is drawn from the code itself: the layer sizes of the controller state (M sensory CPGs,
 M x N sensory RBF neurons, N motor CPGs, 2N motor RBF neurons, D = 4 Matsuoka states) and the
@@ -158,6 +158,6 @@ def figure_1(dirs=None, architecture: str = "proposed", gait: str = "tripod"):
         f"D = {D} dimensional vector connections (the Matsuoka state u1, u2, v1, v2). Sensory RBF neuron (i, j) "
         f"is trained by d^e_j, motor RBF neurons by d^e_j and d^f_j (eq. 1). The highlighted part (blue), the "
         f"motor CPG and motor RBF neurons of {joints[0]}, is trained by the targets in the top row of (b). (b) The target pattern of {joints[0]} and {joints[1]} over "
-        f"one {g.period} s cycle of the {g.name} gait (SPEC 2 events): extensor d^e (blue) and flexor d^f "
+        f"one {g.period} s cycle of the {g.name} gait (protocol §2 events): extensor d^e (blue) and flexor d^f "
         f"(green) pulses; grey: the swing window of leg 1."
     ))

@@ -200,7 +200,7 @@ def figure_2(dirs):
         f"{robot['tibia_stance']:g}°), drawn from the model's body and joint positions after mj_forward, with "
         f"its leg numbering ({legs}). (b) Leg {leg} in its vertical plane with the controlled joints coxa({leg}) "
         f"(body-coxa, red) and femur({leg}) (coxa-femur, blue) and the servo-held tibia (grey); signs as in "
-        f"SPEC 1. "
+        f"protocol §1. "
     )
     if source:
         img, t = frame_image(source)

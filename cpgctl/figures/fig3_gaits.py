@@ -1,4 +1,4 @@
-"""Fig. 3: the target gait patterns (tripod, caterpillar, ripple) of SPEC 2, one cycle each.
+"""Fig. 3: the target gait patterns (tripod, caterpillar, ripple) of protocol §2, one cycle each.
 
 Blue rectangles: extensor events d^e = 1; green: flexor events d^f = 1. Rows are the joint order
 of the code, coxa(1..6) then femur(1..6); the events come from ``targets.gait_events`` (the
@@ -69,7 +69,7 @@ def figure_3(dirs=None, gaits: tuple[str, ...] = GAITS):
     fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, frameon=False)
     return set_caption(fig, (
         "Fig. 3. The target gait patterns over one cycle (T = 2.23 s). The blue and green rectangles mark "
-        "extensor d^e = 1 and flexor d^f = 1 events, respectively (SPEC 2: in the swing window of leg k, "
+        "extensor d^e = 1 and flexor d^f = 1 events, respectively (protocol §2: in the swing window of leg k, "
         "femur(k) lifts, coxa(k) protracts, femur(k) descends, each for a third of the swing; coxa(k) "
         "retracts in the middle third of the stance). " + "; ".join(texts) + "."
     ))

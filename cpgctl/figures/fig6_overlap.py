@@ -1,4 +1,4 @@
-"""Fig. 6: target-activation overlap over the training (SPEC 6, ``metrics.overlap``).
+"""Fig. 6: target-activation overlap over the training (protocol §6, ``metrics.overlap``).
 
 For every RBF neuron and every window in which its target is 1, the peak activation inside the
 window, plotted at the window's start time: sensory (18 x 12 neurons, target d^e_j), extensor

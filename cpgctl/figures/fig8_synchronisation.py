@@ -1,4 +1,4 @@
-"""Fig. 8: synchronisation of the three architectures (Sec. V-C, SPEC 7).
+"""Fig. 8: synchronisation of the three architectures (Sec. V-C, protocol §7).
 
 (a-c) Pose evolution in the phase-shift scenario of self-sense, circ-sense and the proposed
 architecture: the commanded angle p of the forced front-left coxa(1) (black) and of the

@@ -37,7 +37,7 @@ def model_from_attrs(attrs: dict) -> mujoco.MjModel:
 
 
 class Poser:
-    """Writes a logged pose into qpos; joint and body names resolved once (STYLE 6)."""
+    """Writes a logged pose into qpos; joint and body names resolved once."""
 
     def __init__(self, model: mujoco.MjModel):
         self.model = model

@@ -1,6 +1,6 @@
 <!--
   PhantomX-class hexapod (cpgctl). Units: metres, kilograms, degrees (compiler angle="degree").
-  x forward, y left, z up. Legs (SPEC 1): 1 front left, 2 front right, 3 hind left, 4 hind right,
+  x forward, y left, z up. Legs (protocol §1): 1 front left, 2 front right, 3 hind left, 4 hind right,
   5 middle left, 6 middle right. Names: joints / actuators coxaK, femurK, tibiaK; geoms footK.
 
   Sign convention is in the joint axes (no sign arrays needed anywhere):
