@@ -426,44 +426,78 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
                log: str = "full") -> dict:
     """Evaluate one point's scenarios on its trained run folder; never raises.
 
-    ``previous`` is the point before it on the same folder (only an ordering); returns
+    The scenarios whose logs are not kept run as one batch (``evaluate_many``: one loop, their
+    physics stepped together, each log bit-identical to the scenario run alone); if the batch
+    cannot be made or fails, they run one by one so that each failure is attributed to its
+    scenario. ``previous`` is the point before it on the same folder (only an ordering); returns
     {"train": trained, "scenarios": [one result mapping per scenario]}."""
-    from cpgctl.evaluate import evaluate
-    from cpgctl.runfolder import TRAIN, log_path, write_text
+    from cpgctl.runfolder import TRAIN, log_path
 
     del previous
-    out = []
     check = StopCheck(stop)
-    for item in scenarios:
-        sc = ScenarioConfig.model_validate(item)
-        start = time.perf_counter()
-        row = dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
-                   host=socket.gethostname())
-        if trained["status"] == "complete":
-            try:
-                kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")))
-                if kept is not None:
-                    times = _times(Path(folder)).get(sc.name, {})
-                    row.update(status=kept["status"], summary=kept, wall_time=times.get("wall_time"),
-                               host=times.get("host"))
-                else:
-                    check()
-                    spec = Path(folder) / "scenarios" / f"{sc.name}.yaml"
-                    spec.parent.mkdir(exist_ok=True)
-                    write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
-                    result = evaluate(Path(folder), sc.kind, scenario=spec, force=True,
-                                      progress_factory=check.factory, log=log)
-                    row.update(status=result.status, summary=_summary(result.path),
-                               wall_time=time.perf_counter() - start)
-                    _record_time(Path(folder), sc.name, row["wall_time"])
-                row["reason"] = None if row["status"] == "complete" else \
-                    f"{sc.name} {row['status']} after {row['summary'].get('duration', float('nan')):.4g} s"
-            except Stopped:
-                row.update(status="interrupted", reason="sweep stopped", wall_time=time.perf_counter() - start)
-            except Exception as err:
-                row.update(status="failed", reason=f"{sc.name}: {_reason(err)}", wall_time=time.perf_counter() - start)
-        out.append(row)
-    return {"train": trained, "scenarios": out}
+    configs = [ScenarioConfig.model_validate(item) for item in scenarios]
+    rows = [dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
+                 host=socket.gethostname()) for _ in configs]
+    if trained["status"] != "complete":
+        return {"train": trained, "scenarios": rows}
+    pending = []
+    for sc, row in zip(configs, rows):
+        try:
+            kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")))
+        except Exception as err:
+            row.update(status="failed", reason=f"{sc.name}: {_reason(err)}")
+            continue
+        if kept is None:
+            pending.append((sc, row))
+        else:
+            times = _times(Path(folder)).get(sc.name, {})
+            row.update(status=kept["status"], summary=kept, wall_time=times.get("wall_time"), host=times.get("host"),
+                       reason=_scenario_reason(sc, kept))
+    if len(pending) > 1:
+        try:
+            _evaluate_rows(pending, folder, check, log)
+            pending = []
+        except Stopped:
+            for sc, row in pending:
+                row.update(status="interrupted", reason="sweep stopped")
+            pending = []
+        except Exception:  # noqa: BLE001 - each scenario is tried alone below, which names its own failure
+            pass
+    for sc, row in pending:
+        try:
+            _evaluate_rows([(sc, row)], folder, check, log)
+        except Stopped:
+            row.update(status="interrupted", reason="sweep stopped")
+        except Exception as err:  # noqa: BLE001 - recorded as the scenario's reason
+            row.update(status="failed", reason=f"{sc.name}: {_reason(err)}")
+    return {"train": trained, "scenarios": rows}
+
+
+def _scenario_reason(sc: ScenarioConfig, summary: dict) -> str | None:
+    status = summary.get("status", "complete")
+    return None if status == "complete" else f"{sc.name} {status} after {summary.get('duration', float('nan')):.4g} s"
+
+
+def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: "StopCheck", log: str) -> None:
+    """Run the scenarios of ``items`` on ``folder`` as one batch and fill their rows (status, summary,
+    wall time: the batch's, shared by its members)."""
+    from cpgctl.evaluate import evaluate_many
+    from cpgctl.runfolder import write_text
+
+    check()
+    start = time.perf_counter()
+    specs = []
+    for sc, _ in items:
+        spec = Path(folder) / "scenarios" / f"{sc.name}.yaml"
+        spec.parent.mkdir(exist_ok=True)
+        write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
+        specs.append(sc)
+    results = evaluate_many(Path(folder), specs, force=True, progress_factory=check.factory, log=log, nthread=1)
+    wall = time.perf_counter() - start
+    for (sc, row), result in zip(items, results):
+        summary = _summary(result.path)
+        row.update(status=result.status, summary=summary, wall_time=wall, reason=_scenario_reason(sc, summary))
+        _record_time(Path(folder), sc.name, wall)
 
 
 # --------------------------------------------------------------------------- the table
