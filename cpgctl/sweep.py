@@ -422,18 +422,15 @@ def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str) -
     return json.loads(attrs["summary"]) if same else None
 
 
-def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any, stop: str | None,
-               log: str = "full") -> dict:
+def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full") -> dict:
     """Evaluate one point's scenarios on its trained run folder; never raises.
 
     The scenarios whose logs are not kept run as one batch (``evaluate_many``: one loop, their
     physics stepped together, each log bit-identical to the scenario run alone); if the batch
     cannot be made or fails, they run one by one so that each failure is attributed to its
-    scenario. ``previous`` is the point before it on the same folder (only an ordering); returns
-    {"train": trained, "scenarios": [one result mapping per scenario]}."""
+    scenario. Returns {"train": trained, "scenarios": [one result mapping per scenario]}."""
     from cpgctl.runfolder import TRAIN, log_path
 
-    del previous
     check = StopCheck(stop)
     configs = [ScenarioConfig.model_validate(item) for item in scenarios]
     rows = [dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
@@ -471,6 +468,15 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, previous: Any,
         except Exception as err:  # noqa: BLE001 - recorded as the scenario's reason
             row.update(status="failed", reason=f"{sc.name}: {_reason(err)}")
     return {"train": trained, "scenarios": rows}
+
+
+def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full") -> list[dict]:
+    """Every point of one run folder (one training) in one task: their scenarios, each once, as one
+    batch (``point_task``); returns one ``point_task`` result per point, in order; never raises."""
+    unique = {item["name"]: item for scenarios in points for item in scenarios}
+    done = point_task(list(unique.values()), folder, trained, stop, log)
+    row = dict(zip(unique, done["scenarios"]))
+    return [{"train": trained, "scenarios": [dict(row[item["name"]]) for item in scenarios]} for scenarios in points]
 
 
 def _scenario_reason(sc: ScenarioConfig, summary: dict) -> str | None:
@@ -638,29 +644,29 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
         write_text(out / "sweep.yaml", sweep.source.read_text())
         if scheduler is not None and not client.scheduler_info().get("workers"):
             say(f"sweep: no workers on {scheduler} yet; the points wait for one (dask worker {scheduler})")
-        trains, last = {}, {}
+        trains, groups = {}, {}
         for p in sweep.points:
-            folder = str(runs / p.folder)
             if p.folder not in trains:
-                trains[p.folder] = client.submit(train_task, p.run.to_json(), folder, stop, log,
+                trains[p.folder] = client.submit(train_task, p.run.to_json(), str(runs / p.folder), stop, log,
                                                  key=f"train-{p.folder}-{stop[-8:]}", pure=False)
-            payload = [sc.model_dump(mode="json") for _, sc in p.scenarios]
-            fut = client.submit(point_task, payload, folder, trains[p.folder], last.get(p.folder), stop, log,
-                                key=f"point-{p.index}-{stop[-8:]}", pure=False)
-            last[p.folder] = fut
-            futures[fut] = p
+            groups.setdefault(p.folder, []).append(p)
+        for name, group in groups.items():  # the points of one training: one task, their scenarios one batch
+            payload = [[sc.model_dump(mode="json") for _, sc in p.scenarios] for p in group]
+            fut = client.submit(folder_task, payload, str(runs / name), trains[name], stop, log,
+                                key=f"points-{name}-{stop[-8:]}", pure=False)
+            futures[fut] = group
         written, trained = 0.0, 0
         for fut in as_completed([*trains.values(), *futures]):
             if fut not in futures:  # a training: shown beside the points, which wait for their scenarios
                 trained += 1
                 bar.set_postfix_str(f"{trained}/{len(trains)} trainings done")
                 continue
-            p = futures[fut]
-            rows[p.index] = _collect(p, fut)
-            bad = [r for r in rows[p.index] if r["status"] != "complete"]
-            if bad:
-                say(f"point {p.index} ({p.describe()}): {bad[0]['status']}: {bad[0]['reason']}")
-            bar.update(1)
+            for p, point_rows_ in zip(futures[fut], _collect(futures[fut], fut)):
+                rows[p.index] = point_rows_
+                bad = [r for r in point_rows_ if r["status"] != "complete"]
+                if bad:
+                    say(f"point {p.index} ({p.describe()}): {bad[0]['status']}: {bad[0]['reason']}")
+                bar.update(1)
             if time.monotonic() - written > 2.0:
                 write_table([r for rs in rows.values() for r in rs], out)
                 written = time.monotonic()
@@ -668,12 +674,14 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     except KeyboardInterrupt:
         say("sweep: stopping; running points close their logs as interrupted")
         Event(stop, client=client).set()
-        pending = [f for f, p in futures.items() if p.index not in rows]
+        pending = [f for f, group in futures.items() if any(p.index not in rows for p in group)]
         wait(pending, timeout=STOP_GRACE)
         for fut in pending:
-            p = futures[fut]
-            rows[p.index] = _collect(p, fut) if fut.status == "finished" else \
-                point_rows(p, None, "sweep stopped before this point ran", "interrupted")
+            group = futures[fut]
+            done = _collect(group, fut) if fut.status == "finished" else \
+                [point_rows(p, None, "sweep stopped before this point ran", "interrupted") for p in group]
+            for p, point_rows_ in zip(group, done):
+                rows[p.index] = point_rows_
         client.cancel(pending)
         if out.is_dir():
             write_table([r for rs in rows.values() for r in rs], out)
@@ -685,12 +693,12 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
             cluster.close()
 
 
-def _collect(point: Point, fut) -> list[dict]:
-    """A finished point future as rows; an error (a worker lost, cpgctl missing on a worker) is a failure,
-    a future cancelled by Dask (the client lost its scheduler) an interruption."""
+def _collect(points: list[Point], fut) -> list[list[dict]]:
+    """A finished future of a folder's points as their rows; an error (a worker lost, cpgctl missing on a
+    worker) is a failure, a future cancelled by Dask (the client lost its scheduler) an interruption."""
     if fut.cancelled():
-        return point_rows(point, None, "cancelled by Dask (the scheduler was lost?)", "interrupted")
+        return [point_rows(p, None, "cancelled by Dask (the scheduler was lost?)", "interrupted") for p in points]
     try:
-        return point_rows(point, fut.result())
-    except Exception as err:  # noqa: BLE001 - recorded as the point's reason
-        return point_rows(point, None, _reason(err))
+        return [point_rows(p, result) for p, result in zip(points, fut.result())]
+    except Exception as err:  # noqa: BLE001 - recorded as the points' reason
+        return [point_rows(p, None, _reason(err)) for p in points]

@@ -62,11 +62,11 @@ def test_tiny_sweep_one_row_per_point_and_scenario(tiny):
     assert np.allclose(csv["final_error"], read["final_error"])
 
 
-def test_a_points_scenarios_run_as_one_batch(tiny):
-    """Each point's two scenarios (phase shift, sensory cut) ran as one batch: one wall time for both."""
+def test_the_points_of_a_training_run_as_one_batch(tiny):
+    """The two points (shifts) of each training, two scenarios each, ran as one batch: one wall time for all four."""
     _, _, table = tiny
-    per_point = table.groupby(["run", "scenario.delta"])["wall_time"]
-    assert per_point.size().eq(2).all() and per_point.nunique().eq(1).all()
+    per_run = table.groupby("run")["wall_time"]
+    assert per_run.size().eq(4).all() and per_run.nunique().eq(1).all()
 
 
 def test_shared_training_is_trained_once(tiny):
