@@ -6,13 +6,13 @@ with status 2; an interrupted run exits with 130 after marking its log as interr
 
 from __future__ import annotations
 
-import functools
-import signal
 import sys
 from pathlib import Path
 from typing import Optional
 
 import typer
+
+from cpgctl.cli_errors import fail, one_line_errors
 
 app = typer.Typer(
     help="Train and evaluate the CPG-RBF sensory-motor phase controller on a MuJoCo hexapod "
@@ -48,33 +48,8 @@ def _root(
     """cpgctl: the CPG-RBF phase controller on a MuJoCo hexapod."""
 
 
-def fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
-
-
-def _sigterm(signum, frame):
-    raise KeyboardInterrupt
-
-
-def user_errors(func):
-    """One line and a non-zero exit for every expected mistake; never a traceback."""
-
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        from cpgctl.config import ConfigError
-        from cpgctl.log import LogError
-        from cpgctl.train import RunExists
-
-        signal.signal(signal.SIGTERM, _sigterm)
-        try:
-            return func(*args, **kwargs)
-        except (ConfigError, LogError, RunExists) as err:
-            fail(str(err))
-        except KeyboardInterrupt:
-            fail("interrupted; the log written so far is kept and marked 'interrupted'", 130)
-
-    return wrapper
+user_errors = one_line_errors("interrupted; the log written so far is kept and marked 'interrupted'")
+"""One line and a non-zero exit for every expected mistake; never a traceback."""
 
 
 def shipped_names(kind: str):

@@ -7,43 +7,25 @@ failed (an error, not a divergence) exits 1 after writing the table.
 
 from __future__ import annotations
 
-import functools
-import signal
 from pathlib import Path
 from typing import Optional
 
 import typer
 
+from cpgctl.cli_errors import fail, one_line_errors
+
 sweep_app = typer.Typer(help="Parameter studies over config values and seeds, on Dask distributed.",
                         no_args_is_help=True, rich_markup_mode=None)
 
 
-def _fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
+def _sweep_errors() -> tuple[type[BaseException], ...]:
+    from cpgctl.sweep import SweepError
+
+    return (SweepError,)
 
 
-def _sigterm(signum, frame):
-    raise KeyboardInterrupt
-
-
-def _user_errors(func):
-    @functools.wraps(func)
-    def wrapper(*args, **kwargs):
-        from cpgctl.config import ConfigError
-        from cpgctl.log import LogError
-        from cpgctl.sweep import SweepError
-
-        signal.signal(signal.SIGTERM, _sigterm)
-        try:
-            return func(*args, **kwargs)
-        except (ConfigError, LogError, SweepError) as err:
-            _fail(str(err))
-        except KeyboardInterrupt:
-            _fail("sweep interrupted; the table holds the points done, the others are marked 'interrupted' "
-                  "(run the same command again to resume)", 130)
-
-    return wrapper
+_user_errors = one_line_errors("sweep interrupted; the table holds the points done, the others are marked "
+                               "'interrupted' (run the same command again to resume)", _sweep_errors)
 
 
 @sweep_app.command("run")
@@ -64,11 +46,11 @@ def run(
     from cpgctl.sweep import check_folder, load_sweep, point_counts, run_sweep
 
     if log not in LEVELS:
-        _fail(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
+        fail(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
     if workers is not None and workers < 1:
-        _fail(f"--workers: must be >= 1, got {workers}")
+        fail(f"--workers: must be >= 1, got {workers}")
     if workers is not None and scheduler is not None:
-        _fail("--workers: sizes the local cluster only; with --scheduler the cluster's own workers run the points")
+        fail("--workers: sizes the local cluster only; with --scheduler the cluster's own workers run the points")
     spec = load_sweep(sweep)
     folder = out or Path("results/sweep") / spec.name
     check_folder(spec, folder, force)
@@ -76,9 +58,9 @@ def run(
     typer.echo(f"wrote {folder / 'results.parquet'} and results.csv: "
                + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
     if counts.get("failed"):
-        _fail(f"{counts['failed']} point(s) failed; their reason is in the table's 'reason' column", 1)
+        fail(f"{counts['failed']} point(s) failed; their reason is in the table's 'reason' column", 1)
     if counts.get("interrupted"):
-        _fail(f"{counts['interrupted']} point(s) did not finish; run the same command again to resume", 1)
+        fail(f"{counts['interrupted']} point(s) did not finish; run the same command again to resume", 1)
 
 
 @sweep_app.command("report")
@@ -93,5 +75,5 @@ def report(
     from cpgctl.sweep_report import write_report
 
     if fmt not in ("png", "pdf", "svg"):
-        _fail(f"--format: must be png, pdf or svg, got '{fmt}'")
+        fail(f"--format: must be png, pdf or svg, got '{fmt}'")
     typer.echo(f"wrote {write_report(folder, by=by or None, fmt=fmt)}")

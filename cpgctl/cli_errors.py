@@ -1,0 +1,43 @@
+"""What every command of the CLI shares: one line and a non-zero exit for an expected mistake, never a
+traceback; Ctrl-C or SIGTERM as an interruption (exit 130)."""
+
+from __future__ import annotations
+
+import functools
+import signal
+from typing import Callable
+
+import typer
+
+
+def fail(message: str, code: int = 2) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _sigterm(signum, frame):
+    raise KeyboardInterrupt
+
+
+def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseException], ...]] = tuple):
+    """A decorator for a command: the project's user errors (and those ``extra()`` names, imported
+    when the command runs) become one line and exit 2; an interruption the line ``interrupted``, exit 130."""
+
+    def decorate(func):
+        @functools.wraps(func)
+        def wrapper(*args, **kwargs):
+            from cpgctl.config import ConfigError
+            from cpgctl.log import LogError
+            from cpgctl.runfolder import RunExists
+
+            signal.signal(signal.SIGTERM, _sigterm)
+            try:
+                return func(*args, **kwargs)
+            except (ConfigError, LogError, RunExists, *extra()) as err:
+                fail(str(err))
+            except KeyboardInterrupt:
+                fail(interrupted, 130)
+
+        return wrapper
+
+    return decorate
