@@ -138,7 +138,14 @@ def resolve_scenario(kind: str, scenario: str | Path | None = None, delta: float
     overrides = {k: v for k, v in (("delta", delta), ("t_shift", t_shift), ("duration", duration)) if v is not None}
     if not overrides:
         return base
-    return validate("scenario", {**base.model_dump(), **overrides}, f"{source} with the command-line options")
+    where = f"{source} with the command-line options"
+    try:
+        return validate("scenario", {**base.model_dump(), **overrides}, where)
+    except ConfigError as err:  # a bad option is named as the user typed it: --delta, --t-shift, --duration
+        field, _, message = str(err).removeprefix(f"{where}: ").partition(": ")
+        if field in overrides:
+            raise ConfigError(f"--{field.replace('_', '-')}: {message}") from None
+        raise
 
 
 def start_state(trained: TrainedRun, modulation: Modulation) -> ControllerState:

@@ -65,7 +65,7 @@ BAD_INPUTS = [
     ("huge-duration", {}, ["train", "--duration", "1e9"], ["--duration", "100000 s"]),
     ("short-duration", {}, ["train", "--duration", "0.004"], ["--duration", "one gait period (2.23 s)", "100000 s"]),
     ("huge-seed", {}, ["train", "--seed", str(10**30)], ["--seed", "4294967295"]),
-    ("inf-delta", {}, ["evaluate", "phase-shift", "--run", "r", "--delta", "inf"], ["delta", "finite"]),
+    ("inf-delta", {}, ["evaluate", "phase-shift", "--run", "r", "--delta", "inf"], ["--delta", "finite"]),
     ("scenario-named-train", {"s.yaml": yaml.safe_dump(scenario(name="train"))},
      ["evaluate", "phase-shift", "--run", "r", "--scenario", "s.yaml"], ["s.yaml", "name", "train or reference"]),
     ("scenario-named-a-partial", {"s.yaml": yaml.safe_dump(scenario(name="Reference.interrupted"))},
