@@ -126,7 +126,9 @@ class LogWriter:
             self.file.attrs["kind"] = kind
             self.file.attrs["status"] = "running"
             self.file.attrs["cpgctl_version"] = cpgctl.__version__
-            self.file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+            # microseconds: scenario logs name their training by it (train_created), and two trainings of one
+            # folder may start within the same second
+            self.file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")
             for key, value in attrs.items():
                 self.file.attrs[key] = value
             every = every or {}
