@@ -30,6 +30,13 @@ SENSOR_KINDS = ("touch", "desc", "back")
 SCENARIO_KINDS = ("phase-shift", "sensory-cut")
 ARCHITECTURES = ("self-sense", "circ-sense", "proposed")  # the shipped ones, in the paper's order (Fig. 7, 8 a-c)
 JOINT_KINDS = ("coxa", "femur")
+
+
+def architecture_order(names) -> list[str]:
+    """Architecture names in the paper's order (``ARCHITECTURES``), any others after them alphabetically."""
+    names = set(names)
+    return [a for a in ARCHITECTURES if a in names] + sorted(names - set(ARCHITECTURES))
+
 RESERVED_NAMES = ("train", "reference")
 """Logs of a run folder that are not scenarios (train.h5, reference.h5): no scenario may be named so."""
 MAX_DURATION = 1e5

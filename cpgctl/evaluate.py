@@ -62,7 +62,7 @@ import pandas as pd
 
 from cpgctl import metrics, runfolder
 from cpgctl.config import (
-    SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
+    ARCHITECTURES, SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
 )
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
@@ -81,8 +81,6 @@ SCENARIOS = SCENARIO_KINDS
 FINAL_WINDOW = metrics.FINAL_WINDOW
 PRE_SHIFT_WINDOW = 5.0
 """Seconds before t_shift over which the pre-shift error is averaged (~0 by construction)."""
-ARCHITECTURE_ORDER = ("self-sense", "circ-sense", "proposed")
-"""Row order of the comparison table (Fig. 8 a, b, c); other names follow alphabetically."""
 
 
 ProgressFactory = Callable[[int, str], Callable[[int], None]]
@@ -514,7 +512,7 @@ def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
     table = pd.DataFrame(rows, columns=COMPARE_COLUMNS)
     if table.empty:
         return table
-    order = {name: i for i, name in enumerate(ARCHITECTURE_ORDER)}
+    order = {name: i for i, name in enumerate(ARCHITECTURES)}  # Fig. 8 a, b, c; other names follow alphabetically
     table["_s"] = table["scenario"].map({k: i for i, k in enumerate(SCENARIOS)})
     table["_a"] = table["architecture"].map(lambda a: order.get(a, len(order)))
     table = table.sort_values(["_s", "scenario_name", "_a", "architecture", "gait", "seed"]).drop(columns=["_s", "_a"])

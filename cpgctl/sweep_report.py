@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from cpgctl.config import ARCHITECTURES
+from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, save, set_caption, styled
 from cpgctl.runfolder import write_text
 from cpgctl.sweep import RESULTS, SweepError
@@ -136,10 +136,6 @@ TRAINING_METRICS = (("overlap_sensory_min", "sensory overlap min"), ("overlap_ex
                     ("overlap_flexor_min", "flexor overlap min"), ("net_speed", "net speed (m/s)"))
 
 
-def _arch_order(archs) -> list[str]:
-    return [a for a in ARCHITECTURES if a in set(archs)] + sorted(set(archs) - set(ARCHITECTURES))
-
-
 def _num(v) -> str:
     return "n/a" if v is None or (isinstance(v, float) and not np.isfinite(v)) else (
         f"{v:.4g}" if isinstance(v, float) else str(v))
@@ -197,7 +193,7 @@ def lines_figure(table: pd.DataFrame, x: str, name: str, metric: str):
     lookup = dict(zip(sorted(set(stats[x]), key=lambda v: (isinstance(v, str), v)), pos))
     for ax, sc in zip(axs, scenarios):
         part = stats[stats["scenario"] == sc]
-        for arch in _arch_order(part["architecture"]):
+        for arch in architecture_order(part["architecture"]):
             line = part[part["architecture"] == arch].set_index(x)
             px = np.array([lookup[v] for v in line.index])
             order = np.argsort(px)
@@ -243,7 +239,7 @@ def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Pa
                               for _, r in rates.iterrows()])
     lines += ["", "## Final pose error (degrees, last 20 s): mean [95 % bootstrap CI] (n)", ""]
     if len(stats):
-        archs = _arch_order(stats["architecture"])
+        archs = architecture_order(stats["architecture"])
         body = []
         for key, cell in stats.groupby(by + ["scenario"], sort=True, dropna=False):
             key = key if isinstance(key, tuple) else (key,)

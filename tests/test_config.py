@@ -169,3 +169,10 @@ def test_a_gait_period_spans_ten_network_steps(tmp_path):
     robot = write(tmp_path, {"timestep": 0.01, "substeps": 5}, "robot.yaml")
     with pytest.raises(ConfigError, match=r"gait.period: must be at least 10 network steps \(10 dt = 0.5 s\), got 0.3"):
         load_run(gait=gait, network=network, robot=robot)
+
+
+def test_architecture_order_is_the_papers_then_the_others_alphabetically():
+    from cpgctl.config import architecture_order
+
+    assert architecture_order(["proposed", "zeta", "self-sense", "alpha", "proposed"]) == \
+        ["self-sense", "proposed", "alpha", "zeta"]

@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from cpgctl import metrics
-from cpgctl.config import ARCHITECTURES, SCENARIO_KINDS, joint_names
+from cpgctl.config import SCENARIO_KINDS, architecture_order, joint_names
 from cpgctl.figures.common import (
     ARCH_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, rows_between, set_caption,
     status_note, styled,
@@ -50,10 +50,6 @@ def scenario_runs(runs: list[Run]) -> dict[str, dict[str, Run]]:
                 arch = str(r.check_scenario(kind, "8").get("architecture", r.folder.name))
                 out[kind].setdefault(arch, r)
     return out
-
-
-def _order(archs) -> list[str]:
-    return [a for a in ARCHITECTURES if a in archs] + sorted(a for a in archs if a not in ARCHITECTURES)
 
 
 def running_rms(e: np.ndarray, n: int) -> np.ndarray:
@@ -154,7 +150,7 @@ def figure_8(dirs):
     if not any(per_kind.values()):
         raise LogError("figure 8 needs scenario logs (phase-shift.h5 or sensory-cut.h5)")
     pose_kind = "phase-shift" if per_kind["phase-shift"] else "sensory-cut"
-    pose_archs = _order(per_kind[pose_kind])
+    pose_archs = architecture_order(per_kind[pose_kind])
     fig = new_figure(7.4, 5.4)
     ncol = max(3, len(pose_archs))
     gs = fig.add_gridspec(2, 2 * ncol, height_ratios=[1.0, 1.15])
@@ -185,7 +181,7 @@ def figure_8(dirs):
         ax = fig.add_subplot(gs[1, k * ncol : (k + 1) * ncol])
         letter = next(letters)
         curves, t_shift, dt = [], None, 0.01
-        for arch in _order(per_kind[kind]):
+        for arch in architecture_order(per_kind[kind]):
             run = per_kind[kind][arch]
             d = error_data(run, kind)
             t_shift, dt = d["t_shift"], float(d["attrs"].get("dt", 0.01))

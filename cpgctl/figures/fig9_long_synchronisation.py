@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from cpgctl import metrics
-from cpgctl.config import ARCHITECTURES
+from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, as_runs, check_panel_log, new_figure, panel, read, set_caption, styled
 from cpgctl.figures.fig8_synchronisation import FINAL_WINDOW, plot_error
 from cpgctl.log import LogError
@@ -47,7 +47,7 @@ def figure_9(dirs):
     parts = []
     for ax, letter, name in zip(axes.flat, "abcd", LONG_LOGS):
         curves, t_shift, delta = [], None, None
-        for arch in [a for a in ARCHITECTURES if a in found[name]] + sorted(set(found[name]) - set(ARCHITECTURES)):
+        for arch in architecture_order(found[name]):
             d = read(found[name][arch], ["time", "evaluation/error"])
             t, e, attrs = d["time"], d["evaluation/error"].astype(float), d["attrs"]
             t_shift, delta = float(attrs["t_shift"]), float(attrs["delta"])
