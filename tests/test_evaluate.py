@@ -1,5 +1,6 @@
 """Synchronisation scenarios (protocol §7): protocol, logs, reuse of the reference, CLI errors."""
 
+import json
 import re
 
 import h5py
@@ -100,8 +101,9 @@ def test_summary(phase_shift):
     assert np.isfinite(s.final_error)
     arrays, attrs = read(phase_shift.path, ["time", "evaluation/error"])
     err, time = arrays["evaluation/error"], arrays["time"]
-    assert s.recovery_time == pytest.approx(
-        metrics.recovery_time(err, time, T_SHIFT, attrs["recovery_threshold"]), nan_ok=True)
+    period = json.loads(attrs["config"])["gait"]["period"]
+    assert s.recovery_time == pytest.approx(  # recovery judged on the cycle RMS
+        metrics.cycle_recovery_time(err, time, T_SHIFT, attrs["recovery_threshold"], period), nan_ok=True)
     last = (time >= time[-1] - metrics.FINAL_WINDOW) & (np.arange(len(time)) >= N0)  # after the shift only
     assert s.final_error == pytest.approx(err[last].mean())
     lines = format_scenario_summary(s)
