@@ -199,7 +199,8 @@ class HexapodBatch:
     """B hexapods of one robot config, stepped together on ``nthread`` threads (default: one per core).
 
     Per step: :meth:`read` fills ``x`` (B, 18) sensors and ``pose`` (B, 25) = q (12), contact (6),
-    base_pos (3), quat (4) in one gather from the simulations' state rows; :meth:`command` sets the servo
+    base_pos (3), quat (4) in one gather from the simulations' state rows (``pose`` is a view of the gathered
+    rows); :meth:`command` sets the servo
     targets from commanded angles in degrees (B, 12); :meth:`step` advances the given members by one
     network step (robot.substeps physics steps). Starts at the standing pose (:meth:`Hexapod.reset`).
     """
@@ -221,14 +222,22 @@ class HexapodBatch:
         qpos, qvel = offset("qpos"), offset("qvel")
         self._qpos, self._qvel = self.sims.bind("qpos"), self.sims.bind("qvel")
         r = h._root_qadr
-        self._gather = np.concatenate([qvel + h._femur_vadr, qpos + h._coxa_qadr, qpos + h._qadr,
-                                       qpos + np.arange(r, r + 7)])  # (6 + 6 + 12 + 7,)
+        # one gather from the state rows into raw = pose (25: q, contact, base_pos, quat) | femur qvel (6) | coxa
+        # qpos (6); the contact columns gather a placeholder (column 0) that read() overwrites
+        self._gather = np.concatenate([qpos + h._qadr, np.zeros(6, dtype=np.intp), qpos + np.arange(r, r + 7),
+                                       qvel + h._femur_vadr, qpos + h._coxa_qadr])
         self._raw = np.empty((n, len(self._gather)))
+        self.pose = self._raw[:, :POSE_SIZE]
+        self._motion = self._raw[:, POSE_SIZE:]  # femur qvel, coxa qpos: the desc and back sensors' inputs
+        self._motion_threshold = np.repeat([DESC_DEADBAND, h._back_threshold], 6)  # as sense() compares them
         self.x = np.empty((n, 18))
-        self.pose = np.empty((n, POSE_SIZE))
         self.q, self.contact = self.pose[:, 0:12], self.pose[:, 12:18]
         self.base_pos, self.quat = self.pose[:, 18:21], self.pose[:, 21:25]
-        self._touch_adr, self._act = h._touch_adr, h._act
+        touch = h._touch_adr
+        step = touch[1] - touch[0] if len(touch) > 1 else 1
+        regular = step > 0 and np.array_equal(touch, touch[0] + step * np.arange(len(touch)))
+        self._touch = slice(touch[0], touch[-1] + 1, step) if regular else touch  # a view when evenly spaced
+        self._act = h._act
         self._rad = np.empty((n, 12))
         self.reset()
 
@@ -242,12 +251,11 @@ class HexapodBatch:
         self.sims.forward()
 
     def read(self) -> None:
-        """Fill ``x`` and ``pose`` from the current state (the sensors of the last physics step)."""
+        """Fill ``x`` and ``pose`` from the current state (the sensors of the last physics step): one gather
+        from the state rows and two comparisons, the values of :func:`sense`."""
         np.take(self.sims.state, self._gather, axis=1, out=self._raw)
-        self.pose[:, 0:12] = self._raw[:, 12:24]
-        self.pose[:, 18:25] = self._raw[:, 24:31]
-        sense(self._sensordata[:, self._touch_adr], self._raw[:, 0:6], self._raw[:, 6:12],
-              self.template._back_threshold, self.x)
+        np.greater(self._sensordata[:, self._touch], 0, out=self.x[:, 0:6])
+        np.greater(self._motion, self._motion_threshold, out=self.x[:, 6:18])
         self.contact[...] = self.x[:, 0:6]
 
     def command(self, p_deg: np.ndarray) -> None:

@@ -177,3 +177,28 @@ def test_retraction_pushes_body_forward(model_pose):
         h.step()
     assert h.base_pos()[0] > 0.1
     assert h.tilt() < 10 and h.is_finite()
+
+
+def test_batch_read_is_one_robot_read():
+    """HexapodBatch.read (one gather from the state rows) gives each member the sensors and pose that
+    Hexapod's own readings give for the same motion, bit for bit, in every sensor state."""
+    from cpgctl.hexapod import HexapodBatch
+
+    robot = RobotConfig()
+    batch, alone = HexapodBatch(robot, 3), [Hexapod(robot) for _ in range(3)]
+    rng = np.random.default_rng(1)
+    rest = np.degrees(alone[0].rest)
+    seen = set()
+    for t in range(150):
+        p = rest + rng.uniform(-25, 25, size=(3, 12)) * (t % 40 < 20)  # swing, then hold still
+        batch.read()
+        for b, h in enumerate(alone):
+            np.testing.assert_array_equal(batch.x[b], h.sensors())
+            np.testing.assert_array_equal(batch.pose[b], np.concatenate(
+                [h.joint_angles(), h.contact(), h.base_pos(), h.base_quat()]))
+            seen.update((i, v) for i, v in enumerate(batch.x[b]))
+            h.command(np.radians(p[b]))
+            h.step()
+        batch.command(p)
+        batch.step()
+    assert len(seen) == 36  # every sensor read both 0 and 1: each comparison was exercised
