@@ -237,7 +237,9 @@ class HexapodBatch:
         step = touch[1] - touch[0] if len(touch) > 1 else 1
         regular = step > 0 and np.array_equal(touch, touch[0] + step * np.arange(len(touch)))
         self._touch = slice(touch[0], touch[-1] + 1, step) if regular else touch  # a view when evenly spaced
-        self._act = h._act
+        act = h._act
+        self._act = slice(act[0], act[0] + 12) if np.array_equal(act, act[0] + np.arange(12)) else act
+        self._ctrl_act = self._ctrl[:, self._act] if isinstance(self._act, slice) else None  # a view of the rows
         self._rad = np.empty((n, 12))
         self.reset()
 
@@ -260,7 +262,10 @@ class HexapodBatch:
 
     def command(self, p_deg: np.ndarray) -> None:
         """Servo targets from commanded angles p (B, 12), degrees, coxa(1..6), femur(1..6)."""
-        self._ctrl[:, self._act] = np.radians(p_deg, out=self._rad)
+        if self._ctrl_act is not None:  # the actuators' controls are adjacent: convert into the state rows
+            np.radians(p_deg, out=self._ctrl_act)
+        else:
+            self._ctrl[:, self._act] = np.radians(p_deg, out=self._rad)
 
     def step(self, members: np.ndarray | None = None) -> None:
         """Advance the members (indices; None: all) by one network step: robot.substeps physics steps."""

@@ -164,8 +164,11 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     outcomes: list[Outcome | None] = [None] * n
     active = np.ones(n, dtype=bool)
     disturbed = [(b, m.disturbance) for b, m in enumerate(members) if m.disturbance is not None]
-    weights = [(b, m.writer, m.log_every) for b, m in enumerate(members) if m.writer is not None and m.log_every]
-    x = np.empty_like(physics.x)
+    weights: dict[int, list[tuple[int, LogWriter]]] = {}  # log_every -> the members logging weights that often
+    for b, m in enumerate(members):
+        if m.writer is not None and m.log_every:
+            weights.setdefault(m.log_every, []).append((b, m.writer))
+    x = np.empty_like(physics.x) if disturbed else physics.x  # the sensors as the controllers see them
     stepping = None  # physics members: None = all
     last_steps = {m.n_steps for m in members}
 
@@ -185,15 +188,18 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging member must not stop the others
             for t in range(int(ends.max(initial=0))):
                 physics.read()
-                x[...] = physics.x
-                for b, dist in disturbed:
-                    if active[b]:
-                        x[b] = dist.sense(t, x[b])
+                if disturbed:
+                    x[...] = physics.x
+                    for b, dist in disturbed:
+                        if active[b]:
+                            x[b] = dist.sense(t, x[b])
                 drive.at(t)
                 controller.activate(x)
-                for b, writer, every in weights:
-                    if active[b] and t % every == 0:
-                        writer.append(weight_row(t, controller.state.member(b)))
+                for every, group in weights.items():
+                    if t % every == 0:
+                        for b, writer in group:
+                            if active[b]:
+                                writer.append(weight_row(t, controller.state.member(b)))
                 recorder.record()
                 controller.advance(drive.d_e, drive.d_f, drive.eta)
                 for b, dist in disturbed:
