@@ -14,6 +14,13 @@ checksums, so any HDF5 client reads every value and a corrupted chunk reads as a
 wrong numbers. Before each flush the writer checks that the file may grow by the flush (free disk
 space and ``RLIMIT_FSIZE``): a full disk stops the run with a closed log marked ``failed``, because
 HDF5 cannot be used, not even closed, after a failed write.
+
+The per-chunk writes of a run (:meth:`LogWriter.extend`) are filtered here, as HDF5 would filter them
+(shuffle, deflate, Fletcher-32: :func:`filtered_chunk`), on a background thread that zlib and numpy let
+run beside the loop (they release the GIL), and stored with HDF5's direct chunk write: the file is the
+one HDF5's own pipeline writes, read by any client. At most one such write is in flight per log; the
+next flush, and any other use of the file, waits for it first, so the room check still sees every
+byte written before it.
 """
 
 from __future__ import annotations
@@ -23,6 +30,8 @@ import os
 import resource
 import signal
 import sys
+import zlib
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 import h5py
@@ -37,6 +46,40 @@ STATUSES = ("running", "complete", "interrupted", "diverged", "failed")
 DEFLATE_LEVEL = 1
 COMPRESSION = dict(compression="gzip", compression_opts=DEFLATE_LEVEL, shuffle=True, fletcher32=True)
 _CLOSE_RESERVE = 256 * 1024  # bytes kept free for closing the file (attributes, summary, final state)
+_WRITER: ThreadPoolExecutor | None = None  # the background thread that filters and writes chunks (made on first use)
+
+
+def _writer() -> ThreadPoolExecutor:
+    global _WRITER
+    if _WRITER is None:
+        _WRITER = ThreadPoolExecutor(1, thread_name_prefix="cpgctl-log")
+    return _WRITER
+
+
+def fletcher32(data: bytes) -> int:
+    """HDF5's Fletcher-32 checksum (H5_checksum_fletcher32) of ``data``: the big-endian 16-bit words w_1..w_n
+    (an odd last byte as its high byte), sum1 = sum w_i and sum2 = sum (n + 1 - i) w_i, each kept in
+    1..65535 modulo 65535 (0 only for all-zero data) by HDF5's end-around carries; (sum2 << 16) | sum1."""
+    b = np.frombuffer(data, np.uint8)
+    w = b[: len(b) // 2 * 2].view(">u2").astype(np.int64)
+    if len(b) % 2:
+        w = np.append(w, np.int64(b[-1]) << 8)
+    s1, s2 = int(w.sum()), int(np.dot(w, np.arange(len(w), 0, -1, dtype=np.int64)))
+
+    def carry(v: int) -> int:
+        return 0 if v == 0 else (v % 65535 or 65535)
+
+    return (carry(s2) << 16) | carry(s1)
+
+
+def filtered_chunk(rows: np.ndarray) -> bytes:
+    """One whole chunk through the filter pipeline of COMPRESSION, as HDF5 applies it: shuffle (byte k of
+    every element, for k = 0..itemsize-1), deflate at DEFLATE_LEVEL, then the Fletcher-32 checksum of the
+    compressed bytes appended (4 bytes, little-endian)."""
+    size = rows.dtype.itemsize
+    raw = np.ascontiguousarray(np.ascontiguousarray(rows).reshape(-1).view(np.uint8).reshape(-1, size).T)
+    packed = zlib.compress(raw.data, DEFLATE_LEVEL)
+    return packed + fletcher32(packed).to_bytes(4, "little")
 
 
 class LogError(RuntimeError):
@@ -84,7 +127,8 @@ def _ignore_sigxfsz() -> None:
 
 class Series:
     """One growing dataset (time along axis 0) of ``chunk``-row chunks, appended through a buffer of
-    ``rows`` rows (filled by :meth:`LogWriter.append`, written by :meth:`flush`)."""
+    ``rows`` rows (filled by :meth:`LogWriter.append`, emptied by :meth:`take`). The rows of its last,
+    partly filled chunk are kept, so that the chunk is written whole again when rows join it."""
 
     def __init__(self, file: h5py.File, name: str, shape: tuple[int, ...], dtype, chunk: int, rows: int):
         self.dataset = file.create_dataset(
@@ -92,17 +136,46 @@ class Series:
         )
         self.buffer = np.empty((rows, *shape), dtype=dtype)
         self.n = 0
+        self.chunk = chunk
+        self.open = np.zeros((chunk, *shape), dtype=dtype)  # the last chunk's rows (zeros past them)
+        self.open_n = 0  # rows in it
+        self.rows = 0  # rows in the dataset
+        self._zeros = (0,) * len(shape)
 
     def pending_bytes(self) -> int:
         """An upper bound of what the next flush adds to the file (a whole chunk, uncompressed)."""
         return self.buffer.nbytes if self.n else 0
 
-    def flush(self) -> None:
-        if self.n:
-            start = self.dataset.shape[0]
-            self.dataset.resize(start + self.n, axis=0)
-            self.dataset[start:] = self.buffer[: self.n]
-            self.n = 0
+    def chunks(self, block: np.ndarray) -> list[tuple[h5py.Dataset, tuple, np.ndarray]]:
+        """Append ``block`` (rows along axis 0): the dataset grows by it; returns the whole chunks its rows
+        fall in as (dataset, chunk offset, rows of a copy) for :func:`filtered_chunk`."""
+        out, i, m = [], 0, len(block)
+        if not m:
+            return out
+        self.dataset.resize(self.rows + m, axis=0)
+        while i < m:
+            start = self.rows + i - self.open_n  # first row of the chunk row i falls in
+            k = min(self.chunk - self.open_n, m - i)
+            if k == self.chunk:  # a whole chunk of the block: no need to keep it
+                out.append((self.dataset, (start, *self._zeros), np.array(block[i:i + k])))
+            else:
+                self.open[self.open_n:self.open_n + k] = block[i:i + k]
+                self.open_n += k
+                out.append((self.dataset, (start, *self._zeros), self.open.copy()))
+                if self.open_n == self.chunk:
+                    self.open[...] = 0
+                    self.open_n = 0
+            i += k
+        self.rows += m
+        return out
+
+    def take(self) -> list[tuple[h5py.Dataset, tuple, np.ndarray]]:
+        """The buffered rows appended to the dataset (:meth:`chunks`), the buffer emptied."""
+        if not self.n:
+            return []
+        out = self.chunks(self.buffer[: self.n])
+        self.n = 0
+        return out
 
 
 class LogWriter:
@@ -117,23 +190,24 @@ class LogWriter:
     def __init__(self, path: Path, kind: str, attrs: dict, series: dict[str, tuple], chunk: int = 500,
                  units: dict[str, str] | None = None, every: dict[str, int] | None = None):
         self.path = Path(path)
+        self._job: Future | None = None  # the chunk write in flight
         _ignore_sigxfsz()
         try:
-            self.file = h5py.File(self.path, "w")
+            self._file = h5py.File(self.path, "w")
         except OSError as err:
             raise LogError(f"{self.path}: cannot be created ({_reason(err)})") from None
         try:
-            self.file.attrs["kind"] = kind
-            self.file.attrs["status"] = "running"
-            self.file.attrs["cpgctl_version"] = cpgctl.__version__
+            self._file.attrs["kind"] = kind
+            self._file.attrs["status"] = "running"
+            self._file.attrs["cpgctl_version"] = cpgctl.__version__
             # microseconds: scenario logs name their training by it (train_created), and two trainings of one
             # folder may start within the same second
-            self.file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")
+            self._file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")
             for key, value in attrs.items():
-                self.file.attrs[key] = value
+                self._file.attrs[key] = value
             every = every or {}
             self.series = {
-                name: Series(self.file, name, shape, dtype, n := -(-chunk // every.get(name, 1)),
+                name: Series(self._file, name, shape, dtype, n := -(-chunk // every.get(name, 1)),
                              n + (every.get(name, 1) > 1))
                 for name, (shape, dtype) in series.items()
             }
@@ -141,10 +215,10 @@ class LogWriter:
                 if name in self.series:
                     self.series[name].dataset.attrs["units"] = unit
             self._check_room(0)
-            self.file.flush()
+            self._file.flush()
         except (OSError, RuntimeError) as err:
             if isinstance(err, LogError):  # nothing of the run in it yet
-                self.file.close()
+                self._file.close()
                 self.path.unlink(missing_ok=True)
                 raise
             _abandon(self.path, err)
@@ -159,52 +233,69 @@ class LogWriter:
         if full:  # every series and the file's metadata: a killed run (SIGKILL) keeps the rows and weights so far
             self.flush()
 
+    @property
+    def file(self) -> h5py.File:
+        """The open file, once the chunk write in flight (if any) is done."""
+        self._wait()
+        return self._file
+
+    def _wait(self) -> None:
+        if self._job is not None:
+            job, self._job = self._job, None
+            job.result()
+
     def _check_room(self, needed: int) -> None:
         if room(self.path) < needed + _CLOSE_RESERVE:
             raise DiskFull(f"{self.path.parent}: no room left for the log (disk full or file size limit)")
 
-    def extend(self, blocks: dict[str, np.ndarray]) -> None:
-        """Append a block of rows to each named series (time along axis 0), then flush every series and
-        the file (as :meth:`flush`: a DiskFull before anything is written)."""
-        self._check_room(sum(block.nbytes for block in blocks.values()) + sum(s.pending_bytes() for s in self.series.values()))
+    def _write_chunks(self, chunks: list[tuple[h5py.Dataset, tuple, np.ndarray]]) -> None:
+        """Filter and store the chunks, then flush the file (its metadata: a killed run keeps them)."""
         try:
-            for name, block in blocks.items():
-                ds = self.series[name].dataset
-                start = ds.shape[0]
-                ds.resize(start + len(block), axis=0)
-                ds[start:] = block
-            for s in self.series.values():  # the rows appended one by one (weights) go with them
-                s.flush()
-            self.file.flush()
+            for dataset, offset, rows in chunks:
+                dataset.id.write_direct_chunk(offset, filtered_chunk(rows))
+            self._file.flush()
         except (OSError, RuntimeError) as err:
             _abandon(self.path, err)
 
+    def _take(self, blocks: dict[str, np.ndarray]) -> list:
+        try:
+            chunks = [c for name, block in blocks.items() for c in self.series[name].chunks(block)]
+            return chunks + [c for s in self.series.values() for c in s.take()]  # the rows appended one by one
+        except (OSError, RuntimeError) as err:
+            _abandon(self.path, err)
+
+    def extend(self, blocks: dict[str, np.ndarray]) -> None:
+        """Append a block of rows to each named series (time along axis 0) and the buffered rows of every
+        series, written (and the file flushed) on the background thread; as :meth:`flush`, a DiskFull
+        before anything is written."""
+        self._wait()
+        self._check_room(sum(block.nbytes for block in blocks.values()) + sum(s.pending_bytes() for s in self.series.values()))
+        self._job = _writer().submit(self._write_chunks, self._take(blocks))
+
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
         """A whole dataset at once (e.g. a metric computed at the end)."""
+        self._wait()
         self._check_room(int(np.asarray(data).nbytes))
         try:
-            if name in self.file:
-                del self.file[name]
-            ds = self.file.create_dataset(name, data=data, **(COMPRESSION if np.ndim(data) else {}))
+            if name in self._file:
+                del self._file[name]
+            ds = self._file.create_dataset(name, data=data, **(COMPRESSION if np.ndim(data) else {}))
             ds.attrs.update(attrs)
         except (OSError, RuntimeError) as err:
             _abandon(self.path, err)
 
     def flush(self) -> None:
+        """Write every buffered row and flush the file, now."""
+        self._wait()
         self._check_room(sum(s.pending_bytes() for s in self.series.values()))
-        try:
-            for s in self.series.values():
-                s.flush()
-            self.file.flush()
-        except (OSError, RuntimeError) as err:
-            _abandon(self.path, err)
+        self._write_chunks(self._take({}))
 
     def close(self, status: str, **attrs) -> str:
         """Flush, set ``status`` and the attributes, close; returns the status written: ``failed``
         when the last rows found no room on the disk (the rows flushed before are kept)."""
         if status not in STATUSES:
             raise ValueError(f"status must be one of {STATUSES}")
-        if not self.file.id.valid:
+        if not self._file.id.valid:
             return status
         try:
             self.flush()
@@ -215,9 +306,9 @@ class LogWriter:
             if "time" in self.series:
                 attrs.setdefault("steps", self.series["time"].dataset.shape[0])
             for key, value in attrs.items():
-                self.file.attrs[key] = value
-            self.file.attrs["status"] = status
-            self.file.close()
+                self._file.attrs[key] = value
+            self._file.attrs["status"] = status
+            self._file.close()
         except (OSError, RuntimeError) as err:
             _abandon(self.path, err)
         return status

@@ -1,0 +1,69 @@
+"""The log writer's own chunk pipeline (shuffle, deflate, Fletcher-32 on a background thread, stored with
+HDF5's direct chunk write): HDF5 reads back every row, checks every checksum, and the checksum is HDF5's."""
+
+import h5py
+import numpy as np
+import pytest
+
+from cpgctl.log import LogError, LogWriter, fletcher32, read_dataset
+
+
+@pytest.mark.parametrize("dtype, shape, chunk", [(np.float64, (3,), 40), (np.uint8, (3,), 7), (np.float16, (5,), 9)])
+def test_fletcher32_is_hdf5s(tmp_path, dtype, shape, chunk):
+    """The checksum HDF5's own filter appends to a chunk (odd and even lengths, all-zero and random data)."""
+    rng = np.random.default_rng(0)
+    data = (rng.random((3 * chunk, *shape)) * 200).astype(dtype)
+    data[:chunk] = 0
+    with h5py.File(tmp_path / "f.h5", "w") as f:
+        ds = f.create_dataset("a", data=data, chunks=(chunk, *shape), fletcher32=True)
+        for c in range(3):
+            mask, raw = ds.id.read_direct_chunk((c * chunk, 0))
+            assert mask == 0 and int.from_bytes(raw[-4:], "little") == fletcher32(raw[:-4])
+    assert fletcher32(b"\x00" * 10) == 0 and fletcher32(b"\xff\xff") == (0xffff << 16) | 0xffff
+
+
+def make_writer(path):
+    series = {"time": ((), np.float64), "v": ((3,), np.float32), "h": ((2, 2), np.float16), "w": ((), np.int64)}
+    return LogWriter(path, "test", {}, series, chunk=50, every={"w": 7})
+
+
+def test_rows_in_irregular_blocks_read_back(tmp_path):
+    """Blocks that start and end inside chunks, rows appended one by one (every 7th step) between them,
+    and a last partial chunk: HDF5 reads every row back (checksums verified) and any client can."""
+    rng = np.random.default_rng(1)
+    writer, rows, weights, t = make_writer(tmp_path / "log.h5"), [], [], 0
+    for size in (13, 50, 37, 1, 99, 50, 4):
+        block = {"time": np.arange(t, t + size) * 0.01, "v": rng.random((size, 3)).astype(np.float32),
+                 "h": rng.random((size, 2, 2)).astype(np.float16)}
+        for step in range(t, t + size, 7):
+            writer.append({"w": step})
+            weights.append(step)
+        writer.extend(block)
+        rows.append(block)
+        t += size
+    writer.close("complete")
+    with h5py.File(tmp_path / "log.h5") as f:
+        for name in ("time", "v", "h"):
+            assert f[name].dtype == rows[0][name].dtype
+            np.testing.assert_array_equal(f[name][()], np.concatenate([b[name] for b in rows]))
+            assert f[name].chunks[0] == 50 and f[name].fletcher32 and f[name].compression == "gzip"
+        np.testing.assert_array_equal(f["w"][()], weights)
+        assert f.attrs["status"] == "complete" and f.attrs["steps"] == t
+
+
+def test_a_corrupted_chunk_reads_as_an_error(tmp_path):
+    writer = make_writer(tmp_path / "log.h5")
+    writer.extend({"time": np.arange(120) * 0.01, "v": np.ones((120, 3), np.float32),
+                   "h": np.zeros((120, 2, 2), np.float16)})
+    writer.close("complete")
+    with h5py.File(tmp_path / "log.h5") as f:
+        info = f["v"].id.get_chunk_info(1)
+    with open(tmp_path / "log.h5", "r+b") as f:  # flip one byte inside the stored chunk
+        f.seek(info.byte_offset + info.size // 2)
+        byte = f.read(1)
+        f.seek(-1, 1)
+        f.write(bytes([byte[0] ^ 0xFF]))
+    with h5py.File(tmp_path / "log.h5") as f:
+        np.testing.assert_array_equal(read_dataset(f, "v", slice(0, 50)), 1.0)  # the other chunks are fine
+        with pytest.raises(LogError, match="corrupted"):
+            read_dataset(f, "v")
