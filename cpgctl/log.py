@@ -56,6 +56,14 @@ def _writer() -> ThreadPoolExecutor:
     return _WRITER
 
 
+def _forget_writer() -> None:  # a forked child has no such thread: it makes its own
+    global _WRITER
+    _WRITER = None
+
+
+os.register_at_fork(after_in_child=_forget_writer)
+
+
 def fletcher32(data: bytes) -> int:
     """HDF5's Fletcher-32 checksum (H5_checksum_fletcher32) of ``data``: the big-endian 16-bit words w_1..w_n
     (an odd last byte as its high byte), sum1 = sum w_i and sum2 = sum (n + 1 - i) w_i, each kept in

@@ -67,3 +67,24 @@ def test_a_corrupted_chunk_reads_as_an_error(tmp_path):
         np.testing.assert_array_equal(read_dataset(f, "v", slice(0, 50)), 1.0)  # the other chunks are fine
         with pytest.raises(LogError, match="corrupted"):
             read_dataset(f, "v")
+
+
+def test_a_forked_child_writes_its_own_log(tmp_path):
+    """After the parent's writer thread started, a forked child (multiprocessing's fork) still writes."""
+    import multiprocessing
+
+    parent = make_writer(tmp_path / "parent.h5")
+    parent.extend({"time": np.zeros(60), "v": np.zeros((60, 3), np.float32), "h": np.zeros((60, 2, 2), np.float16)})
+    parent.close("complete")
+    child = multiprocessing.get_context("fork").Process(target=_child_log, args=(tmp_path / "child.h5",))
+    child.start()
+    child.join(60)
+    assert child.exitcode == 0
+    with h5py.File(tmp_path / "child.h5") as f:
+        np.testing.assert_array_equal(f["time"][()], np.arange(60.0))
+
+
+def _child_log(path):
+    writer = make_writer(path)
+    writer.extend({"time": np.arange(60.0), "v": np.zeros((60, 3), np.float32), "h": np.zeros((60, 2, 2), np.float16)})
+    writer.close("complete")
