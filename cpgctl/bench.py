@@ -61,6 +61,16 @@ def controller_step_us(batch: int = 1, n: int = 2000) -> float:
     return (time.perf_counter() - start) / n * 1e6
 
 
+def read_us(robot, batch: int = 1, n: int = 2000) -> float:
+    """Microseconds per sensor and pose read (``HexapodBatch.read``) of ``batch`` robots."""
+    physics = HexapodBatch(robot, batch)
+    physics.step()
+    start = time.perf_counter()
+    for _ in range(n):
+        physics.read()
+    return (time.perf_counter() - start) / n * 1e6
+
+
 def _train_group(duration: float, seeds: list[int], tmp: Path, log: str, nthread: int | None) -> list[Path]:
     items = [(load_run(duration=duration, seed=s), tmp / f"seed{s}") for s in seeds]
     return [r.path for r in train_many(items, force=True, log=log, batch=len(items), nthread=nthread)]
@@ -113,5 +123,7 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
         *([row(f"training, {batch} runs ({cores} procs)", procs_wall, batch * duration, bare_many, 1.15)]
           if procs_wall else []),
         f"controller step: {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us per run "
-        f"({batch} runs); physics per network step: {bare_one / steps * 1e6:.1f} us",
+        f"({batch} runs); sensor and pose read: {read_us(run.robot):.1f} us (1 run), "
+        f"{read_us(run.robot, batch) / batch:.2f} us per run ({batch} runs); physics per network step: "
+        f"{bare_one / steps * 1e6:.1f} us",
     ]

@@ -255,7 +255,7 @@ class HexapodBatch:
     def read(self) -> None:
         """Fill ``x`` and ``pose`` from the current state (the sensors of the last physics step): one gather
         from the state rows and two comparisons, the values of :func:`sense`."""
-        np.take(self.sims.state, self._gather, axis=1, out=self._raw)
+        self.sims.state.take(self._gather, axis=1, out=self._raw)
         np.greater(self._sensordata[:, self._touch], 0, out=self.x[:, 0:6])
         np.greater(self._motion, self._motion_threshold, out=self.x[:, 6:18])
         self.contact[...] = self.x[:, 0:6]
