@@ -6,7 +6,8 @@ Trains BATCH runs (seeds 0..BATCH-1, default 1) for DURATION simulated seconds a
 temporary folder, with each part's methods wrapped in a timer of the calling thread's CPU time
 (``time.thread_time``: what the loop itself spends, nearly independent of other processes' load; the log
 writer's background thread is not in it, the process CPU line is). Nested calls count once, in the
-innermost part. The wrappers add about 1 us per call, booked under "loop glue".
+innermost part. Each wrapper costs about 1-2 us per call (two thread_time calls), booked under "loop glue";
+small parts read high by as much.
 """
 
 import sys
@@ -19,7 +20,9 @@ import cpgctl.controller as controller_mod
 import cpgctl.hexapod as hexapod_mod
 import cpgctl.log as log_mod
 import cpgctl.loop as loop_mod
+import cpgctl.runfolder as runfolder_mod
 import cpgctl.targets as targets_mod
+import cpgctl.train as train_mod
 from cpgctl.config import load_run
 from cpgctl.train import train_many
 
@@ -52,6 +55,8 @@ for owner, name, part in [
     (loop_mod.Recorder, "record", "recording (rows)"), (loop_mod.Recorder, "flush_member", "recording (columns)"),
     (log_mod.LogWriter, "extend", "log writes"), (log_mod.LogWriter, "flush", "log writes"),
     (log_mod.LogWriter, "append", "weight rows"), (batch_mod, "run_loop", "loop glue"),
+    (train_mod, "train_summary", "end: summary, close"), (train_mod, "write_state", "end: summary, close"),
+    (runfolder_mod, "close_log", "end: summary, close"),
 ]:
     timed(owner, name, part)
 
