@@ -154,6 +154,10 @@ class Series:
         """An upper bound of what the next flush adds to the file (a whole chunk, uncompressed)."""
         return self.buffer.nbytes if self.n else 0
 
+    def reopened_bytes(self) -> int:
+        """The rows of the last chunk that a write joining it writes again (uncompressed)."""
+        return self.open_n * self.open[0].nbytes
+
     def chunks(self, block: np.ndarray) -> list[tuple[h5py.Dataset, tuple, np.ndarray]]:
         """Append ``block`` (rows along axis 0): the dataset grows by it; returns the whole chunks its rows
         fall in as (dataset, chunk offset, rows of a copy) for :func:`filtered_chunk`."""
@@ -256,6 +260,16 @@ class LogWriter:
         if room(self.path) < needed + _CLOSE_RESERVE:
             raise DiskFull(f"{self.path.parent}: no room left for the log (disk full or file size limit)")
 
+    def _growth(self, blocks: dict[str, np.ndarray]) -> int:
+        """An upper bound of what writing ``blocks`` and the buffered rows adds to the file (uncompressed,
+        the reopened last chunks included)."""
+        total = 0
+        for name, s in self.series.items():
+            block = blocks.get(name)
+            if block is not None or s.n:
+                total += (0 if block is None else block.nbytes) + s.pending_bytes() + s.reopened_bytes()
+        return total
+
     def _write_chunks(self, chunks: list[tuple[h5py.Dataset, tuple, np.ndarray]]) -> None:
         """Filter and store the chunks, then flush the file (its metadata: a killed run keeps them)."""
         try:
@@ -277,7 +291,7 @@ class LogWriter:
         series, written (and the file flushed) on the background thread; as :meth:`flush`, a DiskFull
         before anything is written."""
         self._wait()
-        self._check_room(sum(block.nbytes for block in blocks.values()) + sum(s.pending_bytes() for s in self.series.values()))
+        self._check_room(self._growth(blocks))
         self._job = _writer().submit(self._write_chunks, self._take(blocks))
 
     def write(self, name: str, data: np.ndarray, **attrs) -> None:
@@ -295,7 +309,7 @@ class LogWriter:
     def flush(self) -> None:
         """Write every buffered row and flush the file, now."""
         self._wait()
-        self._check_room(sum(s.pending_bytes() for s in self.series.values()))
+        self._check_room(self._growth({}))
         self._write_chunks(self._take({}))
 
     def close(self, status: str, **attrs) -> str:

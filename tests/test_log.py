@@ -88,3 +88,22 @@ def _child_log(path):
     writer = make_writer(path)
     writer.extend({"time": np.arange(60.0), "v": np.zeros((60, 3), np.float32), "h": np.zeros((60, 2, 2), np.float16)})
     writer.close("complete")
+
+
+def test_the_room_check_counts_the_reopened_chunk(tmp_path, monkeypatch):
+    """Rows joining a partly filled chunk write that whole chunk again: the room check asks for both."""
+    import cpgctl.log as log
+
+    writer = make_writer(tmp_path / "log.h5")
+    block = {"time": np.zeros(30), "v": np.zeros((30, 3), np.float32), "h": np.zeros((30, 2, 2), np.float16)}
+    writer.extend(block)  # a chunk of 30 of its 50 rows
+    row_bytes = 8 + 12 + 8
+    more = {name: b[:10] for name, b in block.items()}
+    monkeypatch.setattr(log, "room", lambda path: log._CLOSE_RESERVE + 10 * row_bytes + 29 * row_bytes)
+    with pytest.raises(log.DiskFull):
+        writer.extend(more)
+    monkeypatch.setattr(log, "room", lambda path: log._CLOSE_RESERVE + 40 * row_bytes)
+    writer.extend(more)
+    writer.close("complete")
+    with h5py.File(tmp_path / "log.h5") as f:
+        assert f["time"].shape == (40,)
