@@ -122,6 +122,17 @@ def train(
     typer.echo(f"wrote {result.path} ({result.status}, {result.steps} steps)")
     for line in format_train_summary(result.summary, run.gait.name):
         typer.echo(line)
+    _adaptation_line(result.path)
+
+
+def _adaptation_line(path: Path) -> None:
+    """The frequency adaptation's line (omega, its period, a clipping warning) of a log that has one."""
+    from cpgctl.adaptation import summary_line
+    from cpgctl.runfolder import read_attrs
+
+    line = summary_line(read_attrs(path))
+    if line is not None:
+        typer.echo(line)
 
 
 def _check_log(log: str) -> None:
@@ -144,6 +155,7 @@ def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift,
     typer.echo(f"wrote {result.path}")
     for line in format_scenario_summary(result.summary):
         typer.echo(line)
+    _adaptation_line(result.path)
 
 
 _RUN = typer.Option(..., "--run", help="Run folder holding train.h5.")

@@ -137,6 +137,35 @@ class LayerCouplingConfig(_Model):
     lambda2: between(0, 100) | None = None
 
 
+class AdaptationConfig(_Model):
+    """Frequency adaptation (beyond the paper; cpgctl.adaptation, eq. A1-A4): one omega per run shared by
+    its 30 CPGs, dy/dt = omega f(y, c). Off by default: the paper's fixed CPGs."""
+
+    enabled: bool = False
+    omega0: between(0.1, 10, above=True) = 1.0
+    """omega at the start of training (an evaluation starts from the trained one)."""
+    omega_min: between(0.1, 10, above=True) = 0.5
+    omega_max: between(0.1, 10, above=True) = 2.0
+    """omega is clipped to [omega_min, omega_max]; the log counts the clipped steps."""
+    hebbian_gain: between(0, 100) = 0.5
+    """eps_H of the Hebbian term (A2), per unit of input and phase response."""
+    detector_gain: between(0, 10) = 0.1
+    """K_d of the frequency detector (A4), 1/s: omega closes the detected frequency error at this rate."""
+    detector_tau: between(0.05, 1000) = 4.0
+    """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
+    dead_band: between(0, 1) = 0.0
+    """Hz: a detected frequency error below this moves omega by nothing."""
+    layers: Literal["motor", "sensory", "all"] = "motor"
+    """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if not self.omega_min <= self.omega0 <= self.omega_max:
+            raise ValueError(f"omega0 ({self.omega0:g}) must lie in [omega_min, omega_max] = "
+                             f"[{self.omega_min:g}, {self.omega_max:g}]")
+        return self
+
+
 class NetworkConfig(_Model):
     matsuoka: MatsuokaConfig = MatsuokaConfig()
     sensory_coupling: LayerCouplingConfig = LayerCouplingConfig()
@@ -153,6 +182,8 @@ class NetworkConfig(_Model):
     init_state_scale: between(0, 10) = 0.1
     init_weight_scale: between(0, 10) = 0.3
     eta: EtaConfig = EtaConfig()
+    adaptation: AdaptationConfig = AdaptationConfig()
+    """Frequency adaptation (beyond the paper), off by default."""
 
     @model_validator(mode="after")
     def _euler_stable(self):
@@ -160,6 +191,10 @@ class NetworkConfig(_Model):
         if fastest < self.dt:
             raise ValueError(f"matsuoka.tau and matsuoka.gamma must be at least dt ({self.dt:g} s) for the "
                              f"explicit Euler step, got {fastest:g}")
+        top = self.adaptation.omega_max if self.adaptation.enabled else 1.0
+        if fastest < top * self.dt:
+            raise ValueError(f"adaptation.omega_max: omega_max x dt ({top:g} x {self.dt:g} s) must not exceed "
+                             f"matsuoka.tau and matsuoka.gamma ({fastest:g} s) for the explicit Euler step")
         return self
 
 
@@ -343,7 +378,10 @@ class RunConfig(_Model):
         return self
 
     def to_json(self) -> str:
-        return json.dumps(self.model_dump(mode="json"), sort_keys=True)
+        data = self.model_dump(mode="json")
+        if self.network.adaptation == AdaptationConfig():  # off by default: the JSON of runs before it
+            del data["network"]["adaptation"]
+        return json.dumps(data, sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> "RunConfig":

@@ -15,6 +15,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from cpgctl.adaptation import Adaptation
 from cpgctl.config import NetworkConfig, RunConfig
 from cpgctl.grossberg import grossberg_update
 from cpgctl.matsuoka import Coefficients, derivative
@@ -132,7 +133,9 @@ class PhaseController:
     """
 
     def __init__(self, net: NetworkConfig | list[NetworkConfig], w: np.ndarray, modulation: Modulation,
-                 state: ControllerState):
+                 state: ControllerState, omega: np.ndarray | None = None):
+        """``omega`` (B,): the start frequency factors of members with frequency adaptation (default their
+        ``adaptation.omega0``); ``adaptation`` is None when no member adapts (the paper's path)."""
         self.nets = [net] if isinstance(net, NetworkConfig) else list(net)
         self.w = np.asarray(w, float).reshape(-1, N_SENS, N_MOT)
         self.modulation = Modulation.stack([modulation]) if np.ndim(modulation.theta1) == 0 else modulation
@@ -162,6 +165,7 @@ class PhaseController:
         self._yh = np.empty((b, 30, 8))
         self._d = np.empty((b, 24))
         self._d_rbf = np.empty((b, N_RBF))
+        self.adaptation = Adaptation(self.nets, omega) if any(n.adaptation.enabled for n in self.nets) else None
 
     @property
     def batch(self) -> int:
@@ -187,7 +191,14 @@ class PhaseController:
                                    for f in fields(ControllerState)})
         mods = [c.modulation for c in members]
         modulation = Modulation(**{f.name: np.concatenate([getattr(m, f.name) for m in mods]) for f in fields(Modulation)})
-        return cls([n for c in members for n in c.nets], np.concatenate([c.w for c in members]), modulation, state)
+        omega = np.concatenate([c.omega for c in members])
+        return cls([n for c in members for n in c.nets], np.concatenate([c.w for c in members]), modulation, state,
+                   omega)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """(B,) frequency factors (1 without adaptation), a copy."""
+        return np.ones(self.batch) if self.adaptation is None else self.adaptation.omega.copy()
 
     def member_state(self, b: int) -> ControllerState:
         """A copy of member b's state (no batch axis)."""
@@ -224,7 +235,11 @@ class PhaseController:
             grossberg_update(self.m, self._diff, np.take(self._d, RBF_TARGET, axis=1, out=self._d_rbf), self.dt * eta)
         # all 30 CPGs (18 sensory driven by x, 12 motor driven by c) advance as one array
         dy = derivative(self.y, self._inputs, self.coef, out=self._dy, scratch=self._yh)
-        dy *= self.dt[:, None, None]
+        if self.adaptation is None:
+            dy *= self.dt[:, None, None]
+        else:  # eq. (A1): dy/dt = omega f(y, c); omega then moves by (A2)-(A4) (cpgctl.adaptation)
+            dy *= (self.dt * self.adaptation.omega)[:, None, None]
+            self.adaptation.update(self.y, self._inputs, np.concatenate([d_e, d_f], axis=1), eta)
         self.y += dy
         self.p += self.modulation.gain * self.record.nu
 

@@ -60,7 +60,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl import metrics, runfolder
+from cpgctl import adaptation, metrics, runfolder
 from cpgctl.config import (
     ARCHITECTURES, SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
 )
@@ -153,9 +153,11 @@ def start_state(trained: TrainedRun, modulation: Modulation) -> ControllerState:
     return state
 
 
-def make_controller(run: RunConfig, state: ControllerState) -> PhaseController:
+def make_controller(run: RunConfig, state: ControllerState, omega: float | None = None) -> PhaseController:
+    """``omega``: the trained frequency factor of a run with frequency adaptation (else None)."""
     modulation = Modulation.from_robot(run.robot)
-    return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy())
+    return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy(),
+                           None if omega is None else np.array([omega]))
 
 
 def _close_progress(bar) -> None:
@@ -172,7 +174,9 @@ class _Logged:
                  finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full"):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
-        controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
+        controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)),
+                                     adaptation.trained_omega(trained.attrs))
+        self.net = run.network
         series = step_series(log, kind)
         self.writer = runfolder.new_log(trained.folder, name, kind,
                                         {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
@@ -182,9 +186,12 @@ class _Logged:
     def stopped(self, outcome) -> None:
         status, extra = "failed", {}
         try:
+            if outcome.omega is not None:  # frequency adaptation: omega over the run
+                self.writer.flush()
+                extra = adaptation.write_omega(self.writer, outcome.omega, self.net)
             if self.finish is not None:
                 self.writer.flush()
-                extra = self.finish(self.writer, outcome.status, outcome.steps, outcome.p)
+                extra |= self.finish(self.writer, outcome.status, outcome.steps, outcome.p)
             status = outcome.status
         except LogError as err:
             self.fault = err

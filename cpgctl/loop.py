@@ -75,6 +75,7 @@ class Outcome:
     steps: int
     final_state: ControllerState  # after the last update (a copy)
     p: np.ndarray | None  # (steps, 12) degrees, when keep_p
+    omega: np.ndarray | None = None  # (steps,) frequency factor at each step, with frequency adaptation
 
 
 _RECORD = {"sensors/x": "x", "sensory_cpg/y": "y_sens", "sensory_rbf/a": "a_sens", "motor_cpg/c": "c",
@@ -177,7 +178,9 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
         if status == "complete" and members[b].writer is not None and members[b].log_every:
             members[b].writer.append(weight_row(steps, state))
         p = np.concatenate(recorder.p[b]) if members[b].keep_p and recorder.p[b] else None
-        outcomes[b] = Outcome(status, steps, state, p)
+        adapt = controller.adaptation
+        omega = adapt.omega_of(b, steps) if adapt is not None and adapt.on[b] else None
+        outcomes[b] = Outcome(status, steps, state, p, omega)
         if members[b].finish is not None:
             members[b].finish(outcomes[b])
 

@@ -57,6 +57,10 @@ WEIGHT_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
     "weights/motor_m_f": ((12, 4), F32),
 }
 
+#: Frequency adaptation (cpgctl.adaptation, beyond the paper): omega at the start of each step, written whole
+#: when the run stops, at every level, in the logs of runs with ``network.adaptation.enabled`` only.
+ADAPTATION_SERIES: dict[str, tuple[tuple[int, ...], type]] = {"adaptation/omega": ((), F64)}
+
 COMPACT_DROPS = ("sensors/x", "motor_cpg/c", "control/a", "control/nu", "robot/q")
 #: The training summary's series (``summary.TRAIN_NAMES``) and the CPG states of the report's claims.
 TRAIN_SUMMARY_SERIES = ("time", "sensory_cpg/y", "sensory_rbf/a", "motor_cpg/y", "motor_rbf/a_e", "motor_rbf/a_f",

@@ -18,7 +18,7 @@ from typing import Callable
 import mujoco
 import yaml
 
-from cpgctl import runfolder
+from cpgctl import adaptation, runfolder
 from cpgctl.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RobotConfig, RunConfig
 from cpgctl.controller import PhaseController
@@ -129,8 +129,11 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
     open_ = [True]
 
     def finish(outcome: Outcome) -> None:
-        summary, status = None, outcome.status
+        summary, status, omega_attrs = None, outcome.status, {}
         try:
+            if outcome.omega is not None:  # frequency adaptation (beyond the paper)
+                writer.flush()
+                omega_attrs = adaptation.write_omega(writer, outcome.omega, run.network)
             if status == "complete":
                 write_state(writer, "final_state", outcome.final_state)
                 writer.flush()
@@ -139,7 +142,7 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
         except LogError as err:
             status = "failed"
             faults.append([err, None])
-        extra = {"summary": summary.to_json()} if summary is not None else {}
+        extra = ({"summary": summary.to_json()} if summary is not None else {}) | omega_attrs
         open_[0] = False
         path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
         if status == "complete":
