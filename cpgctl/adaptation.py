@@ -138,7 +138,7 @@ class Adaptation:
         self.lambda1 = np.array([n.matsuoka.lambda1 for n in nets])
         self.dt = np.array([n.dt for n in nets])
         b = len(nets)
-        self.z = np.zeros((b, 30), complex)
+        self.z, self.z1, self.mean = np.zeros((b, 30), complex), np.zeros((b, 30), complex), np.zeros((b, 30))
         self.df = np.zeros(b)
         self.cross, self.power = np.zeros(b), np.zeros(b)
         self.clipped = np.zeros(b, dtype=np.int64)
@@ -155,12 +155,15 @@ class Adaptation:
             drive = self.gain[b] * np.maximum(inputs[b, layer] - self.lambda1[b], 0.0)
             hebb = self.eps_h[b] * self.t0[b] * self.omega[b] * np.mean(drive * cyc.response(phi))
             if eta[b] > 0:  # the extensor target pulses (one a cycle) of the motor joints, CPG j <-> joint j
-                s, phi_s, z = d[b, :12], cyc.phase_of(y[b, 18:30]), self.z[b, 18:30]
+                sl, s, phi_s = slice(18, 30), d[b, :12], cyc.phase_of(y[b, 18:30])
             else:
-                s, phi_s, z = drive, phi, self.z[b, layer]
+                sl, s, phi_s = layer, drive, phi
             k = self.dt[b] / self.tau_d[b]
-            z_old = z.copy()
-            z += k * (s * np.exp(-2j * np.pi * phi_s) - z)  # (A3), one phasor per CPG
+            mean, z1, z = self.mean[b, sl], self.z1[b, sl], self.z[b, sl]
+            mean += k * (s - mean)
+            z1 += k * ((s - mean) * np.exp(-2j * np.pi * phi_s) - z1)  # (A3), one phasor per CPG, the drive's
+            z_old = z.copy()                                           # mean removed, low-passed twice
+            z += k * (z1 - z)
             # the rate of arg z_j weighted by |z_j|^2, summed over the CPGs (a phasor too small to have a
             # direction weighs little; per CPG, so that pulses of joints half a cycle apart do not cancel)
             turn = np.sum(np.imag(np.conj(z_old) * z)) / (2 * np.pi * self.dt[b])
@@ -230,3 +233,26 @@ def summary_line(attrs: dict) -> str | None:
     line = (f"frequency adaptation: omega {s['omega_final']:.4f} (period T0 / omega {s['period_omega']:.4f} s, "
             f"motor CPGs {s['period_measured']:.4f} s)")
     return line + ("; warning: " + s["warning"] if "warning" in s else "")
+
+
+# --------------------------------------------------------------------------- the period-change scenario
+def source_time(time: np.ndarray, t_shift: float, factor: float) -> np.ndarray:
+    """The reference time the period-change scenario replays at each time t: t before t_shift, then
+    t_shift + (t - t_shift) / factor (the reference's rhythm stretched to ``factor`` times its period)."""
+    time = np.asarray(time, float)
+    return np.where(time >= t_shift - 1e-9, t_shift + (time - t_shift) / factor, time)
+
+
+def reference_steps(n_steps: int, dt: float, t_shift: float, factor: float) -> int:
+    """Steps of reference a period-change run of n_steps replays (more than n_steps when it speeds up)."""
+    return max(n_steps, int(np.ceil(source_time(np.array([(n_steps - 1) * dt]), t_shift, factor)[0] / dt)) + 2)
+
+
+def scaled_reference(p_ref: np.ndarray, time: np.ndarray, t_shift: float, factor: float, dt: float) -> np.ndarray:
+    """p^ref (T_ref, 12) time-scaled from t_shift: row t = p^ref(source_time(t)), linear between samples
+    (exact at t < t_shift, where it is the reference itself)."""
+    src = source_time(time, t_shift, factor) / dt
+    k = np.minimum(np.floor(src + 1e-9).astype(int), len(p_ref) - 2)
+    w = np.clip(src - k, 0.0, 1.0)[:, None]
+    w[w < 1e-9] = 0.0
+    return (1 - w) * p_ref[k] + w * p_ref[k + 1]

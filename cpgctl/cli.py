@@ -186,6 +186,15 @@ def sensory_cut(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Option
     _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log)
 
 
+@evaluate_app.command("period-change")
+@user_errors
+def period_change(run: Path = _RUN, scenario: Optional[str] = _SCEN, t_shift: Optional[float] = _TSHIFT,
+                  duration: Optional[float] = _DUR, force: bool = _FORCE, log: str = _LOG) -> None:
+    """Front legs replay the reference time-scaled to another period from t_shift on (beyond the paper;
+    shipped: period-change +10 %, period-change-faster10, -slower20, -faster20); writes DIR/<name>.h5."""
+    _evaluate("period-change", run, scenario, None, t_shift, duration, force, log)
+
+
 @evaluate_app.command("compare")
 @user_errors
 def compare(
@@ -237,7 +246,7 @@ def reproduce(
     log: str = typer.Option("summary", "--log", help="Log level of seeds 1.. (seed 0, whose figures are drawn: full)."),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
-    from cpgctl.config import SCENARIO_KINDS, check_scenario, load_run
+    from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
     from cpgctl.evaluate import resolve_scenario
     from cpgctl.reproduce import reproduce as run_reproduce, short_t_shift
 
@@ -247,7 +256,7 @@ def reproduce(
         fail(f"--jobs: must be >= 1, got {jobs}")
     _check_log(log)
     run = load_run(duration=duration)  # every option is checked before any work starts
-    for kind in SCENARIO_KINDS:
+    for kind in PAPER_SCENARIOS:
         check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
     report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
                            log=log)

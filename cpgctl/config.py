@@ -22,12 +22,14 @@ from typing import Annotated, Literal
 
 import yaml
 from pydantic import (
-    AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator,
+    AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_serializer,
+    model_validator,
 )
 
 LEGS = (1, 2, 3, 4, 5, 6)
 SENSOR_KINDS = ("touch", "desc", "back")
-SCENARIO_KINDS = ("phase-shift", "sensory-cut")
+PAPER_SCENARIOS = ("phase-shift", "sensory-cut")  # protocol §7: reproduce and Fig. 8 run these
+SCENARIO_KINDS = (*PAPER_SCENARIOS, "period-change")  # period-change: beyond the paper (cpgctl.adaptation)
 ARCHITECTURES = ("self-sense", "circ-sense", "proposed")  # the shipped ones, in the paper's order (Fig. 7, 8 a-c)
 JOINT_KINDS = ("coxa", "femur")
 
@@ -155,7 +157,7 @@ class AdaptationConfig(_Model):
     """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
     dead_band: between(0, 1) = 0.0
     """Hz: a detected frequency error below this moves omega by nothing."""
-    layers: Literal["motor", "sensory", "all"] = "motor"
+    layers: Literal["motor", "sensory", "all"] = "sensory"
     """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
 
     @model_validator(mode="after")
@@ -270,7 +272,7 @@ class ArchitectureConfig(_Model):
 class ScenarioConfig(_Model):
     name: Name
     """The log is DIR/<name>.h5: neither RESERVED_NAMES nor RESERVED_NAMES.<anything> (their partial logs)."""
-    kind: Literal["phase-shift", "sensory-cut"]
+    kind: Literal["phase-shift", "sensory-cut", "period-change"]
     duration: Duration = 150.0
     t_shift: between(0, MAX_DURATION) = 44.6
     delta: between(0, 100) = 0.5575
@@ -280,6 +282,17 @@ class ScenarioConfig(_Model):
     error_legs: list[Leg] = [3, 4, 5, 6]
     recovery_threshold: between(0, 180, above=True) = 5.0
     """Pose error (degrees) below which the controller counts as re-synchronised."""
+    period_factor: between(0.5, 2.0) = 1.0
+    """period-change (beyond the paper): from t_shift the forced legs replay the reference time-scaled to
+    this many gait periods a cycle (1.1: 10 % slower); the other kinds leave it at 1."""
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        """period_factor only where it is not 1: the dumps (log attributes) of the other kinds stay as they were."""
+        data = handler(self)
+        if data.get("period_factor") == 1.0:
+            del data["period_factor"]
+        return data
 
     @field_validator("name")
     @classmethod
@@ -309,6 +322,9 @@ class ScenarioConfig(_Model):
             raise ValueError(f"t_shift ({self.t_shift}) must be before the end of the run (duration {self.duration})")
         if self.kind == "sensory-cut" and not self.cut_legs:
             raise ValueError("cut_legs: a sensory-cut scenario must cut at least one leg")
+        if (self.kind == "period-change") == (self.period_factor == 1.0):
+            raise ValueError("period_factor: a period-change scenario changes the period (a factor in "
+                             f"[0.5, 1) or (1, 2]), the other kinds keep 1, got {self.period_factor:g}")
         return self
 
 

@@ -398,8 +398,13 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     if not mjcf_matches and trained.attrs.get("mjcf") is not None:
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
-    p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
-    p_target = metrics.shifted_reference(p_ref, time, sc.t_shift, sc.delta, dt)
+    if sc.kind == "period-change":  # the reference time-scaled from t_shift (cpgctl.adaptation)
+        n_ref = adaptation.reference_steps(n_steps, dt, sc.t_shift, sc.period_factor)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log)
+        p_target = adaptation.scaled_reference(p_ref, time, sc.t_shift, sc.period_factor, dt)
+    else:
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
+        p_target = metrics.shifted_reference(p_ref, time, sc.t_shift, sc.delta, dt)
     n0 = shift_start(time, sc.t_shift)
     cut = cut_sensor_indices(sc.cut_legs)
     disturbance = ScenarioDisturbance(p_target, leg_joints(sc.forced_legs), cut, n0)

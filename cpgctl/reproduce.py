@@ -29,7 +29,7 @@ import numpy as np
 
 from cpgctl import config, metrics, runfolder
 from cpgctl.batch import BATCH
-from cpgctl.config import SCENARIO_KINDS, load, load_run
+from cpgctl.config import PAPER_SCENARIOS, load, load_run
 from cpgctl.log import LogError, load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
 from cpgctl.routing import BACK1
@@ -39,7 +39,7 @@ from cpgctl.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSumma
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
 ARCHITECTURES = ("proposed", *(a for a in config.ARCHITECTURES if a != "proposed"))  # the report lists it first
-SCENARIOS = list(SCENARIO_KINDS)  # the paper's protocol (protocol §7), 150 s
+SCENARIOS = list(PAPER_SCENARIOS)  # the paper's protocol (protocol §7), 150 s
 #: Beyond the paper: the same scenarios over 600 s, with the front legs lagging (-long) or leading (-lead).
 EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
 ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all

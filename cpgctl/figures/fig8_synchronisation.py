@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from cpgctl import metrics
-from cpgctl.config import SCENARIO_KINDS, architecture_order, joint_names
+from cpgctl.config import PAPER_SCENARIOS, architecture_order, joint_names
 from cpgctl.figures.common import (
     ARCH_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, rows_between, set_caption,
     status_note, styled,
@@ -25,7 +25,7 @@ from cpgctl.figures.common import (
 from cpgctl.log import LogError
 from cpgctl.routing import joint_index
 
-SCENARIOS = SCENARIO_KINDS
+SCENARIOS = PAPER_SCENARIOS
 FORCED_JOINT = joint_index("coxa", 1)
 """Front-left coxa(1), forced by the replay of the shifted reference."""
 CONTROLLED_JOINT = joint_index("coxa", 3)

@@ -1,0 +1,12 @@
+# Period change (beyond the paper, README "Frequency adaptation"): from t_shift the front legs replay the
+# reference time-scaled to 1.1 (10 % slower) gait periods a cycle; pose error of the other legs against that time-scaled reference.
+name: period-change
+kind: period-change
+duration: 150.0          # seconds
+t_shift: 44.6            # seconds
+delta: 0.0               # no phase shift (the phase drifts with the period)
+period_factor: 1.1
+forced_legs: [1, 2]
+cut_legs: []
+error_legs: [3, 4, 5, 6]
+recovery_threshold: 5.0  # degrees of pose error

@@ -1,0 +1,147 @@
+"""Frequency adaptation (issue 14, beyond the paper): the option, its rule, its logs and the period-change scenario."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from cpgctl.adaptation import Adaptation, free_cycle, reference_steps, scaled_reference, source_time
+from cpgctl.config import (
+    AdaptationConfig, ConfigError, MatsuokaConfig, NetworkConfig, RunConfig, ScenarioConfig, load, load_run, validate,
+)
+from cpgctl.controller import PhaseController
+from cpgctl.matsuoka import Coefficients, derivative, period, simulate, uv
+from cpgctl.train import train_many
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def adaptive(run: RunConfig, **gains) -> RunConfig:
+    net = run.network.model_copy(update={"adaptation": AdaptationConfig(enabled=True, **gains)})
+    return RunConfig.model_validate(json.loads(run.model_copy(update={"network": net}).to_json()))
+
+
+def test_off_by_default_leaves_the_paper_path_and_its_json():
+    run = load_run()
+    assert PhaseController.from_run(run).adaptation is None
+    assert "adaptation" not in json.loads(run.to_json())["network"]  # logs, sweep hashes as before
+    assert "adaptation" in json.loads(adaptive(run).to_json())["network"]
+    assert "period_factor" not in load("scenario", "phase-shift").model_dump()
+
+
+def test_free_cycle_tables():
+    p, dt = MatsuokaConfig(), 0.01
+    cyc = free_cycle(p, dt)
+    y = simulate(np.array([0.1, 0.0, 0.0, 0.0]), np.zeros(6000), p, dt)[3000:]
+    assert cyc.period == pytest.approx(period(uv(y)[0], dt), rel=1e-3)
+    # the phase of a state advances by dt / T0 a step, all round the cycle
+    adv = np.diff(cyc.phase_of(y[:400]))
+    adv = (adv + 0.5) % 1.0 - 0.5
+    assert np.all(np.abs(adv - dt / cyc.period) < 0.3 * dt / cyc.period)
+    # the response to a push on u2 advances some phases and delays others
+    assert cyc.prc.max() > 0.1 and cyc.prc.min() < -0.1
+
+
+def run_single(period_s: float, seconds: float, cfg: AdaptationConfig, train: bool = True) -> Adaptation:
+    """One member's 30 CPGs under square-wave inputs of period period_s (pulse on the first quarter cycle)."""
+    net = NetworkConfig(adaptation=cfg)
+    ad, coef = Adaptation([net]), Coefficients([net.matsuoka])
+    y = np.random.default_rng(0).uniform(-0.1, 0.1, (1, 30, 4))
+    eta = np.array([1.0 if train else 0.0])
+    for t in range(int(seconds / net.dt)):
+        pulse = float((t * net.dt / period_s) % 1.0 < 0.25)
+        inputs, d = np.full((1, 30), pulse), np.zeros((1, 24))
+        d[:, :12] = pulse
+        dy = derivative(y, inputs, coef) * (net.dt * ad.omega)[:, None, None]
+        ad.update(y, inputs, d, eta)
+        y = y + dy
+    return ad
+
+
+def test_the_detector_locks_omega_to_the_target_pulses():
+    ad = run_single(1.6, 150.0, AdaptationConfig(enabled=True, hebbian_gain=0.0))
+    t0 = ad.t0[0]
+    assert abs(ad.omega[0] - t0 / 1.6) < 0.03 * t0 / 1.6  # the time scaling (input, Euler) within 3 %
+    assert abs(ad.df[0]) < 2e-3  # the detected frequency error is gone
+    tail = np.array(ad.history[-3000:])[:, 0]
+    assert np.ptp(tail) < 0.01  # and omega stays put
+
+
+def test_omega_is_clipped_and_the_log_says_so(tmp_path):
+    cfg = AdaptationConfig(enabled=True, detector_gain=10.0, omega_max=1.05, hebbian_gain=0.0)
+    ad = run_single(1.6, 20.0, cfg)
+    assert ad.omega[0] == 1.05 and ad.clipped[0] > 0
+    run = adaptive(load_run(gait="tripod-1p6", duration=4.0), detector_gain=10.0, omega_max=1.05)
+    (res,) = train_many([(run, tmp_path / "r")], log="summary")
+    with h5py.File(res.path) as f:
+        omega = f["adaptation/omega"][:]
+        info = json.loads(f.attrs["adaptation"])
+    assert len(omega) == 400 and omega[0] == 1.0 and np.isin(omega, [0.5, 1.05]).any() and omega.max() <= 1.05
+    assert info["clipped_steps"] > 0 and "clipped" in info["warning"]
+
+
+def test_mixed_batch_members_equal_their_runs_alone(tmp_path):
+    """An adaptive member beside a paper member: each log is the one made alone (tests/test_batch.py)."""
+    runs = [adaptive(load_run(gait="tripod-2p0", seed=1, duration=2.5)), load_run(seed=2, duration=2.3)]
+    alone = [train_many([(r, tmp_path / f"a{i}")], log="full")[0] for i, r in enumerate(runs)]
+    together = train_many([(r, tmp_path / f"b{i}") for i, r in enumerate(runs)], log="full")
+    for one, member in zip(alone, together):
+        with h5py.File(one.path) as f1, h5py.File(member.path) as f2:
+            for name in ("motor_cpg/y", "sensory_cpg/y", "control/p", "robot/base_pos"):
+                assert f1[name][()].tobytes() == f2[name][()].tobytes(), name
+            assert ("adaptation" in f1) == ("adaptation" in f2)
+            if "adaptation" in f1:
+                assert f1["adaptation/omega"][()].tobytes() == f2["adaptation/omega"][()].tobytes()
+    with h5py.File(together[1].path) as f:
+        assert "adaptation" not in f and "adaptation" not in f.attrs
+
+
+def test_time_scaled_reference():
+    dt, t_shift, factor = 0.01, 1.0, 1.25
+    n = 400
+    n_ref = reference_steps(n, dt, t_shift, factor)
+    time_ref = np.arange(n_ref) * dt
+    p_ref = np.stack([np.sin(2 * np.pi * time_ref / 0.8)] * 12, axis=1)
+    time = np.arange(n) * dt
+    target = scaled_reference(p_ref, time, t_shift, factor, dt)
+    assert np.array_equal(target[:100], p_ref[:100])  # before t_shift, the reference itself
+    expected = np.sin(2 * np.pi * source_time(time, t_shift, factor) / 0.8)
+    assert np.max(np.abs(target[:, 3] - expected)) < 1e-3  # after it, the rhythm of period 0.8 x 1.25 s
+    faster = reference_steps(n, dt, t_shift, 0.8)
+    assert faster > n and source_time(np.array([(n - 1) * dt]), t_shift, 0.8)[0] / dt <= faster - 1
+
+
+def test_bad_adaptation_and_period_change_values_are_one_line():
+    with pytest.raises(ConfigError, match=r"adaptation.*omega0 .* must lie in"):
+        validate("network", {"adaptation": {"enabled": True, "omega0": 3.0}}, "net.yaml")
+    with pytest.raises(ConfigError, match=r"adaptation.detector_gain: must be >= 0 and <= 10"):
+        validate("network", {"adaptation": {"detector_gain": -1.0}}, "net.yaml")
+    with pytest.raises(ConfigError, match="omega_max x dt"):
+        validate("network", {"dt": 0.05, "matsuoka": {"tau": 0.5, "gamma": 0.06},
+                             "adaptation": {"enabled": True, "omega_max": 2.0}}, "net.yaml")
+    base = load("scenario", "period-change").model_dump()
+    with pytest.raises(ConfigError, match="period_factor: a period-change scenario changes the period"):
+        validate("scenario", {**base, "period_factor": 1.0}, "s.yaml")
+    with pytest.raises(ConfigError, match="period_factor: must be >= 0.5 and <= 2"):
+        validate("scenario", {**base, "period_factor": 3.0}, "s.yaml")
+    with pytest.raises(ConfigError, match="period_factor"):
+        validate("scenario", {**load("scenario", "phase-shift").model_dump(), "period_factor": 1.1}, "s.yaml")
+    factors = {n: load("scenario", n).period_factor for n in
+               ("period-change", "period-change-faster10", "period-change-slower20", "period-change-faster20")}
+    assert factors == {"period-change": 1.1, "period-change-faster10": 0.9, "period-change-slower20": 1.2,
+                       "period-change-faster20": 0.8}
+    assert all(isinstance(load("scenario", n), ScenarioConfig) for n in factors)
+
+
+def test_cli_impossible_gain_exits_2_with_one_line(tmp_path):
+    bad = tmp_path / "net.yaml"
+    bad.write_text("adaptation: {enabled: true, hebbian_gain: 1000}\n")
+    r = subprocess.run([sys.executable, "-m", "cpgctl", "train", "--network", str(bad), "--duration", "3",
+                        "--out", str(tmp_path / "r")], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert r.stderr.strip().count("\n") == 0 and "adaptation.hebbian_gain" in r.stderr and "<= 100" in r.stderr
+    assert not (tmp_path / "r").exists()
