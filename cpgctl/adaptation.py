@@ -121,18 +121,24 @@ class Adaptation:
     """omega (B,) of B members and the state of its rule (A2)-(A4); members without adaptation keep
     omega = 1 exactly and are never updated."""
 
-    def __init__(self, nets: list[NetworkConfig], omega: np.ndarray | None = None):
+    def __init__(self, nets: list[NetworkConfig], omega: np.ndarray | None = None, periods: list[float] | None = None):
+        """``omega``: the start values (B,); None: each config's start for the gait ``periods`` (s)."""
         self.on = np.array([n.adaptation.enabled for n in nets])
         cfgs = [n.adaptation if n.adaptation.enabled else AdaptationConfig() for n in nets]
         self.cycles = [free_cycle(n.matsuoka, n.dt) for n in nets]
         self.t0 = np.array([c.period for c in self.cycles])
-        self.omega = np.where(self.on, [c.omega0 for c in cfgs], 1.0) if omega is None else np.array(omega, float)
+        if omega is None:
+            omega = [c.start(p) if on else 1.0 for c, p, on in zip(cfgs, periods or [c.tuned_period for c in cfgs], self.on)]
+        self.omega = np.array(omega, float)
         self.lo = np.array([c.omega_min for c in cfgs])
         self.hi = np.array([c.omega_max for c in cfgs])
         self.eps_h = np.array([c.hebbian_gain for c in cfgs])
         self.k_d = np.array([c.detector_gain for c in cfgs])
+        self.k_f = np.array([c.follow_gain for c in cfgs])
+        self.dead_f = np.array([c.follow_dead_band for c in cfgs])
         self.tau_d = np.array([c.detector_tau for c in cfgs])
         self.dead = np.array([c.dead_band for c in cfgs])
+        self.warmup = np.array([int(round(c.warmup / n.dt)) for c, n in zip(cfgs, nets)])
         self.layers = [_LAYERS[c.layers] for c in cfgs]
         self.gain = np.array([n.matsuoka.lambda2 / n.matsuoka.gamma for n in nets])
         self.lambda1 = np.array([n.matsuoka.lambda1 for n in nets])
@@ -170,8 +176,12 @@ class Adaptation:
             self.cross[b] += k * (turn - self.cross[b])
             self.power[b] += k * (np.sum(np.abs(z) ** 2) - self.power[b])
             self.df[b] = self.cross[b] / self.power[b] if self.power[b] > 0 else 0.0
-            err = np.sign(self.df[b]) * max(abs(self.df[b]) - self.dead[b], 0.0)
-            omega = self.omega[b] + self.dt[b] * (hebb + self.k_d[b] * self.t0[b] * err)
+            if len(self.history) <= self.warmup[b]:
+                continue
+            learning = eta[b] > 0
+            dead, gain = (self.dead[b], self.k_d[b]) if learning else (self.dead_f[b], self.k_f[b])
+            err = np.sign(self.df[b]) * max(abs(self.df[b]) - dead, 0.0)
+            omega = self.omega[b] + self.dt[b] * (hebb + gain * self.t0[b] * err)
             if not self.lo[b] <= omega <= self.hi[b]:
                 self.clipped[b] += 1
                 omega = min(max(omega, self.lo[b]), self.hi[b])
@@ -198,7 +208,8 @@ def omega_summary(omega: np.ndarray, net: NetworkConfig, motor_y: np.ndarray | N
     measured = float("nan")
     if motor_y is not None and len(motor_y) > 2:
         tail = np.asarray(motor_y[-int(round(last / net.dt)):], float)
-        measured = float(np.nanmean(cpg_periods(tail, net.dt)))
+        periods = cpg_periods(tail, net.dt)
+        measured = float(np.nanmean(periods)) if np.isfinite(periods).any() else float("nan")
     out = {"omega_final": float(omega[-1]) if len(omega) else float("nan"), "t0": t0,
            "period_omega": t0 / float(omega[-1]) if len(omega) else float("nan"),
            "period_measured": measured, "clipped_steps": clipped}

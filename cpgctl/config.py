@@ -144,28 +144,44 @@ class AdaptationConfig(_Model):
     its 30 CPGs, dy/dt = omega f(y, c). Off by default: the paper's fixed CPGs."""
 
     enabled: bool = False
-    omega0: between(0.1, 10, above=True) = 1.0
-    """omega at the start of training (an evaluation starts from the trained one)."""
+    omega0: between(0.1, 10, above=True) | None = None
+    """omega at the start of training (an evaluation starts from the trained one); None: the gait's,
+    tuned_period / gait.period (the paper's ratio of free to gait period at every period)."""
+    tuned_period: between(0.1, 100) = 2.23
+    """The gait period the CPG parameters are tuned for (Sec. V-B: 2.23 s; there omega0 = 1)."""
     omega_min: between(0.1, 10, above=True) = 0.5
     omega_max: between(0.1, 10, above=True) = 2.0
     """omega is clipped to [omega_min, omega_max]; the log counts the clipped steps."""
-    hebbian_gain: between(0, 100) = 0.5
+    hebbian_gain: between(0, 100) = 0.0
     """eps_H of the Hebbian term (A2), per unit of input and phase response."""
     detector_gain: between(0, 10) = 0.1
-    """K_d of the frequency detector (A4), 1/s: omega closes the detected frequency error at this rate."""
+    """K_d of the frequency detector (A4) while the weights learn (drive: the target pulses), 1/s."""
+    follow_gain: between(0, 10) = 0.3
+    """K_d when the weights are frozen (evaluation; drive: the inputs of ``layers``), 1/s; 0 freezes omega."""
     detector_tau: between(0.05, 1000) = 4.0
     """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
-    dead_band: between(0, 1) = 0.0
-    """Hz: a detected frequency error below this moves omega by nothing."""
+    dead_band: between(0, 1) = 0.004
+    """Hz: a detected frequency error below this moves omega by nothing while the weights learn (CPGs
+    entrained to the targets show none: omega stays at its start, tuned_period / T)."""
+    follow_dead_band: between(0, 1) = 0.0
+    """Hz: the dead band when the weights are frozen."""
+    warmup: between(0, MAX_DURATION) = 20.0
+    """Seconds after a start (training or evaluation) in which the detector's filters settle and omega stays."""
     layers: Literal["motor", "sensory", "all"] = "sensory"
     """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
 
     @model_validator(mode="after")
     def _bounds(self):
-        if not self.omega_min <= self.omega0 <= self.omega_max:
+        if self.omega_min >= self.omega_max:
+            raise ValueError(f"omega_min ({self.omega_min:g}) must be below omega_max ({self.omega_max:g})")
+        if self.omega0 is not None and not self.omega_min <= self.omega0 <= self.omega_max:
             raise ValueError(f"omega0 ({self.omega0:g}) must lie in [omega_min, omega_max] = "
                              f"[{self.omega_min:g}, {self.omega_max:g}]")
         return self
+
+    def start(self, period: float) -> float:
+        """omega at the start of a training of a gait of ``period`` s."""
+        return self.tuned_period / period if self.omega0 is None else self.omega0
 
 
 class NetworkConfig(_Model):
@@ -391,6 +407,12 @@ class RunConfig(_Model):
         if duration < period:
             raise ValueError(f"training.duration: must be between one gait period ({period:g} s) and "
                              f"{MAX_DURATION:g} s, got {duration:g}")
+        ad = self.network.adaptation
+        if ad.enabled and not ad.omega_min <= ad.start(period) <= ad.omega_max:
+            raise ValueError(f"gait.period: frequency adaptation starts at omega = {ad.start(period):g} for "
+                             f"{period:g} s, outside [omega_min, omega_max] = [{ad.omega_min:g}, {ad.omega_max:g}]: "
+                             f"a period in [{ad.tuned_period / ad.omega_max:g}, {ad.tuned_period / ad.omega_min:g}] s "
+                             f"can be learned (or set network.adaptation.omega0)")
         return self
 
     def to_json(self) -> str:

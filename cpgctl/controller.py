@@ -135,7 +135,7 @@ class PhaseController:
     def __init__(self, net: NetworkConfig | list[NetworkConfig], w: np.ndarray, modulation: Modulation,
                  state: ControllerState, omega: np.ndarray | None = None):
         """``omega`` (B,): the start frequency factors of members with frequency adaptation (default their
-        ``adaptation.omega0``); ``adaptation`` is None when no member adapts (the paper's path)."""
+        ``adaptation.start`` at the tuned period; ``from_run`` gives the gait's); ``adaptation`` is None when no member adapts (the paper's path)."""
         self.nets = [net] if isinstance(net, NetworkConfig) else list(net)
         self.w = np.asarray(w, float).reshape(-1, N_SENS, N_MOT)
         self.modulation = Modulation.stack([modulation]) if np.ndim(modulation.theta1) == 0 else modulation
@@ -182,7 +182,9 @@ class PhaseController:
         seed = run.training.seed if seed is None else seed
         modulation = Modulation.from_robot(run.robot)
         state = initial_state(run.network, modulation, np.random.default_rng(seed))
-        return cls(run.network, routing_matrix(run.architecture), modulation, state)
+        ad = run.network.adaptation
+        omega = np.array([ad.start(run.gait.period)]) if ad.enabled else None
+        return cls(run.network, routing_matrix(run.architecture), modulation, state, omega)
 
     @classmethod
     def stack(cls, members: list["PhaseController"]) -> "PhaseController":

@@ -72,10 +72,10 @@ def test_the_detector_locks_omega_to_the_target_pulses():
 
 
 def test_omega_is_clipped_and_the_log_says_so(tmp_path):
-    cfg = AdaptationConfig(enabled=True, detector_gain=10.0, omega_max=1.05, hebbian_gain=0.0)
+    cfg = AdaptationConfig(enabled=True, detector_gain=10.0, omega_max=1.05, warmup=0.0)
     ad = run_single(1.6, 20.0, cfg)
     assert ad.omega[0] == 1.05 and ad.clipped[0] > 0
-    run = adaptive(load_run(gait="tripod-1p6", duration=4.0), detector_gain=10.0, omega_max=1.05)
+    run = adaptive(load_run(gait="tripod-1p6", duration=4.0), detector_gain=10.0, omega_max=1.05, omega0=1.0, warmup=0.0)
     (res,) = train_many([(run, tmp_path / "r")], log="summary")
     with h5py.File(res.path) as f:
         omega = f["adaptation/omega"][:]
@@ -115,7 +115,7 @@ def test_time_scaled_reference():
     assert faster > n and source_time(np.array([(n - 1) * dt]), t_shift, 0.8)[0] / dt <= faster - 1
 
 
-def test_bad_adaptation_and_period_change_values_are_one_line():
+def test_bad_adaptation_and_period_change_values_are_one_line(tmp_path):
     with pytest.raises(ConfigError, match=r"adaptation.*omega0 .* must lie in"):
         validate("network", {"adaptation": {"enabled": True, "omega0": 3.0}}, "net.yaml")
     with pytest.raises(ConfigError, match=r"adaptation.detector_gain: must be >= 0 and <= 10"):
@@ -123,6 +123,12 @@ def test_bad_adaptation_and_period_change_values_are_one_line():
     with pytest.raises(ConfigError, match="omega_max x dt"):
         validate("network", {"dt": 0.05, "matsuoka": {"tau": 0.5, "gamma": 0.06},
                              "adaptation": {"enabled": True, "omega_max": 2.0}}, "net.yaml")
+    run_file = tmp_path / "run.yaml"
+    run_file.write_text("gait: {name: slow, period: 10.0, swing_duration: 0.5,\n"
+                        "       swing_start: {1: 0.0, 6: 0.0, 3: 0.0, 2: 0.5, 5: 0.5, 4: 0.5}}\n"
+                        "network: {adaptation: {enabled: true}}\n")
+    with pytest.raises(ConfigError, match=r"gait.period: frequency adaptation starts at omega = 0.223 for 10 s"):
+        load_run(config=run_file)
     base = load("scenario", "period-change").model_dump()
     with pytest.raises(ConfigError, match="period_factor: a period-change scenario changes the period"):
         validate("scenario", {**base, "period_factor": 1.0}, "s.yaml")
