@@ -151,3 +151,28 @@ def test_cli_impossible_gain_exits_2_with_one_line(tmp_path):
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "adaptation.hebbian_gain" in r.stderr and "<= 100" in r.stderr
     assert not (tmp_path / "r").exists()
+
+
+def test_fig12_follow_ratio_and_stats(tmp_path):
+    from cpgctl.figures.fig12_frequency_adaptation import ENABLED, add_follow, error_stats
+
+    t = np.arange(6000) * 0.01
+    rows = []
+    for k, (factor, on) in enumerate([(1.0, True), (1.1, False)]):  # the controlled joint at the forced period, or not
+        p = np.zeros((len(t), 12))
+        p[:, 0] = np.sin(2 * np.pi * t / (2.23 * 1.1))
+        p[:, 2] = np.sin(2 * np.pi * t / (2.23 * 1.1 / factor))
+        (tmp_path / f"runs/r{k}").mkdir(parents=True)
+        with h5py.File(tmp_path / f"runs/r{k}/period-change.h5", "w") as f:
+            f["control/p"] = p
+            f.attrs["dt"] = 0.01
+        for seed, err in enumerate((10.0, 12.0, 14.0)):
+            rows.append({"scenario": "period-change", "architecture": "proposed", ENABLED: on, "seed": seed,
+                         "status": "complete", "final_error": err + 5 * (not on), "recovery_time": float("nan"),
+                         "run": f"runs/r{k}", "scenario_log": "period-change"})
+    import pandas as pd
+    stats = error_stats(add_follow(pd.DataFrame(rows), tmp_path)).set_index("adaptation")
+    assert stats.loc[True, "follow_ratio"] == pytest.approx(1.0, abs=2e-3)
+    assert stats.loc[False, "follow_ratio"] == pytest.approx(1 / 1.1, abs=2e-3)
+    assert stats.loc[True, "final_error"] == pytest.approx(12.0) and stats.loc[False, "final_error"] == pytest.approx(17.0)
+    assert stats.loc[True, "ci_lo"] < 12.0 < stats.loc[True, "ci_hi"] and stats.loc[True, "recovered"] == 0.0

@@ -1,5 +1,5 @@
 # Period change (beyond the paper, README "Frequency adaptation"): from t_shift the front legs replay the
-# reference time-scaled to 1.2 gait periods a cycle; pose error of the other legs against that time-scaled reference.
+# reference time-scaled to a period 1.2 x T (20 % slower); pose error of the other legs against that scaled reference.
 name: period-change-slower20
 kind: period-change
 duration: 150.0          # seconds
