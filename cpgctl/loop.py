@@ -178,7 +178,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
         if status == "complete" and members[b].writer is not None and members[b].log_every:
             members[b].writer.append(weight_row(steps, state))
         p = np.concatenate(recorder.p[b]) if members[b].keep_p and recorder.p[b] else None
-        adapt = controller.adaptation
+        adapt = getattr(controller, "adaptation", None)  # frequency adaptation (cpgctl.adaptation), if any
         omega = adapt.omega_of(b, steps) if adapt is not None and adapt.on[b] else None
         outcomes[b] = Outcome(status, steps, state, p, omega)
         if members[b].finish is not None:
