@@ -157,7 +157,7 @@ def help_rows(args):
 
 def test_cli_help_lists_commands():
     assert help_rows(["--help"]) == {"train", "evaluate", "plot", "reproduce", "bench", "sweep"}
-    assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "compare"}
+    assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "period-change", "compare"}
 
 
 def test_killed_run_keeps_a_readable_log(tmp_path):
