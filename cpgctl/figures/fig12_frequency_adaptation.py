@@ -125,7 +125,8 @@ def plot_errors(ax, stats: pd.DataFrame, scenario: str) -> None:
             err = [[max(r.final_error - r.ci_lo, 0)], [max(r.ci_hi - r.final_error, 0)]] if np.isfinite(r.ci_lo) else None
             ax.bar(x, r.final_error, 0.33, yerr=err, capsize=2, color=ARCH_COLOURS.get(arch, "0.5"),
                    alpha=1.0 if on else 0.35, edgecolor="k", lw=0.5)
-            ax.text(x, r.final_error + 1, f"{r.follow_ratio:.3f}", ha="center", va="bottom", fontsize=5, rotation=90)
+            top = r.ci_hi if np.isfinite(r.ci_hi) else r.final_error
+            ax.text(x, top + 0.8, f"{r.follow_ratio:.3f}", ha="center", va="bottom", fontsize=5, rotation=90)
     ax.set_xticks(range(len(archs)), archs, fontsize=7)
     ax.set_ylabel("final pose error (deg)")
     ax.set_title(f"{scenario}: off (pale) / on", fontsize=8)
