@@ -4,7 +4,7 @@
 (b) omega over a period-change scenario and over its undisturbed reference (dashed: the reference's
 omega / period_factor, what following the forced legs needs);
 (c..) per scenario of the sweep table, the final pose error (mean over seeds, 95 % bootstrap CI) of each
-architecture with frequency adaptation off and on; the recovery rate in the labels.
+architecture with frequency adaptation off and on; the follow ratio above each bar.
 
 Drawn from logs and a sweep table alone (nothing simulates):
 
