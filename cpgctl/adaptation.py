@@ -6,28 +6,31 @@ eq. (7)-(10) time-scaled:
     dy/dt = omega f(y, c)                                                        (A1)
 
 (a pure time scaling: the limit cycle keeps its shape in (u, v), so a learned RBF binding keeps its
-meaning; the period is T0 / omega). omega follows two terms, both evaluated on the motor CPGs j
-(or the layers ``AdaptationConfig.layers`` names) at their phase phi_j in [0, 1):
+meaning; the period is T0 / omega). omega starts at tuned_period / T (the paper's ratio of free to gait
+period, 1 at its 2.23 s gait) and follows two terms, evaluated on the CPGs j of ``AdaptationConfig.layers``
+(sensory by default) at their phase phi_j in [0, 1):
 
-* Hebbian (Righetti, Buchli & Ijspeert, Physica D 216, 2006, eq. 9-10 generalised to any limit-cycle
-  oscillator): the input of CPG j on u2, I_j = lambda2 / gamma h(c_j - lambda1) (eq. 10), times the
-  phase response Z(phi) of the free cycle (cycles per unit u2) gives the phase the input pushes;
-  omega integrates it:
+* Hebbian (Righetti, Buchli & Ijspeert, Physica D 216, 2006, generalised to any limit-cycle oscillator):
+  the input of CPG j on u2, I_j = lambda2 / gamma h(input_j - lambda1) (eq. 10), times the phase
+  response Z(phi) of the free cycle (cycles per unit u2) gives the phase the input pushes; omega
+  integrates it (off by default: ``hebbian_gain`` 0):
 
     domega_H/dt = eps_H T0 omega mean_j I_j Z(phi_j)                           (A2)
 
-* Frequency detector: the drive s_j(t) seen in the CPG's frame, low-passed,
+* Frequency detector: the drive s_j(t) seen in CPG j's frame, its mean m_j removed, low-passed twice,
 
-    tau_d dz/dt = sum_j s_j exp(-2 pi i phi_j) - z                              (A3)
+    tau_d dm_j/dt = s_j - m_j,  tau_d dz1_j/dt = (s_j - m_j) exp(-2 pi i phi_j) - z1_j,
+    tau_d dz_j/dt = z1_j - z_j                                                  (A3)
 
-  turns at the frequency error 2 pi (f_drive - f_CPG); its rate, low-passed with tau_d and taken
-  zero inside a dead band, corrects omega:
+  turns at the frequency error 2 pi (f_drive - f_CPG); its rate weighted by |z_j|^2 (numerator and
+  denominator low-passed with tau_d), taken zero inside a dead band, corrects omega:
 
-    tau_d dDf/dt = (d arg z / dt) / (2 pi) - Df,    domega_D/dt = K_d T0 DB(Df)     (A4)
+    Df = sum_j Im(conj(z_j) dz_j/dt) / (2 pi sum_j |z_j|^2),  domega_D/dt = K T0 DB(Df)   (A4)
 
-  s_j is the target pulse d^e_j + d^f_j while the weights learn (eta > 0: the gait's period anchors
-  omega during training) and the CPG's own input I_j when they are frozen (evaluation: omega is free
-  and follows what the CPGs receive).
+  While the weights learn (eta > 0) s_j is the target pulse d^e_j of motor CPG j and K, DB are
+  ``detector_gain``, ``dead_band`` (the gait's period anchors omega); when they are frozen (evaluation)
+  s_j = I_j and K, DB are ``follow_gain``, ``follow_dead_band`` (omega follows what the CPGs receive).
+  For the first ``warmup`` s after a start the filters run and omega stays.
 
 omega += dt (domega_H + domega_D), then clipped to [omega_min, omega_max] (the steps at a bound are
 counted: ``Adaptation.clipped``). The phase phi of a state and Z are tables of the free cycle
