@@ -122,6 +122,17 @@ def train(
     typer.echo(f"wrote {result.path} ({result.status}, {result.steps} steps)")
     for line in format_train_summary(result.summary, run.gait.name):
         typer.echo(line)
+    _adaptation_line(result.path)
+
+
+def _adaptation_line(path: Path) -> None:
+    """The frequency adaptation's line (omega, its period, a clipping warning) of a log that has one."""
+    from cpgctl.adaptation import summary_line
+    from cpgctl.runfolder import read_attrs
+
+    line = summary_line(read_attrs(path))
+    if line is not None:
+        typer.echo(line)
 
 
 def _check_log(log: str) -> None:
@@ -144,6 +155,7 @@ def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift,
     typer.echo(f"wrote {result.path}")
     for line in format_scenario_summary(result.summary):
         typer.echo(line)
+    _adaptation_line(result.path)
 
 
 _RUN = typer.Option(..., "--run", help="Run folder holding train.h5.")
@@ -172,6 +184,15 @@ def sensory_cut(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Option
                 log: str = _LOG) -> None:
     """The phase shift, and leg 6's sensors read 0 from t_shift on; writes DIR/sensory-cut.h5."""
     _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log)
+
+
+@evaluate_app.command("period-change")
+@user_errors
+def period_change(run: Path = _RUN, scenario: Optional[str] = _SCEN, t_shift: Optional[float] = _TSHIFT,
+                  duration: Optional[float] = _DUR, force: bool = _FORCE, log: str = _LOG) -> None:
+    """Front legs replay the reference time-scaled to another period from t_shift on (beyond the paper;
+    shipped: period-change +10 %, period-change-faster10, -slower20, -faster20); writes DIR/<name>.h5."""
+    _evaluate("period-change", run, scenario, None, t_shift, duration, force, log)
 
 
 @evaluate_app.command("compare")
@@ -225,7 +246,7 @@ def reproduce(
     log: str = typer.Option("summary", "--log", help="Log level of seeds 1.. (seed 0, whose figures are drawn: full)."),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
-    from cpgctl.config import SCENARIO_KINDS, check_scenario, load_run
+    from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
     from cpgctl.evaluate import resolve_scenario
     from cpgctl.reproduce import reproduce as run_reproduce, short_t_shift
 
@@ -235,7 +256,7 @@ def reproduce(
         fail(f"--jobs: must be >= 1, got {jobs}")
     _check_log(log)
     run = load_run(duration=duration)  # every option is checked before any work starts
-    for kind in SCENARIO_KINDS:
+    for kind in PAPER_SCENARIOS:
         check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
     report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
                            log=log)

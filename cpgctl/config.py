@@ -22,12 +22,14 @@ from typing import Annotated, Literal
 
 import yaml
 from pydantic import (
-    AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator,
+    AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_serializer,
+    model_validator,
 )
 
 LEGS = (1, 2, 3, 4, 5, 6)
 SENSOR_KINDS = ("touch", "desc", "back")
-SCENARIO_KINDS = ("phase-shift", "sensory-cut")
+PAPER_SCENARIOS = ("phase-shift", "sensory-cut")  # protocol §7: reproduce and Fig. 8 run these
+SCENARIO_KINDS = (*PAPER_SCENARIOS, "period-change")  # period-change: beyond the paper (cpgctl.adaptation)
 ARCHITECTURES = ("self-sense", "circ-sense", "proposed")  # the shipped ones, in the paper's order (Fig. 7, 8 a-c)
 JOINT_KINDS = ("coxa", "femur")
 
@@ -137,6 +139,51 @@ class LayerCouplingConfig(_Model):
     lambda2: between(0, 100) | None = None
 
 
+class AdaptationConfig(_Model):
+    """Frequency adaptation (beyond the paper; cpgctl.adaptation, eq. A1-A4): one omega per run shared by
+    its 30 CPGs, dy/dt = omega f(y, c). Off by default: the paper's fixed CPGs."""
+
+    enabled: bool = False
+    omega0: between(0.1, 10, above=True) | None = None
+    """omega at the start of training (an evaluation starts from the trained one); None: the gait's,
+    tuned_period / gait.period (the paper's ratio of free to gait period at every period)."""
+    tuned_period: between(0.1, 100) = 2.23
+    """The gait period the CPG parameters are tuned for (Sec. V-B: 2.23 s; there omega0 = 1)."""
+    omega_min: between(0.1, 10, above=True) = 0.5
+    omega_max: between(0.1, 10, above=True) = 2.0
+    """omega is clipped to [omega_min, omega_max]; the log counts the clipped steps."""
+    hebbian_gain: between(0, 100) = 0.0
+    """eps_H of the Hebbian term (A2), per unit of input and phase response."""
+    detector_gain: between(0, 10) = 0.1
+    """K_d of the frequency detector (A4) while the weights learn (drive: the target pulses), 1/s."""
+    follow_gain: between(0, 10) = 0.3
+    """K_d when the weights are frozen (evaluation; drive: the inputs of ``layers``), 1/s; 0 freezes omega."""
+    detector_tau: between(0.05, 1000) = 4.0
+    """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
+    dead_band: between(0, 1) = 0.004
+    """Hz: a detected frequency error below this moves omega by nothing while the weights learn (CPGs
+    entrained to the targets show none: omega stays at its start, tuned_period / T)."""
+    follow_dead_band: between(0, 1) = 0.0
+    """Hz: the dead band when the weights are frozen."""
+    warmup: between(0, MAX_DURATION) = 20.0
+    """Seconds after a start (training or evaluation) in which the detector's filters settle and omega stays."""
+    layers: Literal["motor", "sensory", "all"] = "sensory"
+    """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if self.omega_min >= self.omega_max:
+            raise ValueError(f"omega_min ({self.omega_min:g}) must be below omega_max ({self.omega_max:g})")
+        if self.omega0 is not None and not self.omega_min <= self.omega0 <= self.omega_max:
+            raise ValueError(f"omega0 ({self.omega0:g}) must lie in [omega_min, omega_max] = "
+                             f"[{self.omega_min:g}, {self.omega_max:g}]")
+        return self
+
+    def start(self, period: float) -> float:
+        """omega at the start of a training of a gait of ``period`` s."""
+        return self.tuned_period / period if self.omega0 is None else self.omega0
+
+
 class NetworkConfig(_Model):
     matsuoka: MatsuokaConfig = MatsuokaConfig()
     sensory_coupling: LayerCouplingConfig = LayerCouplingConfig()
@@ -153,6 +200,8 @@ class NetworkConfig(_Model):
     init_state_scale: between(0, 10) = 0.1
     init_weight_scale: between(0, 10) = 0.3
     eta: EtaConfig = EtaConfig()
+    adaptation: AdaptationConfig = AdaptationConfig()
+    """Frequency adaptation (beyond the paper), off by default."""
 
     @model_validator(mode="after")
     def _euler_stable(self):
@@ -160,6 +209,10 @@ class NetworkConfig(_Model):
         if fastest < self.dt:
             raise ValueError(f"matsuoka.tau and matsuoka.gamma must be at least dt ({self.dt:g} s) for the "
                              f"explicit Euler step, got {fastest:g}")
+        top = self.adaptation.omega_max if self.adaptation.enabled else 1.0
+        if fastest < top * self.dt:
+            raise ValueError(f"adaptation.omega_max: omega_max x dt ({top:g} x {self.dt:g} s) must not exceed "
+                             f"matsuoka.tau and matsuoka.gamma ({fastest:g} s) for the explicit Euler step")
         return self
 
 
@@ -235,7 +288,7 @@ class ArchitectureConfig(_Model):
 class ScenarioConfig(_Model):
     name: Name
     """The log is DIR/<name>.h5: neither RESERVED_NAMES nor RESERVED_NAMES.<anything> (their partial logs)."""
-    kind: Literal["phase-shift", "sensory-cut"]
+    kind: Literal["phase-shift", "sensory-cut", "period-change"]
     duration: Duration = 150.0
     t_shift: between(0, MAX_DURATION) = 44.6
     delta: between(0, 100) = 0.5575
@@ -245,6 +298,17 @@ class ScenarioConfig(_Model):
     error_legs: list[Leg] = [3, 4, 5, 6]
     recovery_threshold: between(0, 180, above=True) = 5.0
     """Pose error (degrees) below which the controller counts as re-synchronised."""
+    period_factor: between(0.5, 2.0) = 1.0
+    """period-change (beyond the paper): from t_shift the forced legs replay the reference time-scaled to
+    this many gait periods a cycle (1.1: 10 % slower); the other kinds leave it at 1."""
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        """period_factor only where it is not 1: the dumps (log attributes) of the other kinds stay as they were."""
+        data = handler(self)
+        if data.get("period_factor") == 1.0:
+            del data["period_factor"]
+        return data
 
     @field_validator("name")
     @classmethod
@@ -274,6 +338,9 @@ class ScenarioConfig(_Model):
             raise ValueError(f"t_shift ({self.t_shift}) must be before the end of the run (duration {self.duration})")
         if self.kind == "sensory-cut" and not self.cut_legs:
             raise ValueError("cut_legs: a sensory-cut scenario must cut at least one leg")
+        if (self.kind == "period-change") == (self.period_factor == 1.0):
+            raise ValueError("period_factor: a period-change scenario changes the period (a factor in "
+                             f"[0.5, 1) or (1, 2]), the other kinds keep 1, got {self.period_factor:g}")
         return self
 
 
@@ -340,10 +407,19 @@ class RunConfig(_Model):
         if duration < period:
             raise ValueError(f"training.duration: must be between one gait period ({period:g} s) and "
                              f"{MAX_DURATION:g} s, got {duration:g}")
+        ad = self.network.adaptation
+        if ad.enabled and not ad.omega_min <= ad.start(period) <= ad.omega_max:
+            raise ValueError(f"gait.period: frequency adaptation starts at omega = {ad.start(period):g} for "
+                             f"{period:g} s, outside [omega_min, omega_max] = [{ad.omega_min:g}, {ad.omega_max:g}]: "
+                             f"a period in [{ad.tuned_period / ad.omega_max:g}, {ad.tuned_period / ad.omega_min:g}] s "
+                             f"can be learned (or set network.adaptation.omega0)")
         return self
 
     def to_json(self) -> str:
-        return json.dumps(self.model_dump(mode="json"), sort_keys=True)
+        data = self.model_dump(mode="json")
+        if self.network.adaptation == AdaptationConfig():  # off by default: the JSON of runs before it
+            del data["network"]["adaptation"]
+        return json.dumps(data, sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> "RunConfig":
