@@ -200,6 +200,10 @@ class GaitConfig(_Model):
     swing_start: dict[LegKey, Fraction]
     events: list[EventConfig] = []
     """Overrides of the events derived from the swing windows (replace that joint/direction)."""
+    lift_fraction: Annotated[float, Field(gt=0, lt=1)] | None = None
+    """Fraction of the swing that the femur's lift event d^f spans from the swing's start (beyond the
+    paper): None is protocol §2's first third; 2/3 holds the foot up through the protraction, which a
+    short event cannot do through the leaky integrator of eq. (6). The descend event stays the last third."""
 
     @field_validator("swing_start")
     @classmethod
@@ -305,6 +309,9 @@ class RobotConfig(_Model):
     theta1: between(0, 10) = 1 / 150
     theta2: between(0, 10) = 0.03
     """The paper's 0.008 is recalibrated for the MuJoCo model (configs/robot/phantomx.yaml)."""
+    kappa: PerJoint = PerJoint(coxa=0.0, femur=0.0)
+    """Peak threshold of the phase control (beyond the paper): each motor RBF activation enters eq. (4)
+    as h(a - kappa) / (1 - kappa), so that only its peak moves the joint; 0 is the paper's eq. (4)."""
     flip_tilt: between(0, 180, above=True) = 80.0
     """A run diverges when the torso tilts more than this many degrees."""
 
@@ -314,6 +321,9 @@ class RobotConfig(_Model):
             raise ValueError("sigma_e must be positive (extension), protocol §1")
         if self.sigma_f.coxa >= 0 or self.sigma_f.femur >= 0:
             raise ValueError("sigma_f must be negative (flexion), protocol §1")
+        if not all(0 <= k < 1 for k in (self.kappa.coxa, self.kappa.femur)):
+            raise ValueError(f"kappa: must be >= 0 and < 1 (a fraction of an activation's peak), got "
+                             f"coxa {self.kappa.coxa:g}, femur {self.kappa.femur:g}")
         if not all(-180 <= a <= 180 for a in (self.p_rest.coxa, self.p_rest.femur)):
             raise ValueError("p_rest must be joint angles in -180..180 degrees")
         return self

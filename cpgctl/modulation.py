@@ -29,6 +29,13 @@ class Modulation:
     p_rest: np.ndarray
     theta1: float
     theta2: float
+    kappa: np.ndarray | None = None
+    """(12,) peak threshold of each joint's activations (beyond the paper, ``RobotConfig.kappa``); all 0
+    (the paper's eq. 4) skips it."""
+
+    def __post_init__(self):
+        if self.kappa is None:
+            object.__setattr__(self, "kappa", np.zeros(np.shape(self.gain)))
 
     @classmethod
     def stack(cls, mods: list["Modulation"]) -> "Modulation":
@@ -40,6 +47,7 @@ class Modulation:
             p_rest=np.stack([m.p_rest for m in mods]),
             theta1=np.array([[m.theta1] for m in mods]),
             theta2=np.array([[m.theta2] for m in mods]),
+            kappa=np.stack([m.kappa for m in mods]),
         )
 
     @classmethod
@@ -51,6 +59,7 @@ class Modulation:
             p_rest=per_joint(robot.p_rest),
             theta1=robot.theta1,
             theta2=robot.theta2,
+            kappa=per_joint(robot.kappa),
         )
 
 
@@ -62,8 +71,11 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
     """Combined phase control a (..., 12), eq. (4)-(5), into ``out`` if given.
 
     a_e, a_f: (..., 12) motor RBF activations; touch: (..., 6) foot contacts of legs 1..6. The femur
-    extensor (descend) is inhibited by touch: h(a^e - x_touch).
+    extensor (descend) is inhibited by touch: h(a^e - x_touch). With a peak threshold kappa > 0 (beyond
+    the paper) each activation first becomes h(a - kappa) / (1 - kappa): only its peak moves the joint.
     """
+    if mod.kappa.any():
+        a_e, a_f = peak(a_e, mod.kappa), peak(a_f, mod.kappa)
     if out is None:
         out = np.empty_like(a_e)
     ext = out
@@ -73,6 +85,11 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
     ext *= mod.sigma_e
     ext += a_f * mod.sigma_f
     return ext
+
+
+def peak(a: np.ndarray, kappa: np.ndarray) -> np.ndarray:
+    """h(a - kappa) / (1 - kappa): the part of activations a above kappa, rescaled so that 1 stays 1."""
+    return np.maximum(a - kappa, 0.0) / (1.0 - kappa)
 
 
 def velocity(a: np.ndarray, p: np.ndarray, mod: Modulation, out: np.ndarray | None = None) -> np.ndarray:

@@ -20,6 +20,15 @@ TRAIN_NAMES = [
 ]
 
 
+def roll_pitch_deg(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Torso roll (about its forward x-axis) and pitch (about y) in degrees from quaternions (..., 4)
+    (w, x, y, z), the z-y-x Euler angles: 0 for a level torso whatever its heading."""
+    w, x, y, z = (quat[..., i].astype(float) for i in range(4))
+    roll = np.degrees(np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)))
+    pitch = np.degrees(np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0)))
+    return roll, pitch
+
+
 def sensory_targets(d_e: np.ndarray) -> np.ndarray:
     """Targets of the sensory RBF neurons (i, j): d^e_j for every sensor i, (T, 18, 12)."""
     return np.broadcast_to(d_e[:, None, :], (len(d_e), 18, d_e.shape[1]))

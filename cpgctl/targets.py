@@ -33,7 +33,7 @@ def gait_events(gait: GaitConfig) -> Events:
         s = gait.swing_start[k]
         coxa, femur = k - 1, 6 + k - 1
         windows = {
-            ("f", femur): (s, s + w / 3),  # lift
+            ("f", femur): (s, s + (w / 3 if gait.lift_fraction is None else w * gait.lift_fraction)),  # lift
             ("f", coxa): (s + w / 3, s + 2 * w / 3),  # protract
             ("e", femur): (s + 2 * w / 3, s + w),  # descend
             ("e", coxa): (s + w + (1 - w) / 3, s + w + 2 * (1 - w) / 3),  # retract: power stroke

@@ -1,0 +1,151 @@
+"""The gait study of issue 15: train design variants of the three gaits over seeds, tabulate how they step.
+
+    python scripts/gait_study.py train VARIANT... --seeds 0,1,2 --duration 200 --out /work/runs/i15/study
+    python scripts/gait_study.py table --out /work/runs/i15/study [--markdown docs/gait-study-table.md]
+
+A variant is a gait with overrides of its gait, network and robot configs (``VARIANTS`` below); its
+trainings are run folders ``OUT/<variant>-seed<k>`` (log level ``summary``), the variants of one robot
+config batched together. ``table`` reads every run folder's training summary (the stepping metrics of
+issue 15) and the torso's roll and pitch over the last 50 s, and prints one row per variant and seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from cpgctl.config import RunConfig, load_run
+from cpgctl.summary import TrainSummary, roll_pitch_deg
+from cpgctl.train import train_many
+
+# A variant's name is its gait and the values it changes, '_'-separated: ripple_e40_gf3 is the ripple
+# with eps_motor 40 and femur gain 3. Each token is a key of TOKENS and a number.
+TOKENS = {
+    "e": ("network", "eps_motor"),
+    "gc": ("robot", "gain", "coxa"), "gf": ("robot", "gain", "femur"),
+    "kc": ("robot", "kappa", "coxa"), "kf": ("robot", "kappa", "femur"),
+    "t2": ("robot", "theta2"),
+    "rf": ("robot", "p_rest", "femur"), "rc": ("robot", "p_rest", "coxa"),
+    "tb": ("robot", "tibia_stance"),
+    "w": ("gait", "swing_duration"),
+    "lf": ("gait", "lift_fraction"),
+    "es": ("network", "eps_sensory"),
+}
+
+
+def parse_variant(name: str) -> dict:
+    """{'gait': name, 'over': {part: {field: value}}} of a variant name (see TOKENS)."""
+    gait, *tokens = name.split("_")
+    over: dict = {}
+    for tok in tokens:
+        key = next((k for k in sorted(TOKENS, key=len, reverse=True) if tok.startswith(k)), None)
+        if key is None:
+            raise SystemExit(f"variant {name}: unknown token {tok!r} (known: {', '.join(TOKENS)})")
+        *path, last = TOKENS[key]
+        node = over
+        for p in path:
+            node = node.setdefault(p, {})
+        node[last] = float(tok[len(key):])
+    return {"gait": gait, "over": over}
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def variant_run(name: str, seed: int, duration: float) -> RunConfig:
+    v = parse_variant(name)
+    run = load_run(gait=v["gait"], network=v.get("network_file"), robot=v.get("robot_file"),
+                   seed=seed, duration=duration, log_every=10)
+    data = run.model_dump(mode="json")
+    for part in ("gait", "network", "robot"):
+        if part in v.get("over", {}):
+            data[part] = _merge(data[part], v["over"][part])
+    return RunConfig.model_validate(data)
+
+
+def train(names: list[str], seeds: list[int], duration: float, out: Path) -> None:
+    items = [(variant_run(n, s, duration), out / f"{n}-seed{s}") for n in names for s in seeds]
+    groups: dict[str, list] = {}
+    for run, folder in items:
+        if (folder / "train.h5").exists():
+            continue
+        groups.setdefault(run.robot.model_dump_json(), []).append((run, folder))
+    for group in groups.values():
+        train_many(group, log="summary", nthread=1)
+
+
+def row(folder: Path, last: float = 50.0) -> dict | None:
+    path = folder / "train.h5"
+    if not path.exists():
+        if not (folder / "train.diverged.h5").exists():
+            return None
+        name, seed = folder.name.rsplit("-seed", 1)
+        return {c: "" for c in COLUMNS} | {"variant": name, "seed": int(seed), "steps": "diverged (flipped)"}
+    with h5py.File(path) as f:
+        s = TrainSummary.from_json(f.attrs["summary"])
+        time, quat = f["time"][:], f["robot/quat"][:]
+    roll, pitch = roll_pitch_deg(quat[time >= time[-1] - last])
+    name, seed = folder.name.rsplit("-seed", 1)
+    return {
+        "variant": name, "seed": int(seed),
+        "net_cm_s": 100 * s.net_speed, "straight": s.straightness,
+        "clean_legs": int(sum(s.clean_legs)),
+        "steps": "/".join(f"{v:.2f}" for v in s.steps_per_cycle),
+        "R_min": float(np.nanmin(s.phase_concentration)) if not np.all(np.isnan(s.phase_concentration)) else float("nan"),
+        "phase_err": s.gait_phase_error,
+        "roll": float(np.max(np.abs(roll))), "pitch": float(np.max(np.abs(pitch))),
+        "ov_sens": s.overlap["sensory"].min, "ov_e": s.overlap["extensor"].min, "ov_f": s.overlap["flexor"].min,
+    }
+
+
+COLUMNS = ["variant", "seed", "net_cm_s", "straight", "clean_legs", "steps", "R_min", "phase_err", "roll", "pitch",
+           "ov_sens", "ov_e", "ov_f"]
+
+
+def fmt(v) -> str:
+    if isinstance(v, float):
+        return "nan" if np.isnan(v) else f"{v:.2f}" if abs(v) < 10 else f"{v:.1f}"
+    return str(v)
+
+
+def table(out: Path, markdown: Path | None) -> None:
+    rows = [r for folder in sorted(out.iterdir()) if folder.is_dir() and (r := row(folder)) is not None]
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines += ["| " + " | ".join(fmt(r[c]) for c in COLUMNS) + " |" for r in rows]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if markdown is not None:
+        markdown.write_text(text)
+
+
+def main(argv: list[str]) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("what", choices=["train", "table", "show"])
+    ap.add_argument("variants", nargs="*")
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--duration", type=float, default=200.0)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--markdown", type=Path)
+    a = ap.parse_args(argv)
+    if a.what == "train":
+        a.out.mkdir(parents=True, exist_ok=True)
+        train(a.variants, [int(s) for s in a.seeds.split(",")], a.duration, a.out)
+        table(a.out, a.markdown)
+    elif a.what == "show":
+        for n in a.variants:
+            print(n, json.dumps(parse_variant(n)))
+    else:
+        table(a.out, a.markdown)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

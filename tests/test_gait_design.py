@@ -1,0 +1,85 @@
+"""Options of issue 15 (gaits that walk beyond the paper): the phase control's peak threshold kappa, the femur
+lift window of a gait, and the torso roll and pitch of the summary. Each default is the paper's form."""
+
+import numpy as np
+import pytest
+import yaml
+
+from cpgctl.config import ConfigError, load
+from cpgctl.modulation import Modulation, peak, phase_control
+from cpgctl.summary import roll_pitch_deg
+from cpgctl.targets import gait_events
+
+
+def _robot(tmp_path, **over):
+    data = load("robot", "phantomx").model_dump()
+    data.update(over)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return load("robot", path)
+
+
+def test_peak_keeps_the_part_above_kappa_rescaled():
+    a = np.array([0.0, 0.4, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(peak(a, 0.5), [0.0, 0.0, 0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(peak(a, 0.0), a)
+
+
+def test_kappa_zero_is_the_papers_phase_control():
+    mod = Modulation.from_robot(load("robot", "phantomx"))
+    assert not mod.kappa.any()
+    rng = np.random.default_rng(0)
+    a_e, a_f, touch = rng.uniform(0, 1, 12), rng.uniform(0, 1, 12), (rng.uniform(0, 1, 6) > 0.5).astype(float)
+    ext = a_e.copy()
+    ext[6:] = np.maximum(a_e[6:] - touch, 0.0)  # eq. (5)
+    np.testing.assert_array_equal(phase_control(a_e, a_f, touch, mod), ext * mod.sigma_e + a_f * mod.sigma_f)
+
+
+def test_femur_kappa_moves_the_femur_only_with_the_peak(tmp_path):
+    mod = Modulation.from_robot(_robot(tmp_path, kappa={"coxa": 0.0, "femur": 0.8}))
+    broad = phase_control(np.zeros(12), np.full(12, 0.7), np.zeros(6), mod)  # flanks of a flexor activation
+    np.testing.assert_allclose(broad[:6], 0.7 * mod.sigma_f[:6])  # the coxa as in eq. (4)
+    np.testing.assert_array_equal(broad[6:], 0.0)  # below kappa the femur does not move
+    top = phase_control(np.zeros(12), np.full(12, 0.9), np.zeros(6), mod)
+    np.testing.assert_allclose(top[6:], 0.5 * mod.sigma_f[6:])  # (0.9 - 0.8) / (1 - 0.8)
+    stacked = Modulation.stack([mod, Modulation.from_robot(load("robot", "phantomx"))])
+    assert stacked.kappa.shape == (2, 12) and stacked.kappa[0, 6] == 0.8 and not stacked.kappa[1].any()
+
+
+@pytest.mark.parametrize("kappa", [1.0, -0.1])
+def test_kappa_outside_0_1_is_refused_naming_the_field(tmp_path, kappa):
+    with pytest.raises(ConfigError) as err:
+        _robot(tmp_path, kappa={"coxa": 0.0, "femur": kappa})
+    msg = str(err.value)
+    assert "robot.yaml" in msg and "kappa" in msg and "\n" not in msg
+
+
+def test_lift_fraction_widens_the_femur_lift_event_only(tmp_path):
+    data = load("gait", "ripple").model_dump()
+    paper = gait_events(load("gait", "ripple"))
+    data["lift_fraction"] = 2 / 3
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump(data))
+    ev = gait_events(load("gait", path))
+    w, s = 1 / 6, data["swing_start"][1]  # leg 1 swings over [2/3, 5/6)
+    assert ev.start_f[6] == pytest.approx(s) and ev.end_f[6] == pytest.approx(s + 2 * w / 3)
+    assert paper.end_f[6] == pytest.approx(s + w / 3)
+    keep = np.ones(12, bool)
+    keep[6:] = False
+    for name in ("start_e", "end_e", "start_f"):
+        np.testing.assert_array_equal(getattr(ev, name), getattr(paper, name))
+    np.testing.assert_array_equal(ev.end_f[keep], paper.end_f[keep])
+    data["lift_fraction"] = 1.0
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="lift_fraction"):
+        load("gait", path)
+
+
+def test_roll_and_pitch_of_known_rotations():
+    half = np.radians(10.0) / 2
+    about_x = np.array([np.cos(half), np.sin(half), 0, 0])
+    about_y = np.array([np.cos(half), 0, np.sin(half), 0])
+    yaw = np.array([np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])  # 90 deg heading, level
+    roll, pitch = roll_pitch_deg(np.stack([about_x, about_y, yaw]))
+    np.testing.assert_allclose(roll, [10.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(pitch, [0.0, 10.0, 0.0], atol=1e-9)
