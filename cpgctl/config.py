@@ -204,6 +204,10 @@ class GaitConfig(_Model):
     """Fraction of the swing that the femur's lift event d^f spans from the swing's start (beyond the
     paper): None is protocol §2's first third; 2/3 holds the foot up through the protraction, which a
     short event cannot do through the leaky integrator of eq. (6). The descend event stays the last third."""
+    retract_shift: between(-1 / 3, 1 / 3) | None = None
+    """Shift of the coxa's retraction event d^e (the power stroke) in fractions of the stance (beyond the
+    paper): None is protocol §2's middle third of the stance; 1/3 puts it in the last third, so that the
+    coxa is most retracted when the foot lifts instead of sliding the stance foot forward before the lift."""
 
     @field_validator("swing_start")
     @classmethod
@@ -309,6 +313,10 @@ class RobotConfig(_Model):
     theta1: between(0, 10) = 1 / 150
     theta2: between(0, 10) = 0.03
     """The paper's 0.008 is recalibrated for the MuJoCo model (configs/robot/phantomx.yaml)."""
+    theta2_coxa: between(0, 10) | None = None
+    """theta2 of the coxa joints where it differs from ``theta2`` (beyond the paper; None: one theta2 for all
+    joints). A small value (the paper's 0.008) makes the coxa integrate its activations, a sawtooth that
+    retracts through a long stance, where 0.03 makes it follow them."""
     kappa: PerJoint = PerJoint(coxa=0.0, femur=0.0)
     """Peak threshold of the phase control (beyond the paper): each motor RBF activation enters eq. (4)
     as h(a - kappa) / (1 - kappa), so that only its peak moves the joint; 0 is the paper's eq. (4)."""

@@ -20,8 +20,8 @@ def per_joint(values) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Modulation:
-    """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats); stacked for a
-    batch (``stack``) each gains a leading batch axis."""
+    """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats; theta2 is (12,) with
+    ``RobotConfig.theta2_coxa``); stacked for a batch (``stack``) each gains a leading batch axis."""
 
     sigma_e: np.ndarray
     sigma_f: np.ndarray
@@ -46,7 +46,7 @@ class Modulation:
             gain=np.stack([m.gain for m in mods]),
             p_rest=np.stack([m.p_rest for m in mods]),
             theta1=np.array([[m.theta1] for m in mods]),
-            theta2=np.array([[m.theta2] for m in mods]),
+            theta2=np.array([[m.theta2] if np.ndim(m.theta2) == 0 else m.theta2 for m in mods]),
             kappa=np.stack([m.kappa for m in mods]),
         )
 
@@ -58,7 +58,7 @@ class Modulation:
             gain=per_joint(robot.gain),
             p_rest=per_joint(robot.p_rest),
             theta1=robot.theta1,
-            theta2=robot.theta2,
+            theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
             kappa=per_joint(robot.kappa),
         )
 

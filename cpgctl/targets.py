@@ -24,6 +24,14 @@ class Events:
     period: float
 
 
+def retract(s: float, w: float, shift: float | None) -> tuple[float, float]:
+    """The coxa's retraction window of a leg whose swing is [s, s + w): the middle third of the stance
+    (protocol §2), or shifted by ``shift`` of the stance (``GaitConfig.retract_shift``)."""
+    if shift is None:
+        return s + w + (1 - w) / 3, s + w + 2 * (1 - w) / 3
+    return s + w + (1 - w) * (1 / 3 + shift), s + w + (1 - w) * (2 / 3 + shift)
+
+
 def gait_events(gait: GaitConfig) -> Events:
     """Events of protocol §2 from the gait's swing windows, then the gait's own overrides."""
     w = gait.swing_duration
@@ -36,7 +44,7 @@ def gait_events(gait: GaitConfig) -> Events:
             ("f", femur): (s, s + (w / 3 if gait.lift_fraction is None else w * gait.lift_fraction)),  # lift
             ("f", coxa): (s + w / 3, s + 2 * w / 3),  # protract
             ("e", femur): (s + 2 * w / 3, s + w),  # descend
-            ("e", coxa): (s + w + (1 - w) / 3, s + w + 2 * (1 - w) / 3),  # retract: power stroke
+            ("e", coxa): retract(s, w, gait.retract_shift),  # retract: power stroke
         }
         for key, (a, b) in windows.items():
             start[key], end[key] = a % 1, b % 1

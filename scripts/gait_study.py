@@ -29,11 +29,12 @@ TOKENS = {
     "e": ("network", "eps_motor"),
     "gc": ("robot", "gain", "coxa"), "gf": ("robot", "gain", "femur"),
     "kc": ("robot", "kappa", "coxa"), "kf": ("robot", "kappa", "femur"),
-    "t2": ("robot", "theta2"),
+    "t2": ("robot", "theta2"), "tc": ("robot", "theta2_coxa"),
     "rf": ("robot", "p_rest", "femur"), "rc": ("robot", "p_rest", "coxa"),
     "tb": ("robot", "tibia_stance"),
     "w": ("gait", "swing_duration"),
     "lf": ("gait", "lift_fraction"),
+    "rs": ("gait", "retract_shift"),
     "es": ("network", "eps_sensory"),
 }
 
