@@ -83,3 +83,29 @@ def test_roll_and_pitch_of_known_rotations():
     roll, pitch = roll_pitch_deg(np.stack([about_x, about_y, yaw]))
     np.testing.assert_allclose(roll, [10.0, 0.0, 0.0], atol=1e-9)
     np.testing.assert_allclose(pitch, [0.0, 10.0, 0.0], atol=1e-9)
+
+
+def test_theta2_coxa_pulls_only_the_coxa_with_its_own_rate(tmp_path):
+    from cpgctl.modulation import velocity
+
+    paper = Modulation.from_robot(load("robot", "phantomx"))
+    assert np.ndim(paper.theta2) == 0  # one theta2 for all joints: the paper's form
+    mod = Modulation.from_robot(_robot(tmp_path, theta2_coxa=0.008))
+    p = mod.p_rest + 10.0  # every joint 10 deg past its rest, no activation
+    nu = velocity(np.zeros(12), p, mod)
+    np.testing.assert_allclose(nu[:6], -0.08)  # theta2_coxa (p_rest - p)
+    np.testing.assert_allclose(nu[6:], -10.0 * paper.theta2)
+    assert Modulation.stack([mod, mod]).theta2.shape == (2, 12)
+
+
+def test_retract_shift_moves_the_power_stroke_within_the_stance(tmp_path):
+    data = load("gait", "tripod").model_dump()
+    data["retract_shift"] = 1 / 3
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump(data))
+    ev, paper = gait_events(load("gait", path)), gait_events(load("gait", "tripod"))
+    # leg 1 swings over [0, 1/2): protocol §2 retracts in [4/6, 5/6), shifted by a third of the stance: [5/6, 1)
+    assert (paper.start_e[0], paper.end_e[0]) == pytest.approx((4 / 6, 5 / 6))
+    assert ev.start_e[0] == pytest.approx(5 / 6) and ev.end_e[0] % 1 == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_array_equal(ev.start_e[6:], paper.start_e[6:])
+    np.testing.assert_array_equal(ev.start_f, paper.start_f)
