@@ -320,6 +320,9 @@ class RobotConfig(_Model):
     kappa: PerJoint = PerJoint(coxa=0.0, femur=0.0)
     """Peak threshold of the phase control (beyond the paper): each motor RBF activation enters eq. (4)
     as h(a - kappa) / (1 - kappa), so that only its peak moves the joint; 0 is the paper's eq. (4)."""
+    search: between(0, 1) = 0.0
+    """rho: least femur extensor activation of an airborne foot, eq. (5) as h(max(a^e, rho) - x_touch)
+    (beyond the paper); 0 is the paper's eq. (5)."""
     flip_tilt: between(0, 180, above=True) = 80.0
     """A run diverges when the torso tilts more than this many degrees."""
 

@@ -33,9 +33,14 @@ class Modulation:
     """(12,) peak threshold of each joint's activations (beyond the paper, ``RobotConfig.kappa``); all 0
     (the paper's eq. 4) skips it."""
 
+    search: np.ndarray | None = None
+    """(12,) least femur descend command of an airborne foot, femur entries only (beyond the paper,
+    ``RobotConfig.search``); all 0 (the paper's eq. 5) skips it."""
+
     def __post_init__(self):
-        if self.kappa is None:
-            object.__setattr__(self, "kappa", np.zeros(np.shape(self.gain)))
+        for name in ("kappa", "search"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.zeros(np.shape(self.gain)))
 
     @classmethod
     def stack(cls, mods: list["Modulation"]) -> "Modulation":
@@ -48,6 +53,7 @@ class Modulation:
             theta1=np.array([[m.theta1] for m in mods]),
             theta2=np.array([[m.theta2] if np.ndim(m.theta2) == 0 else m.theta2 for m in mods]),
             kappa=np.stack([m.kappa for m in mods]),
+            search=np.stack([m.search for m in mods]),
         )
 
     @classmethod
@@ -60,6 +66,7 @@ class Modulation:
             theta1=robot.theta1,
             theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
             kappa=per_joint(robot.kappa),
+            search=np.repeat([0.0, robot.search], 6),
         )
 
 
@@ -72,7 +79,10 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
 
     a_e, a_f: (..., 12) motor RBF activations; touch: (..., 6) foot contacts of legs 1..6. The femur
     extensor (descend) is inhibited by touch: h(a^e - x_touch). With a peak threshold kappa > 0 (beyond
-    the paper) each activation first becomes h(a - kappa) / (1 - kappa): only its peak moves the joint.
+    the paper) each activation first becomes h(a - kappa) / (1 - kappa): only its peak moves the joint. With
+    a search level rho > 0 (beyond the paper) the femur extensor is h(max(a^e, rho) - x_touch): a foot that
+    is off the ground outside its lift is pushed back down, so that a stance foot the body's rocking
+    unloads does not hang in the air as a step of its own.
     """
     if mod.kappa.any():
         a_e, a_f = peak(a_e, mod.kappa), peak(a_f, mod.kappa)
@@ -80,7 +90,11 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
         out = np.empty_like(a_e)
     ext = out
     ext[...] = a_e
-    np.subtract(a_e[..., FEMUR], touch, out=ext[..., FEMUR])
+    if mod.search.any():  # h(max(a^e, rho) - x_touch): an airborne foot is always pushed down a little
+        np.maximum(ext[..., FEMUR], mod.search[..., FEMUR], out=ext[..., FEMUR])
+        np.subtract(ext[..., FEMUR], touch, out=ext[..., FEMUR])
+    else:
+        np.subtract(a_e[..., FEMUR], touch, out=ext[..., FEMUR])
     np.maximum(ext[..., FEMUR], 0.0, out=ext[..., FEMUR])
     ext *= mod.sigma_e
     ext += a_f * mod.sigma_f

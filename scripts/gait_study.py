@@ -1,7 +1,7 @@
 """The gait study of issue 15: train design variants of the three gaits over seeds, tabulate how they step.
 
     python scripts/gait_study.py train VARIANT... --seeds 0,1,2 --duration 200 --out /work/runs/i15/study
-    python scripts/gait_study.py table --out /work/runs/i15/study [--markdown docs/gait-study-table.md]
+    python scripts/gait_study.py table [VARIANT...] --out /work/runs/i15/study [--markdown TABLE.md]
 
 A variant is a gait with overrides of its gait, network and robot configs (``VARIANTS`` below); its
 trainings are run folders ``OUT/<variant>-seed<k>`` (log level ``summary``), the variants of one robot
@@ -31,7 +31,7 @@ TOKENS = {
     "kc": ("robot", "kappa", "coxa"), "kf": ("robot", "kappa", "femur"),
     "t2": ("robot", "theta2"), "tc": ("robot", "theta2_coxa"),
     "rf": ("robot", "p_rest", "femur"), "rc": ("robot", "p_rest", "coxa"),
-    "tb": ("robot", "tibia_stance"),
+    "tb": ("robot", "tibia_stance"), "sr": ("robot", "search"),
     "w": ("gait", "swing_duration"),
     "lf": ("gait", "lift_fraction"),
     "rs": ("gait", "retract_shift"),
@@ -118,8 +118,13 @@ def fmt(v) -> str:
     return str(v)
 
 
-def table(out: Path, markdown: Path | None) -> None:
-    rows = [r for folder in sorted(out.iterdir()) if folder.is_dir() and (r := row(folder)) is not None]
+def table(out: Path, markdown: Path | None, names: list[str] | None = None) -> None:
+    """One row per run folder of OUT (of the variants ``names`` in their order, if given)."""
+    folders = sorted(f for f in out.iterdir() if f.is_dir())
+    if names:
+        folders = sorted((f for f in folders if f.name.rsplit("-seed", 1)[0] in names),
+                         key=lambda f: (names.index(f.name.rsplit("-seed", 1)[0]), int(f.name.rsplit("-seed", 1)[1])))
+    rows = [r for folder in folders if (r := row(folder)) is not None]
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     lines += ["| " + " | ".join(fmt(r[c]) for c in COLUMNS) + " |" for r in rows]
     text = "\n".join(lines) + "\n"
@@ -140,12 +145,12 @@ def main(argv: list[str]) -> None:
     if a.what == "train":
         a.out.mkdir(parents=True, exist_ok=True)
         train(a.variants, [int(s) for s in a.seeds.split(",")], a.duration, a.out)
-        table(a.out, a.markdown)
+        table(a.out, a.markdown, a.variants)
     elif a.what == "show":
         for n in a.variants:
             print(n, json.dumps(parse_variant(n)))
     else:
-        table(a.out, a.markdown)
+        table(a.out, a.markdown, a.variants)
 
 
 if __name__ == "__main__":

@@ -109,3 +109,15 @@ def test_retract_shift_moves_the_power_stroke_within_the_stance(tmp_path):
     assert ev.start_e[0] == pytest.approx(5 / 6) and ev.end_e[0] % 1 == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_array_equal(ev.start_e[6:], paper.start_e[6:])
     np.testing.assert_array_equal(ev.start_f, paper.start_f)
+
+
+def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path):
+    mod = Modulation.from_robot(_robot(tmp_path, search=0.3))
+    a_e, a_f = np.zeros(12), np.zeros(12)
+    air = phase_control(a_e, a_f, np.zeros(6), mod)
+    ground = phase_control(a_e, a_f, np.ones(6), mod)
+    np.testing.assert_allclose(air[6:], 0.3 * mod.sigma_e[6:])  # h(max(0, 0.3) - 0)
+    np.testing.assert_array_equal(air[:6], 0.0)  # the coxa has no search
+    np.testing.assert_array_equal(ground[6:], 0.0)  # h(0.3 - 1) = 0 on the ground
+    strong = phase_control(np.full(12, 0.8), a_f, np.zeros(6), mod)
+    np.testing.assert_allclose(strong[6:], 0.8 * mod.sigma_e[6:])  # above rho the extensor is eq. (5)'s
