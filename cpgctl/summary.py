@@ -74,6 +74,8 @@ class TrainSummary:
     duty_factor: list[float]
     tripod_spread: float
     tripod_antiphase: float
+    roll_max: float = float("nan")  # largest |torso roll|, degrees (NaN in a summary from before issue 15)
+    pitch_max: float = float("nan")  # largest |torso pitch|, degrees
 
     def to_json(self) -> str:
         flat = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "overlap"}
@@ -113,6 +115,7 @@ def train_summary(arrays: dict, config: dict, last: float = 50.0) -> TrainSummar
     concentration = metrics.phase_concentration(contact, time, 0, last)
     clean = metrics.clean_legs(steps, concentration)
     g1, g2 = TRIPOD_GROUPS
+    roll, pitch = roll_pitch_deg(arrays["robot/quat"][metrics.tail(time, last)])
     return TrainSummary(
         duration=float(time[-1] + (time[1] - time[0] if len(time) > 1 else 0.0)),
         overlap=overlap,
@@ -132,6 +135,8 @@ def train_summary(arrays: dict, config: dict, last: float = 50.0) -> TrainSummar
         duty_factor=[float(v) for v in metrics.duty_factor(contact, time, last)],
         tripod_spread=max(metrics.group_spread(phases, g1), metrics.group_spread(phases, g2)),
         tripod_antiphase=metrics.circ_diff_deg(metrics.circ_mean_deg(phases[g1]), metrics.circ_mean_deg(phases[g2])),
+        roll_max=float(np.abs(roll).max()) if len(roll) else float("nan"),
+        pitch_max=float(np.abs(pitch).max()) if len(pitch) else float("nan"),
     )
 
 
@@ -158,7 +163,8 @@ def _legs(values: list[float], fmt: str) -> str:
 
 
 def stepping_lines(s: TrainSummary, gait: str) -> list[str]:
-    """Per-leg steps per cycle and R, whether the gait steps cleanly, and the phase error over the clean legs."""
+    """Per-leg steps per cycle and R, whether the gait steps cleanly, the phase error over the clean legs and
+    the torso's largest roll and pitch."""
     lo, hi = metrics.STEPS_PER_CYCLE
     bad = [f"leg {k}: {n:.2f} steps/cycle, R {r:.2f}" for k, (n, r, ok)
            in enumerate(zip(s.steps_per_cycle, s.phase_concentration, s.clean_legs), 1) if not ok]
@@ -170,5 +176,6 @@ def stepping_lines(s: TrainSummary, gait: str) -> list[str]:
         f"steps cleanly ({lo:g}..{hi:g} steps per cycle, R >= {metrics.MIN_CONCENTRATION:g}): "
         + ("yes" if s.steps_cleanly else "no (" + "; ".join(bad) + ")"),
         f"phase error to the {gait} pattern: {error} (over all six legs: "
-        f"{s.gait_phase_error_all_legs:.0f} deg)",
+        f"{s.gait_phase_error_all_legs:.0f} deg); torso roll within {s.roll_max:.1f} deg, pitch within "
+        f"{s.pitch_max:.1f} deg",
     ]

@@ -121,3 +121,25 @@ def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path)
     np.testing.assert_array_equal(ground[6:], 0.0)  # h(0.3 - 1) = 0 on the ground
     strong = phase_control(np.full(12, 0.8), a_f, np.zeros(6), mod)
     np.testing.assert_allclose(strong[6:], 0.8 * mod.sigma_e[6:])  # above rho the extensor is eq. (5)'s
+
+
+def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
+    import json
+
+    from cpgctl.config import load_run
+    from cpgctl.summary import TrainSummary, train_summary
+
+    n, dt = 2000, 0.01
+    time = np.arange(n) * dt
+    half = np.radians(np.where(time < 10.0, 30.0, 4.0 * np.sin(time))) / 2  # 30 deg roll only before the window
+    quat = np.c_[np.cos(half), np.sin(half), np.zeros(n), np.zeros(n)]
+    d = (np.sin(2 * np.pi * time) > 0).astype(float)[:, None].repeat(12, axis=1)
+    contact = (np.sin(2 * np.pi * time) > 0).astype(float)[:, None].repeat(6, axis=1)
+    arrays = {"time": time, "sensory_rbf/a": np.zeros((n, 18, 12)), "motor_rbf/a_e": d, "motor_rbf/a_f": d,
+              "targets/d_e": d, "targets/d_f": d, "robot/contact": contact,
+              "robot/base_pos": np.c_[0.1 * time, np.zeros(n), np.full(n, 0.1)], "robot/quat": quat}
+    config = json.loads(load_run(gait="tripod").to_json())
+    s = train_summary(arrays, config, last=10.0)
+    assert s.roll_max == pytest.approx(4.0, abs=0.01) and s.pitch_max == pytest.approx(0.0, abs=1e-9)
+    back = TrainSummary.from_json(s.to_json())  # (NaN fields: compared as JSON)
+    assert back.to_json() == s.to_json() and back.roll_max == s.roll_max
