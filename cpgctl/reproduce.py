@@ -397,6 +397,47 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
     return path
 
 
+# --------------------------------------------------------------------------- beyond the paper: gaits that walk
+#: Issue 15: (gait, robot, network) of each gait design trained beside the paper's configs (README, "Gaits that
+#: walk (beyond the paper)"; docs/gait-study.md).
+GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper")]
+
+
+def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None, force: bool, log: str) -> None:
+    """Train every design of GAIT_DESIGNS (proposed architecture, seeds 0..seeds-1, logs at ``log``) into
+    ``OUT/designs/<gait>-<robot>-<network>-seed<N>/`` unless kept there, one batch per design (its runs share
+    its robot), and append to the report a table of their walking and stepping beside the paper's configs."""
+    from cpgctl.train import train_many
+
+    lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
+             "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
+             "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", "",
+             "| gait | robot / network | seed | net cm/s | straightness | clean legs | steps per cycle, legs 1..6 "
+             "| min R | phase error, deg | max roll / pitch, deg | overlap min (sens / ext / flex) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for gait, robot, network in GAIT_DESIGNS:
+        folders = [out / "designs" / f"{gait}-{robot}-{network}-seed{seed}" for seed in range(seeds)]
+        todo = [(load_run(gait=gait, architecture="proposed", robot=robot, network=network, seed=seed,
+                          duration=duration), folder) for seed, folder in enumerate(folders)
+                if _kept_training(gait, "proposed", seed, folder, duration, force)[1] is None]
+        if todo:
+            train_many(todo, force=True, log=log, batch=len(todo))
+        for seed, folder in enumerate(folders):
+            for what, path in ((f"{robot} / {network}", folder / "train.h5"),
+                               ("phantomx / paper (the paper's)", folder_of(out, gait, "proposed", seed) / "train.h5")):
+                if not path.is_file():
+                    lines.append(f"| {gait} | {what} | {seed} | no complete log | | | | | | | |")
+                    continue
+                sm = _train_summary(path)
+                lines.append(
+                    f"| {gait} | {what} | {seed} | {100 * sm.net_speed:.2f} | {sm.straightness:.2f} | "
+                    f"{sum(sm.clean_legs)} | {' / '.join(f'{v:.2f}' for v in sm.steps_per_cycle)} | "
+                    f"{np.nanmin(sm.phase_concentration):.2f} | {sm.gait_phase_error:.1f} | "
+                    f"{sm.roll_max:.1f} / {sm.pitch_max:.1f} | "
+                    f"{' / '.join(f'{sm.overlap[k].min:.3f}' for k in PAPER_OVERLAP)} |")
+    runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
+
+
 # --------------------------------------------------------------------------- orchestration
 def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
               jobs: int = 2, force: bool = False, log: str = "summary") -> Path:
@@ -471,4 +512,5 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
         if "-" not in target.stem or target.stem.endswith("tripod-proposed-seed0"):
             figures.append(target)
     report = write_report(out, seeds, sorted(figures), time.perf_counter() - start)
+    add_gait_designs(report, out, seeds, duration, force, log)
     return report

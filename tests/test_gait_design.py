@@ -143,3 +143,26 @@ def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
     assert s.roll_max == pytest.approx(4.0, abs=0.01) and s.pitch_max == pytest.approx(0.0, abs=1e-9)
     back = TrainSummary.from_json(s.to_json())  # (NaN fields: compared as JSON)
     assert back.to_json() == s.to_json() and back.roll_max == s.roll_max
+
+
+def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
+    import json
+
+    import h5py
+
+    from cpgctl.reproduce import GAIT_DESIGNS, add_gait_designs
+
+    report = tmp_path / "report.md"
+    report.write_text("# report\n")
+    add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
+    text = report.read_text()
+    assert text.startswith("# report\n") and "## Beyond the paper: gaits that walk (issue 15)" in text
+    for gait, robot, network in GAIT_DESIGNS:
+        log = tmp_path / "designs" / f"{gait}-{robot}-{network}-seed0" / "train.h5"
+        with h5py.File(log) as f:
+            assert json.loads(f.attrs["config"])["robot"] == load("robot", robot).model_dump(mode="json")
+        assert f"| {gait} | {robot} / {network} | 0 | " in text
+        assert f"| {gait} | phantomx / paper (the paper's) | 0 | no complete log |" in text  # not trained here
+        before = log.stat().st_mtime_ns
+        add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
+        assert log.stat().st_mtime_ns == before  # kept, not trained again
