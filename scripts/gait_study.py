@@ -126,7 +126,8 @@ def table(out: Path, markdown: Path | None, names: list[str] | None = None) -> N
                          key=lambda f: (names.index(f.name.rsplit("-seed", 1)[0]), int(f.name.rsplit("-seed", 1)[1])))
     rows = [r for folder in folders if (r := row(folder)) is not None]
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    lines += ["| " + " | ".join(fmt(r[c]) for c in COLUMNS) + " |" for r in rows]
+    lines += ["| " + " | ".join(f"{r[c]:.4f}" if c.startswith("ov_") and isinstance(r[c], float) else fmt(r[c])
+                                for c in COLUMNS) + " |" for r in rows]
     text = "\n".join(lines) + "\n"
     print(text)
     if markdown is not None:
