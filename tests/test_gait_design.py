@@ -166,3 +166,22 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
         before = log.stat().st_mtime_ns
         add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
         assert log.stat().st_mtime_ns == before  # kept, not trained again
+
+
+def test_study_variant_names_say_what_they_change():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "gait_study.py"
+    spec = importlib.util.spec_from_file_location("gait_study", path)
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    v = study.parse_variant("ripple_e40_kf0.8_tc0.008_lf0.67")
+    assert v == {"gait": "ripple", "over": {"network": {"eps_motor": 40.0},
+                                            "robot": {"kappa": {"femur": 0.8}, "theta2_coxa": 0.008},
+                                            "gait": {"lift_fraction": 0.67}}}
+    run = study.variant_run("tripod_kf0.6_rf5", 3, 50.0)
+    design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant
+    assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
+    with pytest.raises(SystemExit, match="unknown token"):
+        study.parse_variant("tripod_zz1")
