@@ -411,10 +411,7 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
 
     lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
              "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
-             "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", "",
-             "| gait | robot / network | seed | net cm/s | straightness | clean legs | steps per cycle, legs 1..6 "
-             "| min R | phase error, deg | max roll / pitch, deg | overlap min (sens / ext / flex) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", ""]
     for gait, robot, network in GAIT_DESIGNS:
         folders = [out / "designs" / f"{gait}-{robot}-{network}-seed{seed}" for seed in range(seeds)]
         todo = [(load_run(gait=gait, architecture="proposed", robot=robot, network=network, seed=seed,
@@ -426,15 +423,17 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
             for what, path in ((f"{robot} / {network}", folder / "train.h5"),
                                ("phantomx / paper (the paper's)", folder_of(out, gait, "proposed", seed) / "train.h5")):
                 if not path.is_file():
-                    lines.append(f"| {gait} | {what} | {seed} | no complete log | | | | | | | |")
+                    lines.append(f"- {gait}, {what}, seed {seed}: no complete log")
                     continue
                 sm = _train_summary(path)
+                r = [v for v in sm.phase_concentration if not np.isnan(v)]
                 lines.append(
-                    f"| {gait} | {what} | {seed} | {100 * sm.net_speed:.2f} | {sm.straightness:.2f} | "
-                    f"{sum(sm.clean_legs)} | {' / '.join(f'{v:.2f}' for v in sm.steps_per_cycle)} | "
-                    f"{np.nanmin(sm.phase_concentration):.2f} | {sm.gait_phase_error:.1f} | "
-                    f"{sm.roll_max:.1f} / {sm.pitch_max:.1f} | "
-                    f"{' / '.join(f'{sm.overlap[k].min:.3f}' for k in PAPER_OVERLAP)} |")
+                    f"- {gait}, {what}, seed {seed}: net {100 * sm.net_speed:.2f} cm/s, straightness "
+                    f"{sm.straightness:.2f}, {sum(sm.clean_legs)} of 6 legs clean (touch-downs per cycle "
+                    f"{' / '.join(f'{v:.2f}' for v in sm.steps_per_cycle)}, least R "
+                    f"{min(r, default=float('nan')):.2f}), phase error {sm.gait_phase_error:.1f} deg, torso "
+                    f"roll within {sm.roll_max:.1f} deg, pitch within {sm.pitch_max:.1f} deg, overlap minima "
+                    f"{' / '.join(f'{sm.overlap[k].min:.3f}' for k in PAPER_OVERLAP)}")
     runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
 
 

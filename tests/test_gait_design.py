@@ -161,8 +161,8 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
         log = tmp_path / "designs" / f"{gait}-{robot}-{network}-seed0" / "train.h5"
         with h5py.File(log) as f:
             assert json.loads(f.attrs["config"])["robot"] == load("robot", robot).model_dump(mode="json")
-        assert f"| {gait} | {robot} / {network} | 0 | " in text
-        assert f"| {gait} | phantomx / paper (the paper's) | 0 | no complete log |" in text  # not trained here
+        assert f"- {gait}, {robot} / {network}, seed 0: net " in text
+        assert f"- {gait}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
         before = log.stat().st_mtime_ns
         add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
         assert log.stat().st_mtime_ns == before  # kept, not trained again
