@@ -180,8 +180,8 @@ def test_study_variant_names_say_what_they_change():
     assert v == {"gait": "ripple", "over": {"network": {"eps_motor": 40.0},
                                             "robot": {"kappa": {"femur": 0.8}, "theta2_coxa": 0.008},
                                             "gait": {"lift_fraction": 0.67}}}
-    run = study.variant_run("tripod_kf0.6_rf5", 3, 50.0)
-    design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant
+    run = study.variant_run("tripod_kf0.6_rf0", 3, 50.0)
+    design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
     assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
     with pytest.raises(SystemExit, match="unknown token"):
         study.parse_variant("tripod_zz1")

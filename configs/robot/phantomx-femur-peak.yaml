@@ -2,8 +2,10 @@
 # issue 15; README "Gaits that walk"): the femur moves only with the part of its flexor / extensor activation
 # above kappa = 0.6, so the second, lower bump that the broad flexor activation (eps_motor = 4) has in the stance
 # no longer lifts the foot a second time (the tripod's hind-left leg double-stepped on seeds 0 and 2); with the
-# flexor tail gone the femur sits at its rest in stance, so the rest is lowered from +20 to +5 deg to keep the
-# stance posture (torso ~11 cm) and with it the swing and the speed. Everything else is phantomx.yaml.
+# flexor tail gone the femur sits at its rest in stance, so the rest is lowered from +20 to 0 deg to keep the
+# stance posture (torso 10.6 cm, phantomx 10.3; 12.4 with the rest at +20) and the speed (docs/gait-study.md: 400 s,
+# seeds 0-6, every leg once per cycle at R = 1.00, 8.5-8.8 cm/s against phantomx's 8.1). Everything else is
+# phantomx.yaml.
 name: phantomx-femur-peak
 mjcf: phantomx.xml
 timestep: 0.002          # physics step, seconds
@@ -20,7 +22,7 @@ tibia_stance: 70.0       # degrees
 # Resting position of eq. 6 = the standing pose (protocol §5, 9). Coxa 0 = leg perpendicular-ish to the
 # body line. Femur +20 (down): in stance the extensor is cut by touch (eq. 5), so the femur settles
 # where theta2 * (p_rest - p) balances the flexor tail, about 20 deg above p_rest, i.e. at 0..-10 deg.
-p_rest: {coxa: 0.0, femur: 5.0}      # degrees (phantomx: femur 20; see the head of this file)
+p_rest: {coxa: 0.0, femur: 0.0}      # degrees (phantomx: femur 20; see the head of this file)
 # Joint-unit scale of eq. 6: p[t+1] = p[t] + G * nu[t] degrees per network step (protocol §5). With
 # theta2 = 0.03 the angle is a leaky integrator of sigma (a^e - a^f) with time constant
 # 1 / (G theta2) ~ 0.2-0.4 s, so it follows the learned activation bumps instead of integrating
