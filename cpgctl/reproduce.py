@@ -400,7 +400,8 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
 # --------------------------------------------------------------------------- beyond the paper: gaits that walk
 #: Issue 15: (gait, robot, network) of each gait design trained beside the paper's configs (README, "Gaits that
 #: walk (beyond the paper)"; docs/gait-study.md).
-GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper")]
+GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
+                ("ripple", "phantomx-femur-peak-search", "paper")]  # the closest ripple: clean steps, slow
 
 
 def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None, force: bool, log: str) -> None:

@@ -183,5 +183,7 @@ def test_study_variant_names_say_what_they_change():
     run = study.variant_run("tripod_kf0.6_rf0", 3, 50.0)
     design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
     assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
+    ripple = load("robot", "phantomx-femur-peak-search")  # and the closest ripple is ripple_kf0.8_rf0_sr0.3
+    assert study.variant_run("ripple_kf0.8_rf0_sr0.3", 0, 50.0).robot.model_copy(update={"name": ripple.name}) == ripple
     with pytest.raises(SystemExit, match="unknown token"):
         study.parse_variant("tripod_zz1")
