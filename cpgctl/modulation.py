@@ -20,8 +20,8 @@ def per_joint(values) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Modulation:
-    """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats); stacked for a
-    batch (``stack``) each gains a leading batch axis."""
+    """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats; theta2 is (12,) with
+    ``RobotConfig.theta2_coxa``); stacked for a batch (``stack``) each gains a leading batch axis."""
 
     sigma_e: np.ndarray
     sigma_f: np.ndarray
@@ -29,6 +29,18 @@ class Modulation:
     p_rest: np.ndarray
     theta1: float
     theta2: float
+    kappa: np.ndarray | None = None
+    """(12,) peak threshold of each joint's activations (beyond the paper, ``RobotConfig.kappa``); all 0
+    (the paper's eq. 4) skips it."""
+
+    search: np.ndarray | None = None
+    """(12,) least femur descend command of an airborne foot, femur entries only (beyond the paper,
+    ``RobotConfig.search``); all 0 (the paper's eq. 5) skips it."""
+
+    def __post_init__(self):
+        for name in ("kappa", "search"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.zeros(np.shape(self.gain)))
 
     @classmethod
     def stack(cls, mods: list["Modulation"]) -> "Modulation":
@@ -39,7 +51,9 @@ class Modulation:
             gain=np.stack([m.gain for m in mods]),
             p_rest=np.stack([m.p_rest for m in mods]),
             theta1=np.array([[m.theta1] for m in mods]),
-            theta2=np.array([[m.theta2] for m in mods]),
+            theta2=np.array([[m.theta2] if np.ndim(m.theta2) == 0 else m.theta2 for m in mods]),
+            kappa=np.stack([m.kappa for m in mods]),
+            search=np.stack([m.search for m in mods]),
         )
 
     @classmethod
@@ -50,7 +64,9 @@ class Modulation:
             gain=per_joint(robot.gain),
             p_rest=per_joint(robot.p_rest),
             theta1=robot.theta1,
-            theta2=robot.theta2,
+            theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
+            kappa=per_joint(robot.kappa),
+            search=np.repeat([0.0, robot.search], 6),
         )
 
 
@@ -62,17 +78,32 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
     """Combined phase control a (..., 12), eq. (4)-(5), into ``out`` if given.
 
     a_e, a_f: (..., 12) motor RBF activations; touch: (..., 6) foot contacts of legs 1..6. The femur
-    extensor (descend) is inhibited by touch: h(a^e - x_touch).
+    extensor (descend) is inhibited by touch: h(a^e - x_touch). With a peak threshold kappa > 0 (beyond
+    the paper) each activation first becomes h(a - kappa) / (1 - kappa): only its peak moves the joint. With
+    a search level rho > 0 (beyond the paper) the femur extensor is h(max(a^e, rho) - x_touch): a foot that
+    is off the ground outside its lift is pushed back down, so that a stance foot the body's rocking
+    unloads does not hang in the air as a step of its own.
     """
+    if mod.kappa.any():
+        a_e, a_f = peak(a_e, mod.kappa), peak(a_f, mod.kappa)
     if out is None:
         out = np.empty_like(a_e)
     ext = out
     ext[...] = a_e
-    np.subtract(a_e[..., FEMUR], touch, out=ext[..., FEMUR])
+    if mod.search.any():  # h(max(a^e, rho) - x_touch): an airborne foot is always pushed down a little
+        np.maximum(ext[..., FEMUR], mod.search[..., FEMUR], out=ext[..., FEMUR])
+        np.subtract(ext[..., FEMUR], touch, out=ext[..., FEMUR])
+    else:
+        np.subtract(a_e[..., FEMUR], touch, out=ext[..., FEMUR])
     np.maximum(ext[..., FEMUR], 0.0, out=ext[..., FEMUR])
     ext *= mod.sigma_e
     ext += a_f * mod.sigma_f
     return ext
+
+
+def peak(a: np.ndarray, kappa: np.ndarray) -> np.ndarray:
+    """h(a - kappa) / (1 - kappa): the part of activations a above kappa, rescaled so that 1 stays 1."""
+    return np.maximum(a - kappa, 0.0) / (1.0 - kappa)
 
 
 def velocity(a: np.ndarray, p: np.ndarray, mod: Modulation, out: np.ndarray | None = None) -> np.ndarray:

@@ -1,0 +1,189 @@
+"""Options of issue 15 (gaits that walk beyond the paper): the phase control's peak threshold kappa, the femur
+lift window of a gait, and the torso roll and pitch of the summary. Each default is the paper's form."""
+
+import numpy as np
+import pytest
+import yaml
+
+from cpgctl.config import ConfigError, load
+from cpgctl.modulation import Modulation, peak, phase_control
+from cpgctl.summary import roll_pitch_deg
+from cpgctl.targets import gait_events
+
+
+def _robot(tmp_path, **over):
+    data = load("robot", "phantomx").model_dump()
+    data.update(over)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return load("robot", path)
+
+
+def test_peak_keeps_the_part_above_kappa_rescaled():
+    a = np.array([0.0, 0.4, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(peak(a, 0.5), [0.0, 0.0, 0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(peak(a, 0.0), a)
+
+
+def test_kappa_zero_is_the_papers_phase_control():
+    mod = Modulation.from_robot(load("robot", "phantomx"))
+    assert not mod.kappa.any()
+    rng = np.random.default_rng(0)
+    a_e, a_f, touch = rng.uniform(0, 1, 12), rng.uniform(0, 1, 12), (rng.uniform(0, 1, 6) > 0.5).astype(float)
+    ext = a_e.copy()
+    ext[6:] = np.maximum(a_e[6:] - touch, 0.0)  # eq. (5)
+    np.testing.assert_array_equal(phase_control(a_e, a_f, touch, mod), ext * mod.sigma_e + a_f * mod.sigma_f)
+
+
+def test_femur_kappa_moves_the_femur_only_with_the_peak(tmp_path):
+    mod = Modulation.from_robot(_robot(tmp_path, kappa={"coxa": 0.0, "femur": 0.8}))
+    broad = phase_control(np.zeros(12), np.full(12, 0.7), np.zeros(6), mod)  # flanks of a flexor activation
+    np.testing.assert_allclose(broad[:6], 0.7 * mod.sigma_f[:6])  # the coxa as in eq. (4)
+    np.testing.assert_array_equal(broad[6:], 0.0)  # below kappa the femur does not move
+    top = phase_control(np.zeros(12), np.full(12, 0.9), np.zeros(6), mod)
+    np.testing.assert_allclose(top[6:], 0.5 * mod.sigma_f[6:])  # (0.9 - 0.8) / (1 - 0.8)
+    stacked = Modulation.stack([mod, Modulation.from_robot(load("robot", "phantomx"))])
+    assert stacked.kappa.shape == (2, 12) and stacked.kappa[0, 6] == 0.8 and not stacked.kappa[1].any()
+
+
+@pytest.mark.parametrize("kappa", [1.0, -0.1])
+def test_kappa_outside_0_1_is_refused_naming_the_field(tmp_path, kappa):
+    with pytest.raises(ConfigError) as err:
+        _robot(tmp_path, kappa={"coxa": 0.0, "femur": kappa})
+    msg = str(err.value)
+    assert "robot.yaml" in msg and "kappa" in msg and "\n" not in msg
+
+
+def test_lift_fraction_widens_the_femur_lift_event_only(tmp_path):
+    data = load("gait", "ripple").model_dump()
+    paper = gait_events(load("gait", "ripple"))
+    data["lift_fraction"] = 2 / 3
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump(data))
+    ev = gait_events(load("gait", path))
+    w, s = 1 / 6, data["swing_start"][1]  # leg 1 swings over [2/3, 5/6)
+    assert ev.start_f[6] == pytest.approx(s) and ev.end_f[6] == pytest.approx(s + 2 * w / 3)
+    assert paper.end_f[6] == pytest.approx(s + w / 3)
+    keep = np.ones(12, bool)
+    keep[6:] = False
+    for name in ("start_e", "end_e", "start_f"):
+        np.testing.assert_array_equal(getattr(ev, name), getattr(paper, name))
+    np.testing.assert_array_equal(ev.end_f[keep], paper.end_f[keep])
+    data["lift_fraction"] = 1.0
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="lift_fraction"):
+        load("gait", path)
+
+
+def test_roll_and_pitch_of_known_rotations():
+    half = np.radians(10.0) / 2
+    about_x = np.array([np.cos(half), np.sin(half), 0, 0])
+    about_y = np.array([np.cos(half), 0, np.sin(half), 0])
+    yaw = np.array([np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])  # 90 deg heading, level
+    roll, pitch = roll_pitch_deg(np.stack([about_x, about_y, yaw]))
+    np.testing.assert_allclose(roll, [10.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(pitch, [0.0, 10.0, 0.0], atol=1e-9)
+
+
+def test_theta2_coxa_pulls_only_the_coxa_with_its_own_rate(tmp_path):
+    from cpgctl.modulation import velocity
+
+    paper = Modulation.from_robot(load("robot", "phantomx"))
+    assert np.ndim(paper.theta2) == 0  # one theta2 for all joints: the paper's form
+    mod = Modulation.from_robot(_robot(tmp_path, theta2_coxa=0.008))
+    p = mod.p_rest + 10.0  # every joint 10 deg past its rest, no activation
+    nu = velocity(np.zeros(12), p, mod)
+    np.testing.assert_allclose(nu[:6], -0.08)  # theta2_coxa (p_rest - p)
+    np.testing.assert_allclose(nu[6:], -10.0 * paper.theta2)
+    assert Modulation.stack([mod, mod]).theta2.shape == (2, 12)
+
+
+def test_retract_shift_moves_the_power_stroke_within_the_stance(tmp_path):
+    data = load("gait", "tripod").model_dump()
+    data["retract_shift"] = 1 / 3
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump(data))
+    ev, paper = gait_events(load("gait", path)), gait_events(load("gait", "tripod"))
+    # leg 1 swings over [0, 1/2): protocol §2 retracts in [4/6, 5/6), shifted by a third of the stance: [5/6, 1)
+    assert (paper.start_e[0], paper.end_e[0]) == pytest.approx((4 / 6, 5 / 6))
+    assert ev.start_e[0] == pytest.approx(5 / 6) and ev.end_e[0] % 1 == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_array_equal(ev.start_e[6:], paper.start_e[6:])
+    np.testing.assert_array_equal(ev.start_f, paper.start_f)
+
+
+def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path):
+    mod = Modulation.from_robot(_robot(tmp_path, search=0.3))
+    a_e, a_f = np.zeros(12), np.zeros(12)
+    air = phase_control(a_e, a_f, np.zeros(6), mod)
+    ground = phase_control(a_e, a_f, np.ones(6), mod)
+    np.testing.assert_allclose(air[6:], 0.3 * mod.sigma_e[6:])  # h(max(0, 0.3) - 0)
+    np.testing.assert_array_equal(air[:6], 0.0)  # the coxa has no search
+    np.testing.assert_array_equal(ground[6:], 0.0)  # h(0.3 - 1) = 0 on the ground
+    strong = phase_control(np.full(12, 0.8), a_f, np.zeros(6), mod)
+    np.testing.assert_allclose(strong[6:], 0.8 * mod.sigma_e[6:])  # above rho the extensor is eq. (5)'s
+
+
+def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
+    import json
+
+    from cpgctl.config import load_run
+    from cpgctl.summary import TrainSummary, train_summary
+
+    n, dt = 2000, 0.01
+    time = np.arange(n) * dt
+    half = np.radians(np.where(time < 10.0, 30.0, 4.0 * np.sin(time))) / 2  # 30 deg roll only before the window
+    quat = np.c_[np.cos(half), np.sin(half), np.zeros(n), np.zeros(n)]
+    d = (np.sin(2 * np.pi * time) > 0).astype(float)[:, None].repeat(12, axis=1)
+    contact = (np.sin(2 * np.pi * time) > 0).astype(float)[:, None].repeat(6, axis=1)
+    arrays = {"time": time, "sensory_rbf/a": np.zeros((n, 18, 12)), "motor_rbf/a_e": d, "motor_rbf/a_f": d,
+              "targets/d_e": d, "targets/d_f": d, "robot/contact": contact,
+              "robot/base_pos": np.c_[0.1 * time, np.zeros(n), np.full(n, 0.1)], "robot/quat": quat}
+    config = json.loads(load_run(gait="tripod").to_json())
+    s = train_summary(arrays, config, last=10.0)
+    assert s.roll_max == pytest.approx(4.0, abs=0.01) and s.pitch_max == pytest.approx(0.0, abs=1e-9)
+    back = TrainSummary.from_json(s.to_json())  # (NaN fields: compared as JSON)
+    assert back.to_json() == s.to_json() and back.roll_max == s.roll_max
+
+
+def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
+    import json
+
+    import h5py
+
+    from cpgctl.reproduce import GAIT_DESIGNS, add_gait_designs
+
+    report = tmp_path / "report.md"
+    report.write_text("# report\n")
+    add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
+    text = report.read_text()
+    assert text.startswith("# report\n") and "## Beyond the paper: gaits that walk (issue 15)" in text
+    for gait, robot, network in GAIT_DESIGNS:
+        log = tmp_path / "designs" / f"{gait}-{robot}-{network}-seed0" / "train.h5"
+        with h5py.File(log) as f:
+            assert json.loads(f.attrs["config"])["robot"] == load("robot", robot).model_dump(mode="json")
+        assert f"- {gait}, {robot} / {network}, seed 0: net " in text
+        assert f"- {gait}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
+        before = log.stat().st_mtime_ns
+        add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
+        assert log.stat().st_mtime_ns == before  # kept, not trained again
+
+
+def test_study_variant_names_say_what_they_change():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "gait_study.py"
+    spec = importlib.util.spec_from_file_location("gait_study", path)
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    v = study.parse_variant("ripple_e40_kf0.8_tc0.008_lf0.67")
+    assert v == {"gait": "ripple", "over": {"network": {"eps_motor": 40.0},
+                                            "robot": {"kappa": {"femur": 0.8}, "theta2_coxa": 0.008},
+                                            "gait": {"lift_fraction": 0.67}}}
+    run = study.variant_run("tripod_kf0.6_rf0", 3, 50.0)
+    design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
+    assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
+    ripple = load("robot", "phantomx-femur-peak-search")  # and the closest ripple is ripple_kf0.8_rf0_sr0.3
+    assert study.variant_run("ripple_kf0.8_rf0_sr0.3", 0, 50.0).robot.model_copy(update={"name": ripple.name}) == ripple
+    with pytest.raises(SystemExit, match="unknown token"):
+        study.parse_variant("tripod_zz1")
