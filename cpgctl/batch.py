@@ -32,8 +32,9 @@ class Job:
 
 
 def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
-             nthread: int | None = None) -> list[Outcome]:
-    """Run the jobs together (they must share the robot config); returns their outcomes in order."""
+             nthread: int | None = None, physics: Callable | None = None) -> list[Outcome]:
+    """Run the jobs together (they must share the robot config); returns their outcomes in order.
+    ``physics(robot, n, nthread)`` makes the loop's physics (default ``HexapodBatch``: the plain robot)."""
     robot = jobs[0].run.robot
     if any(j.run.robot != robot for j in jobs):
         raise ValueError("the jobs of one batch must share the robot config")
@@ -45,7 +46,8 @@ def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
         tau=[math.inf if j.eta is None or j.eta.kind == "constant" else j.eta.tau for j in jobs],
         n_steps=max(j.member.n_steps for j in jobs),
     )
-    return run_loop(physics=HexapodBatch(robot, len(jobs), nthread), drive=drive,
+    physics = HexapodBatch if physics is None else physics
+    return run_loop(physics=physics(robot, len(jobs), nthread), drive=drive,
                     controller=PhaseController.stack([j.controller for j in jobs]),
                     members=[j.member for j in jobs], progress=progress)
 

@@ -174,6 +174,30 @@ def sensory_cut(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Option
     _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log)
 
 
+_ROBUSTNESS_HELP = {
+    "rough-terrain": "Walk on a height field of seeded random bumps; writes DIR/<scenario name>.h5.",
+    "slope": "Walk up (angle > 0) or down a slope; writes DIR/<scenario name>.h5.",
+    "leg-damage": "One leg goes limp, locks or loses part of its tibia from t_damage; writes DIR/<scenario name>.h5.",
+    "sensor-noise": "Binary sensors flipped with a probability per step and/or delayed; writes DIR/<scenario name>.h5.",
+    "payload": "A mass fixed to the torso; writes DIR/<scenario name>.h5.",
+}
+
+
+def _robustness_command(kind: str) -> None:
+    """``cpgctl evaluate <kind>`` for a robustness kind (README, Robustness scenarios): no replay, no --delta."""
+
+    def command(run: Path = _RUN, scenario: Optional[str] = _SCEN, duration: Optional[float] = _DUR,
+                force: bool = _FORCE, log: str = _LOG) -> None:
+        _evaluate(kind, run, scenario, None, None, duration, force, log)
+
+    command.__doc__ = _ROBUSTNESS_HELP[kind]
+    evaluate_app.command(kind)(user_errors(command))
+
+
+for _kind in _ROBUSTNESS_HELP:
+    _robustness_command(_kind)
+
+
 @evaluate_app.command("compare")
 @user_errors
 def compare(

@@ -53,3 +53,47 @@ def cut_sensor_indices(legs: list[int]) -> list[int]:
 def shift_start(time: np.ndarray, t_shift: float) -> int:
     """First step index whose time is >= t_shift (within rounding, as metrics.shifted_reference)."""
     return int(np.searchsorted(time, t_shift - _TIME_EPS, side="left"))
+
+
+class RobustnessDisturbance:
+    """The per-member part of a robustness scenario (beyond the paper) as a loop ``Disturbance``.
+
+    Sensor noise: from step ``noise_from`` the sensors ``noisy`` read their value of ``delay`` steps
+    earlier (x[t - delay], the first reading before there was one), then each is flipped (x -> 1 - x)
+    with probability ``flip_p`` per step, drawn from its own generator (``seed``); the other sensors
+    read what they read. A locked leg: from step ``lock_from`` the commanded angles p of ``locked``
+    hold the value the controller commanded for that step (a seized servo; the controller's p of
+    those joints stays frozen, as a replayed joint's does).
+    """
+
+    def __init__(self, noisy: list[int] = (), flip_p: float = 0.0, delay: int = 0, noise_from: int = 0,
+                 seed: int = 0, locked: list[int] = (), lock_from: int = 0):
+        self.noisy = np.asarray(noisy, dtype=np.intp)
+        self.flip_p, self.delay, self.noise_from = float(flip_p), int(delay), int(noise_from)
+        self.rng = np.random.default_rng(seed)
+        self.history = None  # (delay + 1, 18) ring of raw readings
+        self.locked = np.asarray(locked, dtype=np.intp)
+        self.lock_from = int(lock_from)
+        self.held = None
+
+    def sense(self, t: int, x: np.ndarray) -> np.ndarray:
+        if not self.noisy.size:
+            return x
+        if self.delay:
+            if self.history is None:
+                self.history = np.repeat(x[None], self.delay + 1, axis=0)
+            self.history[t % (self.delay + 1)] = x
+        if t < self.noise_from:
+            return x
+        out = x.copy()
+        if self.delay:
+            out[self.noisy] = self.history[(t - self.delay) % (self.delay + 1), self.noisy]
+        flip = self.rng.random(self.noisy.size) < self.flip_p
+        out[self.noisy[flip]] = 1.0 - out[self.noisy[flip]]
+        return out
+
+    def force(self, t: int, p: np.ndarray) -> None:
+        if self.locked.size and t + 1 >= self.lock_from:
+            if self.held is None:
+                self.held = p[self.locked].copy()
+            p[self.locked] = self.held

@@ -60,14 +60,14 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl import metrics, runfolder
+from cpgctl import metrics, robustness, runfolder
 from cpgctl.config import (
-    ARCHITECTURES, SCENARIO_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
+    ALL_SCENARIO_KINDS, ARCHITECTURES, ROBUSTNESS_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
 )
 from cpgctl.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, open_log, read_status
+from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
 from cpgctl.batch import Job, run_jobs
 from cpgctl.loop import Member
 from cpgctl.modulation import Modulation
@@ -77,7 +77,7 @@ from cpgctl.runfolder import check_free, read_state
 from cpgctl.schema import EVALUATION_SERIES, step_series
 from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
 
-SCENARIOS = SCENARIO_KINDS
+SCENARIOS = ALL_SCENARIO_KINDS
 FINAL_WINDOW = metrics.FINAL_WINDOW
 PRE_SHIFT_WINDOW = 5.0
 """Seconds before t_shift over which the pre-shift error is averaged (~0 by construction)."""
@@ -172,6 +172,7 @@ class _Logged:
                  finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full"):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
+        self.world = None  # a robustness scenario's changed world (cpgctl.world.World)
         controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)))
         series = step_series(log, kind)
         self.writer = runfolder.new_log(trained.folder, name, kind,
@@ -204,12 +205,13 @@ class _Logged:
         return self.result
 
 
-def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None) -> list[tuple[Path, str, int]]:
-    """Run evaluation runs together as one batch; logs of runs that did not stop close as interrupted
-    (failed on a full disk)."""
+def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
+               physics=None) -> list[tuple[Path, str, int]]:
+    """Run evaluation runs together as one batch (on ``physics``, default the plain robot: batch.run_jobs);
+    logs of runs that did not stop close as interrupted (failed on a full disk)."""
     status = "interrupted"
     try:
-        run_jobs([r.job for r in runs], progress=progress, nthread=nthread)
+        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=physics)
     except LogError:
         status = "failed"
         raise
@@ -288,6 +290,8 @@ class ScenarioSummary:
     pre_shift_error: float
     peak_error: float
     unbound_joints: list[str]
+    robustness: dict | None = None
+    """The measures of a robustness scenario (cpgctl.robustness.NAMES); None for the paper's kinds."""
 
     def to_json(self) -> str:
         return json.dumps(asdict(self))
@@ -297,7 +301,7 @@ class ScenarioSummary:
         """LogError naming ``source`` when the text is not a scenario summary."""
         try:
             data = json.loads(text)
-            return cls(**{f.name: data[f.name] for f in fields(cls)})
+            return cls(**{f.name: data[f.name] for f in fields(cls) if f.name in data or f.name != "robustness"})
         except (TypeError, KeyError, ValueError):
             raise LogError(f"{source}: has no valid scenario summary (rerun it with --force)") from None
 
@@ -365,14 +369,22 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
         check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
     with runfolder.FolderLock(run_dir):
         prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log) for sc in scenarios]
-        longest = max(r.job.member.n_steps for r, _ in prepared)
         run = prepared[0][0].job.run
-        desc = ", ".join(sc.name for sc in scenarios) + f" {run.architecture.name} seed {run.training.seed}"
-        bar = progress_factory(longest, desc) if progress_factory is not None else None
+        groups: dict[str, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
+        for r, _ in prepared:
+            groups.setdefault(r.world.key if r.world else "", []).append(r)
         try:
-            run_logged([r for r, _ in prepared], progress=bar, nthread=nthread)
+            for group in groups.values():
+                longest = max(r.job.member.n_steps for r in group)
+                desc = ", ".join(r.name for r in group) + f" {run.architecture.name} seed {run.training.seed}"
+                bar = progress_factory(longest, desc) if progress_factory is not None else None
+                try:
+                    run_logged(group, progress=bar, nthread=nthread, physics=group[0].world and group[0].world.physics)
+                finally:
+                    _close_progress(bar)
         finally:
-            _close_progress(bar)
+            for r, _ in prepared:
+                r.close("interrupted")
         return [result() for _, result in prepared]
 
 
@@ -392,10 +404,15 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
     p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
+    setup = None
+    if sc.kind in ROBUSTNESS_KINDS:  # no replay: the pose error is against the undisturbed run from the onset
+        setup = robustness.Setup(sc, run, time)
+        sc = sc.model_copy(update={"t_shift": setup.onset, "delta": 0.0})
+        reference = load_arrays(trained.folder / REFERENCE_LOG, list(robustness.SERIES), kind="reference")[0]
     p_target = metrics.shifted_reference(p_ref, time, sc.t_shift, sc.delta, dt)
     n0 = shift_start(time, sc.t_shift)
     cut = cut_sensor_indices(sc.cut_legs)
-    disturbance = ScenarioDisturbance(p_target, leg_joints(sc.forced_legs), cut, n0)
+    disturbance = ScenarioDisturbance(p_target, leg_joints(sc.forced_legs), cut, n0) if setup is None else setup.disturbance
     error_joints = leg_joints(sc.error_legs)
     names = joint_names()
     unbound = [names[j] for j in unbound_joints(routing_matrix(run.architecture), cut)] if cut else []
@@ -414,6 +431,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         "train_mjcf_matches": mjcf_matches,
         "reference_log": str(trained.folder / REFERENCE_LOG),
         "reference_fingerprint": fp,
+        **(setup.attrs() if setup is not None else {}),
     }
     for key in ("cpgctl_version",):
         if key in trained.attrs:
@@ -426,10 +444,13 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         if "evaluation/p_ref_shifted" in EVALUATION_SERIES[log]:
             writer.write("evaluation/p_ref_shifted", p_target[:steps], units="degrees")
         summary = scenario_summary(err, time[:steps], sc, run, status, unbound)
+        if setup is not None:
+            summary.robustness = setup.finish(writer, status, reference)
         holder["summary"] = summary
         return {"summary": summary.to_json()}
 
     logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log)
+    logged.world = setup.world if setup is not None else None
 
     def result() -> ScenarioResult:
         path, status, steps = logged.result
@@ -461,6 +482,8 @@ def format_scenario_summary(s: ScenarioSummary) -> list[str]:
         rec_line = f"recovery (RMS over a cycle < {s.recovery_threshold:.3g} deg to the end): {rec:.2f} s after the shift"
     if s.unbound_joints:
         rec_line += f"; joints without sensory entrainment: {', '.join(s.unbound_joints)}"
+    if s.robustness is not None:
+        return [head, *robustness.format_measures(s.robustness), err]
     return [head, err, rec_line]
 
 

@@ -75,9 +75,9 @@ class Hexapod:
     Joint order (protocol §1): coxa(1..6), femur(1..6). Sensor order: touch(1..6), desc(1..6), back(1..6).
     """
 
-    def __init__(self, robot: RobotConfig):
+    def __init__(self, robot: RobotConfig, spec: mujoco.MjSpec | None = None):
         self.robot = robot
-        spec = build_spec(robot)
+        spec = build_spec(robot) if spec is None else spec  # another spec: a changed world (cpgctl.world)
         self.model: mujoco.MjModel = spec.compile()
         self.data: mujoco.MjData = mujoco.MjData(self.model)
         self.mjcf_xml: str = spec.to_xml()
@@ -204,8 +204,9 @@ class HexapodBatch:
     network step (robot.substeps physics steps). Starts at the standing pose (:meth:`Hexapod.reset`).
     """
 
-    def __init__(self, robot: RobotConfig, n: int = 1, nthread: int | None = None):
-        self.template = Hexapod(robot)
+    def __init__(self, robot: RobotConfig, n: int = 1, nthread: int | None = None,
+                 spec: mujoco.MjSpec | None = None):
+        self.template = Hexapod(robot, spec)
         self.robot, self.n = robot, n
         self.model, self.mjcf_xml = self.template.model, self.template.mjcf_xml
         nthread = min(n, os.cpu_count() or 1) if nthread is None else nthread

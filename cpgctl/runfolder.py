@@ -174,7 +174,7 @@ def check_free(path: Path, force: bool) -> None:
 def check_scenario_target(folder: Path, name: str) -> Path:
     """The path of scenario log ``name``; LogError if it would replace a log that is not a scenario log
     of that name (train.h5, reference.h5, any other file), with or without --force."""
-    from cpgctl.config import SCENARIO_KINDS
+    from cpgctl.config import ALL_SCENARIO_KINDS
 
     path = log_path(folder, name)
     if name.split(".")[0] in RESERVED_NAMES or path.parent != Path(folder) or is_partial(path):
@@ -185,7 +185,7 @@ def check_scenario_target(folder: Path, name: str) -> Path:
                 kind = f.attrs.get("kind")
         except LogError:
             kind = None
-        if kind not in SCENARIO_KINDS:
+        if kind not in ALL_SCENARIO_KINDS:
             raise LogError(f"{path}: exists and is not a scenario log; scenario '{name}' will not overwrite it")
     return path
 

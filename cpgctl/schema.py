@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from cpgctl.config import ROBUSTNESS_KINDS
+
 F32, F64 = np.float32, np.float64
 
 LEVELS = ("full", "compact", "summary")
@@ -62,9 +64,13 @@ COMPACT_DROPS = ("sensors/x", "motor_cpg/c", "control/a", "control/nu", "robot/q
 TRAIN_SUMMARY_SERIES = ("time", "sensory_cpg/y", "sensory_rbf/a", "motor_cpg/y", "motor_rbf/a_e", "motor_rbf/a_f",
                         "targets/d_e", "targets/d_f", "control/p", "robot/contact", "robot/base_pos", "robot/quat")
 SCENARIO_SUMMARY_SERIES = ("time", "control/p", "robot/contact")
+#: What the robustness measures (cpgctl.robustness) read besides, at ``summary``: kept by their logs and the reference.
+ROBUSTNESS_SUMMARY_SERIES = ("robot/base_pos", "robot/quat", "motor_cpg/y")
 #: Per-scenario datasets written at the end of a scenario at each level (evaluate).
 EVALUATION_SERIES = {"full": ("evaluation/error", "evaluation/p_ref_shifted"),
                      "compact": ("evaluation/error", "evaluation/p_ref_shifted"), "summary": ("evaluation/error",)}
+#: Written besides by a robustness scenario at every level.
+ROBUSTNESS_EVALUATION_SERIES = ("evaluation/coherence",)
 
 
 TRAIN_TAIL = 60.0
@@ -89,6 +95,8 @@ def step_series(level: str, kind: str) -> dict[str, tuple[tuple[int, ...], type]
     if level == "compact":
         return {n: s for n, s in STEP_SERIES.items() if n not in COMPACT_DROPS}
     names = TRAIN_SUMMARY_SERIES if kind == "train" else SCENARIO_SUMMARY_SERIES
+    if kind == "reference" or kind in ROBUSTNESS_KINDS:
+        names = names + ROBUSTNESS_SUMMARY_SERIES
     series = {n: STEP_SERIES[n] for n in names}
     if kind != "reference":  # p^ref is replayed exactly; elsewhere p only draws and checks
         series["control/p"] = ((12,), F32)
