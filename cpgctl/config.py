@@ -245,7 +245,8 @@ class TerrainConfig(_Model):
     size: between(0.5, 50) = 6.0
     """Half-width of the square field, metres (the robot walks ~8 cm/s)."""
     flat_radius: between(0, 5) = 0.4
-    seed: between(0, MAX_SEED, kind=int) = 0
+    seed: between(0, MAX_SEED, kind=int) | None = None
+    """Seed of the bumps; None (left out): the trained run's seed, so that seeds of a sweep draw other fields."""
 
     @model_validator(mode="after")
     def _grid(self):
@@ -279,7 +280,15 @@ class NoiseConfig(_Model):
     flip_probability: between(0, 1) = 0.05
     delay_steps: between(0, 10_000, kind=int) = 0
     legs: list[Leg] = list(LEGS)
-    seed: between(0, MAX_SEED, kind=int) = 0
+    seed: between(0, MAX_SEED, kind=int) | None = None
+    """Seed of the flips; None (left out): the trained run's seed."""
+
+    @field_validator("legs")
+    @classmethod
+    def _noisy_legs(cls, v: list[int]) -> list[int]:
+        if not v or len(set(v)) != len(v):
+            raise ValueError("must be distinct legs in 1..6, at least one")
+        return v
 
 
 class PayloadConfig(_Model):

@@ -483,6 +483,8 @@ def format_scenario_summary(s: ScenarioSummary) -> list[str]:
     if s.unbound_joints:
         rec_line += f"; joints without sensory entrainment: {', '.join(s.unbound_joints)}"
     if s.robustness is not None:
+        head = (f"{s.scenario_name} ({s.scenario}): {s.gait}/{s.architecture} seed {s.seed}, disturbed from "
+                f"t = {s.t_shift:.4g} s, {s.duration:.4g} s run ({s.status})")
         return [head, *robustness.format_measures(s.robustness), err]
     return [head, err, rec_line]
 
@@ -529,10 +531,12 @@ def compare_table(run_dirs: list[Path]) -> pd.DataFrame:
             s = ScenarioSummary.from_json(text, path)
             runfolder.check_identity(path, attrs, gait=s.gait, architecture=s.architecture, seed=s.seed,
                                      what="its summary")
-            rows.append({c: getattr(s, c) for c in COMPARE_COLUMNS})
+            rows.append({**{c: getattr(s, c) for c in COMPARE_COLUMNS},
+                         **{f"robustness_{k}": v for k, v in (s.robustness or {}).items()}})
         if not found:
             raise LogError(f"{folder}: no scenario logs (run cpgctl evaluate phase-shift --run {folder})")
-    table = pd.DataFrame(rows, columns=COMPARE_COLUMNS)
+    extra = [c for c in robustness.COLUMNS if any(c in r for r in rows)]  # robustness scenarios' measures
+    table = pd.DataFrame(rows, columns=COMPARE_COLUMNS + extra)
     if table.empty:
         return table
     order = {name: i for i, name in enumerate(ARCHITECTURES)}  # Fig. 8 a, b, c; other names follow alphabetically

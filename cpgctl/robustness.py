@@ -8,7 +8,7 @@ it after the onset, when that is shorter). Walking measures are those of the tra
 * ``net_speed`` (m/s) and ``speed_retained`` = net_speed / the reference's;
 * ``straightness`` (net displacement / path, once a cycle) and ``heading_drift`` (degrees): the change of
   the torso heading from the onset to the end, less the reference's over the same interval;
-* ``torso_height`` (m, mean over the window), ``min_torso_height`` (after the onset), ``collapsed``
+* ``torso_height`` (m, mean over the window), ``min_torso_height`` (after the onset and the first START s), ``collapsed``
   (torso_height below ``COLLAPSED`` of the reference's: it walks on its belly) and ``fell``: the run
   diverged (the torso tilted past robot.flip_tilt, or the state went non-finite), at ``fall_time``;
   every other measure of a fallen run is NaN;
@@ -25,18 +25,24 @@ it after the onset, when that is shorter). Walking measures are those of the tra
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from cpgctl import metrics
 
 WINDOW = 30.0
 """Seconds at the end of a run over which the measures are taken."""
+START = 5.0
+"""Seconds the robot takes to pick the walk up from standing (its torso dips): left out of ``min_torso_height``."""
 COLLAPSED = 0.5
 """A torso lower than this fraction of the reference's (mean over the window) has collapsed."""
 NAMES = ("net_speed", "reference_net_speed", "speed_retained", "forward_speed", "straightness", "heading_drift",
          "torso_height", "reference_torso_height", "min_torso_height", "collapsed", "fell", "fall_time",
          "gait_phase_error", "gait_phase_error_all_legs", "steps_cleanly", "coherence", "coherence_min",
          "reference_coherence", "onset")
+COLUMNS = [f"robustness_{name}" for name in NAMES]
+"""Their columns in ``cpgctl evaluate compare``'s table and the sweep table."""
 SERIES = ("time", "robot/base_pos", "robot/quat", "robot/contact", "motor_cpg/y")
 """What the measures read from a scenario log and its reference."""
 
@@ -108,7 +114,8 @@ def measures(run: dict, ref: dict, onset: float, status: str, period: float,
     after = time >= onset - 1e-9
     pattern = pattern_of(ref["motor_cpg/y"][:steps], rtime, window) if "motor_cpg/y" in ref else None
     c = coherence(run["motor_cpg/y"], pattern) if pattern is not None and "motor_cpg/y" in run else np.full(steps, nan)
-    out["min_torso_height"] = float(base[after, 2].min()) if after.any() else nan
+    low = time >= max(onset, START) - 1e-9
+    out["min_torso_height"] = float(base[low, 2].min()) if low.any() else nan
     if out["fell"]:
         out["fall_time"] = float(time[-1] + dt)
         return out, c
@@ -182,9 +189,12 @@ class Setup:
         self.onset = onset_of(sc)
         d, nz = sc.damage, sc.noise
         damage_step = shift_start(time, d.t_damage) if d is not None else 0
-        self.world = World(run.robot, sc, damage_step) if changes_model(sc) else None
+        seed = run.training.seed  # the random parts' seed where the scenario gives none
+        self.world = World(run.robot, sc, damage_step, seed) if changes_model(sc) else None
+        self.seeds = {b: getattr(sc, b).seed if getattr(sc, b).seed is not None else seed
+                      for b in ("terrain", "noise") if getattr(sc, b) is not None}
         noise = dict(noisy=cut_sensor_indices(nz.legs), flip_p=nz.flip_probability, delay=nz.delay_steps,
-                     noise_from=shift_start(time, nz.t_start), seed=nz.seed) if nz is not None else {}
+                     noise_from=shift_start(time, nz.t_start), seed=self.seeds["noise"]) if nz is not None else {}
         lock = dict(locked=leg_joints([d.leg]), lock_from=damage_step) if d is not None and d.mode == "locked" else {}
         self.disturbance = RobustnessDisturbance(**noise, **lock) if noise or lock else None
 
@@ -197,7 +207,7 @@ class Setup:
         return self.world.physics if self.world is not None else None
 
     def attrs(self) -> dict:
-        out = {"onset": self.onset}
+        out = {"onset": self.onset, "random_seeds": json.dumps(self.seeds, sort_keys=True)}
         return {**out, **(self.world.attrs() if self.world is not None else {})}
 
     def finish(self, writer, status: str, reference: dict) -> dict:

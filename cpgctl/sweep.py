@@ -538,6 +538,7 @@ def point_rows(point: Point, result: dict | None = None, failure: str | None = N
             "scenario": name, "scenario_kind": sc.kind, "scenario_log": sc.name,
             "status": got.get("status", status), "reason": got.get("reason", failure),
             **{c: summary.get(c, float("nan")) for c in METRICS},
+            **{f"robustness_{k}": v for k, v in (summary.get("robustness") or {}).items()},  # cpgctl.robustness
             "delta": sc.delta, "t_shift": sc.t_shift, "scenario_duration": sc.duration,
             "recovery_threshold": sc.recovery_threshold,
             "train_status": trained.get("status", status),

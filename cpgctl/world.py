@@ -45,11 +45,12 @@ WORLD_BLOCKS = ("terrain", "slope", "payload", "damage")
 
 
 # --------------------------------------------------------------------------- terrain
-def terrain_heights(cfg: TerrainConfig) -> tuple[np.ndarray, float]:
-    """Heights (n, n), metres, of the rough terrain on a grid of spacing ``h`` over [-size, size]^2; (heights, h)."""
+def terrain_heights(cfg: TerrainConfig, seed: int = 0) -> tuple[np.ndarray, float]:
+    """Heights (n, n), metres, of the rough terrain on a grid of spacing ``h`` over [-size, size]^2; (heights, h).
+    ``seed``: the trained run's, used when the config gives none."""
     h = cfg.correlation_length / 4
     n = 2 * int(round(cfg.size / h)) + 1
-    rng = np.random.default_rng(cfg.seed)
+    rng = np.random.default_rng(cfg.seed if cfg.seed is not None else seed)
     noise = rng.standard_normal((n, n))
     k = np.fft.fftfreq(n, d=h) * 2 * np.pi  # rad/m
     kernel = np.exp(-0.5 * (k[:, None] ** 2 + k[None, :] ** 2) * cfg.correlation_length ** 2)
@@ -63,9 +64,9 @@ def terrain_heights(cfg: TerrainConfig) -> tuple[np.ndarray, float]:
     return field * fade, h
 
 
-def add_terrain(spec: mujoco.MjSpec, cfg: TerrainConfig) -> None:
+def add_terrain(spec: mujoco.MjSpec, cfg: TerrainConfig, seed: int = 0) -> None:
     """The floor plane as a height field of :func:`terrain_heights` (its z = 0 where the field is flat)."""
-    z, _ = terrain_heights(cfg)
+    z, _ = terrain_heights(cfg, seed)
     lo, hi = float(z.min()), float(z.max())
     top = max(hi - lo, 1e-9)
     elevation = (z - lo) / top  # MuJoCo's elevation data is in [0, 1], scaled by size[2] above the geom
@@ -79,11 +80,12 @@ def add_terrain(spec: mujoco.MjSpec, cfg: TerrainConfig) -> None:
 
 
 # --------------------------------------------------------------------------- the world
-def world_spec(robot: RobotConfig, sc: ScenarioConfig) -> mujoco.MjSpec:
-    """The robot's spec with the scenario's world and payload (not its damage) applied."""
+def world_spec(robot: RobotConfig, sc: ScenarioConfig, seed: int = 0) -> mujoco.MjSpec:
+    """The robot's spec with the scenario's world and payload (not its damage) applied; ``seed``: the trained
+    run's (the terrain's when its config gives none)."""
     spec = build_spec(robot)
     if sc.terrain is not None:
-        add_terrain(spec, sc.terrain)
+        add_terrain(spec, sc.terrain, seed)
     if sc.slope is not None:
         g = float(np.linalg.norm(spec.option.gravity))
         a = np.radians(sc.slope.angle)
@@ -134,14 +136,14 @@ def xml_of(spec: mujoco.MjSpec) -> str:
 class World:
     """A scenario's physics: the world model, the damaged model (or None) and the step it takes over."""
 
-    def __init__(self, robot: RobotConfig, sc: ScenarioConfig, damage_step: int):
-        spec = world_spec(robot, sc)
+    def __init__(self, robot: RobotConfig, sc: ScenarioConfig, damage_step: int, seed: int = 0):
+        spec = world_spec(robot, sc, seed)
         self.robot, self.key = robot, world_key(sc)
         self.model = spec.compile()
         self.spec = spec
         self.mjcf_xml = xml_of(spec)
         self.terrain = self.model.hfield_data.copy() if sc.terrain is not None else None
-        damaged = world_spec(robot, sc)
+        damaged = world_spec(robot, sc, seed)
         self.damaged = damaged.compile() if damage(damaged, sc) else None
         self.damaged_xml = xml_of(damaged) if self.damaged is not None else None
         self.damage_step = int(damage_step)

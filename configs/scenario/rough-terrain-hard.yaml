@@ -11,4 +11,4 @@ terrain:
   correlation_length: 0.08
   size: 6.0              # metres, half-width of the field
   flat_radius: 0.4
-  seed: 0
+  seed: null             # the random parts: null = the trained run's seed (another map per seed)

@@ -11,4 +11,4 @@ noise:
   flip_probability: 0.0  # per sensor and network step
   delay_steps: 10       # network steps of delay (0.01 s each)
   legs: [1, 2, 3, 4, 5, 6]
-  seed: 0
+  seed: null             # the random parts: null = the trained run's seed (another map per seed)
