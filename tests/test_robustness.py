@@ -3,6 +3,7 @@ the measures, and the evaluation of a trained run folder (short runs)."""
 
 import json
 
+import cpgctl  # noqa: F401  (first: it selects the headless GL backend before mujoco loads)
 import mujoco
 import numpy as np
 import pytest
@@ -239,3 +240,27 @@ def test_cli_evaluate_payload(run_dir, tmp_path):
     assert "of the undisturbed" in result.output and (run_dir / "cli-payload.h5").is_file()
     wrong = CliRunner().invoke(app, ["evaluate", "slope", "--run", str(run_dir), "--scenario", str(path)])
     assert wrong.exit_code == 2 and "is a 'payload' scenario, not 'slope'" in wrong.output
+
+
+def test_render_shows_the_world_and_the_damage(run_dir):
+    from cpgctl.figures import render
+
+    scs = [scenario("leg-damage", name="limp-r", damage={"leg": 3, "mode": "limp", "t_damage": 2.0}),
+           scenario("rough-terrain", name="rough-r", terrain={"amplitude": 0.01, "size": 1.0}),
+           scenario("slope", name="slope-r", slope={"angle": 10.0})]
+    limp, rough, slope = (r.path for r in evaluate_many(run_dir, scs))
+    names = ["time", "robot/base_pos", "robot/quat", "robot/q", "world/terrain"]
+    arrays, attrs = load_arrays(rough, names)
+    model = render.scenario_model(attrs, arrays["world/terrain"])
+    sim = World(ROBOT, scs[1], 0).model
+    assert np.array_equal(model.hfield_data, sim.hfield_data) and model.hfield_size == pytest.approx(sim.hfield_size)
+    arrays, attrs = load_arrays(limp, names)
+    damaged = render.scenario_model(attrs, None, damaged=True)
+    g = mujoco.mj_name2id(damaged, mujoco.mjtObj.mjOBJ_GEOM, "tibia3")
+    assert tuple(damaged.geom_rgba[g]) == pytest.approx(render.DAMAGED_RGBA)
+    assert damaged.actuator_gainprm[mujoco.mj_name2id(damaged, mujoco.mjtObj.mjOBJ_ACTUATOR, "femur3"), 0] == 0
+    frames = render.render_scenario_frames(attrs, arrays, np.array([150, 250]), np.radians(70), 0.01, 160, 120)
+    assert len(frames) == 2 and frames[0].shape == (120, 160, 3) and frames[0].std() > 0
+    _, attrs = load_arrays(slope, ["time"])
+    tilt = render.gravity_tilt(render.scenario_model(attrs))
+    assert np.degrees(2 * np.arccos(tilt[0])) == pytest.approx(10.0, abs=1e-3)

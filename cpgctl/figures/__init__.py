@@ -137,3 +137,7 @@ def _draw(runs, wanted, explicit, common, trained, fmt, video, written, out) -> 
 
         for run in trained:
             written.append(write_walk_video(run, out(run.folder / "figures") / "walk.mp4"))
+        from cpgctl.figures.render import scenario_videos  # robustness scenarios: their world, the damaged leg
+
+        for run in runs:
+            written.extend(scenario_videos(run.folder, out(run.folder / "figures")))

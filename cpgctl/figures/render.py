@@ -9,6 +9,7 @@ the headless backend that ``cpgctl/__init__.py`` selects (MUJOCO_GL=egl) before 
 from __future__ import annotations
 
 import copy
+import json
 from pathlib import Path
 
 import mujoco
@@ -150,3 +151,116 @@ def write_video(path: Path, frames: list[np.ndarray], fps: int = VIDEO_FPS) -> P
         for f in frames:
             w.append_data(f)
     return path
+
+
+# --------------------------------------------------------------------------- robustness scenarios (issue 13)
+DAMAGED_RGBA = (0.9, 0.1, 0.1, 1.0)
+"""Colour of the damaged leg in a leg-damage video, from the step of the damage on."""
+
+
+def scenario_model(attrs: dict, terrain: np.ndarray | None = None, damaged: bool = False) -> mujoco.MjModel:
+    """The model a robustness scenario log ran on (``cpgctl.world``): its world, its terrain restored from the
+    log's ``world/terrain``, and with ``damaged`` the damaged model, the damaged leg drawn red."""
+    from cpgctl.world import model_from_log
+
+    model = model_from_log(attrs, terrain, damaged and "mjcf_damaged" in attrs)
+    scenario = json.loads(attrs.get("scenario", "{}"))
+    leg = (scenario.get("damage") or {}).get("leg")
+    if damaged and leg is not None:
+        for part in ("coxa", "femur", "tibia"):
+            g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{part}{leg}")
+            if g >= 0:
+                model.geom_rgba[g] = DAMAGED_RGBA
+    return model
+
+
+def gravity_tilt(model: mujoco.MjModel) -> np.ndarray:
+    """Quaternion (w, x, y, z) that turns the model's gravity to -z (a slope made by tilted gravity drawn tilted)."""
+    g = np.asarray(model.opt.gravity, float)
+    if not np.linalg.norm(g[:2]):
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    a = np.arctan2(-g[0], -g[2])  # the slope angle about y
+    return np.array([np.cos(-a / 2), 0.0, np.sin(-a / 2), 0.0])
+
+
+def render_scenario_frames(attrs: dict, arrays: dict, rows: np.ndarray, tibia: float, dt: float,
+                           width: int = 640, height: int = 480) -> list[np.ndarray]:
+    """Frames of a robustness scenario log's rows: its world (terrain, payload; a slope drawn tilted) and, from
+    its ``damage_step`` on, the damaged model with the damaged leg red."""
+    terrain = arrays.get("world/terrain")
+    step = int(attrs.get("damage_step", -1)) if "mjcf_damaged" in attrs else -1
+    frames = []
+    for damaged, part in ((False, rows[rows < step] if step >= 0 else rows), (True, rows[rows >= step] if step >= 0 else rows[:0])):
+        if not len(part):
+            continue
+        model = scenario_model(attrs, terrain, damaged)
+        poser, fr = Poser(model), FrameRenderer(model, width, height, shadows=False)
+        tilt = gravity_tilt(model)
+        try:
+            az = float(yaw_deg(arrays["robot/quat"][rows[0]])) + 210.0
+            for r in part:
+                qpos = poser.qpos(arrays["robot/base_pos"][r], arrays["robot/quat"][r], arrays["robot/q"][r], tibia)
+                fr.renderer.scene.enabletransform = tilt[0] != 1.0
+                frames.append(_render_tilted(fr, qpos, arrays["robot/base_pos"][r], az, tilt,
+                                             arrays["robot/base_pos"][max(0, r - int(TRAIL_SECONDS / dt)):r + 1]))
+        finally:
+            fr.close()
+    return frames
+
+
+def _rotate(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
+    out = np.empty(3)
+    mujoco.mju_rotVecQuat(out, np.asarray(v, float), np.asarray(quat, float))
+    return out
+
+
+def _render_tilted(fr: FrameRenderer, qpos, lookat, azimuth, tilt, trail) -> np.ndarray:
+    """A frame with the whole scene turned by ``tilt`` (mjvScene's model transform) and the camera aimed at the
+    turned torso."""
+    d = fr.data
+    d.qpos[:] = qpos
+    mujoco.mj_forward(fr.model, d)
+    turned = _rotate(tilt, lookat)
+    fr.camera.lookat[:] = (turned[0], turned[1], turned[2] - 0.4 * lookat[2])
+    fr.camera.azimuth = azimuth
+    fr.renderer.update_scene(d, camera=fr.camera)
+    scene = fr.renderer.scene
+    scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = fr.shadows
+    if tilt[0] != 1.0:
+        scene.enabletransform = 1
+        scene.rotate[:] = tilt
+        scene.translate[:] = 0.0
+        scene.scale = 1.0
+    if trail is not None and len(trail) > 1:
+        fr._add_trail(np.asarray(trail, float))
+    return fr.renderer.render().copy()
+
+
+def scenario_videos(folder: Path, out: Path, seconds: float = 8.0) -> list[Path]:
+    """``out/<scenario>.mp4`` for every robustness scenario log of a run folder that holds the joint angles
+    (``--log full``): 8 s in real time from 2 s before the onset (a damage, the noise), or the last 8 s (a world)."""
+    from cpgctl.config import ROBUSTNESS_KINDS
+    from cpgctl.log import LogError, load_arrays, open_log
+
+    written = []
+    for path in sorted(Path(folder).glob("*.h5")):
+        try:
+            with open_log(path) as f:
+                if f.attrs.get("kind") not in ROBUSTNESS_KINDS or "robot/q" not in f:
+                    continue
+        except LogError:
+            continue
+        arrays, attrs = load_arrays(path, ["time", "robot/base_pos", "robot/quat", "robot/q", "world/terrain"])
+        dt, n = float(attrs.get("dt", 0.01)), len(arrays["time"])
+        onset = float(attrs.get("onset", 0.0))
+        first = int(round((onset - 2.0) / dt)) if onset > 0 else n - int(round(seconds / dt))
+        first = min(max(first, 0), max(n - 1, 0))
+        every = max(1, int(round(1.0 / (VIDEO_FPS * dt))))
+        rows = np.arange(first, min(n, first + int(round(seconds / dt))), every)
+        rows = rows[np.all([np.isfinite(arrays[k][rows]).all(axis=1) for k in ("robot/base_pos", "robot/quat", "robot/q")], axis=0)]
+        if not len(rows):
+            continue
+        tibia = np.radians(json.loads(attrs["config"])["robot"]["tibia_stance"])
+        frames = render_scenario_frames(attrs, arrays, rows, tibia, dt)
+        written.append(write_video(out / f"{path.stem}.mp4", frames, fps=int(round(1.0 / (every * dt)))))
+    return written

@@ -1,0 +1,21 @@
+# The robustness study of issue 13 (README "Robustness scenarios (beyond the paper)"): the three architectures
+# of the paper and the recommended network of issue 12 (configs/network/threshold-per-activation-...yaml, with
+# the proposed architecture) as a 4th controller, x every robustness scenario shipped (60 s each: rough
+# terrain at 4 amplitudes, slopes up / down / steep, a limp / locked / short-tibia leg 3, sensor flips and
+# delay, payloads of 0.5 and 2 kg), x seeds 0-4: the seed of each training is also the seed of the random
+# parts (terrain map, sensor flips), so every seed walks another field. 20 trainings of 400 s (the paper's)
+# and 280 scenario rows. Made with
+#   cpgctl sweep run robustness --out results/sweep/robustness
+# and its table reduced to results/robustness-study.csv (scripts/robustness_table.py; Fig. 11 draws it).
+name: robustness
+gait: tripod
+network: paper
+training: paper
+scenarios: [rough-terrain-low, rough-terrain, rough-terrain-high, rough-terrain-hard, slope, slope-down,
+            slope-steep, leg-damage, leg-damage-locked, leg-damage-short-tibia, sensor-noise, sensor-delay,
+            payload, payload-heavy]
+axes:
+  architecture: [self-sense, circ-sense, proposed, proposed]
+  network: [paper, paper, paper, threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3]
+zip: [[architecture, network]]
+seeds: 5
