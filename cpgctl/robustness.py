@@ -5,7 +5,8 @@ same start (``DIR/reference.h5``), over the same window: the last ``WINDOW`` sec
 it after the onset, when that is shorter). Walking measures are those of the training summary
 (``metrics``: net and forward speed, straightness, heading, torso height, foot-contact phases):
 
-* ``net_speed`` (m/s) and ``speed_retained`` = net_speed / the reference's;
+* ``net_speed`` (m/s, any direction), ``progress_speed`` (m/s, along the reference's direction of travel over
+  the window: negative when it slides back) and ``speed_retained`` = progress_speed / the reference's net speed;
 * ``straightness`` (net displacement / path, once a cycle) and ``heading_drift`` (degrees): the change of
   the torso heading from the onset to the end, less the reference's over the same interval;
 * ``torso_height`` (m, mean over the window), ``min_torso_height`` (after the onset and the first START s), ``collapsed``
@@ -37,7 +38,7 @@ START = 5.0
 """Seconds the robot takes to pick the walk up from standing (its torso dips): left out of ``min_torso_height``."""
 COLLAPSED = 0.5
 """A torso lower than this fraction of the reference's (mean over the window) has collapsed."""
-NAMES = ("net_speed", "reference_net_speed", "speed_retained", "forward_speed", "straightness", "heading_drift",
+NAMES = ("net_speed", "reference_net_speed", "progress_speed", "speed_retained", "forward_speed", "straightness", "heading_drift",
          "torso_height", "reference_torso_height", "min_torso_height", "collapsed", "fell", "fall_time",
          "gait_phase_error", "gait_phase_error_all_legs", "steps_cleanly", "coherence", "coherence_min",
          "reference_coherence", "onset")
@@ -90,6 +91,17 @@ def _cycle_min(c: np.ndarray, period_steps: int) -> float:
     return float(m.min())
 
 
+def progress_speed(base: np.ndarray, ref_base: np.ndarray, time: np.ndarray, window: float) -> float:
+    """Displacement over the last ``window`` s along the reference's direction of travel there, per second (m/s):
+    negative for a robot that slides back down a slope or walks the other way."""
+    sel = metrics.tail(time, window)
+    t, xy, rxy = time[sel], base[sel, :2], ref_base[sel, :2]
+    way = rxy[-1] - rxy[0]
+    if len(t) < 2 or not np.linalg.norm(way):
+        return float("nan")
+    return float(np.dot(xy[-1] - xy[0], way / np.linalg.norm(way)) / (t[-1] - t[0]))
+
+
 def _unwrapped_yaw(quat: np.ndarray) -> np.ndarray:
     return np.degrees(np.unwrap(np.radians(metrics.yaw_deg(quat))))
 
@@ -129,9 +141,10 @@ def measures(run: dict, ref: dict, onset: float, status: str, period: float,
     sel = metrics.tail(time, window)
     height, rheight = float(base[sel, 2].mean()), float(rbase[sel, 2].mean())
     speed, rspeed = metrics.net_speed(base, time, window), metrics.net_speed(rbase, rtime, window)
+    progress = progress_speed(base, rbase, time, window)
     out.update(
-        net_speed=speed, reference_net_speed=rspeed,
-        speed_retained=speed / rspeed if rspeed > 0 else nan,
+        net_speed=speed, reference_net_speed=rspeed, progress_speed=progress,
+        speed_retained=progress / rspeed if rspeed > 0 else nan,
         forward_speed=metrics.forward_speed(base, metrics.yaw_deg(run["robot/quat"]), time, window),
         straightness=metrics.straightness(base, time, period, window),
         heading_drift=float((yaw[-1] - yaw[n0]) - (ryaw[-1] - ryaw[n0])),
@@ -154,8 +167,9 @@ def format_measures(m: dict) -> list[str]:
         return [f"FELL: the robot flipped (diverged) at t = {f(m['fall_time'], '.1f')} s "
                 f"(disturbance from {f(m['onset'], '.1f')} s); lowest torso after the onset {f(m['min_torso_height'], '.3f')} m"]
     lines = [
-        f"walking (last {WINDOW:.0f} s): net {f(100 * m['net_speed'], '.1f')} cm/s = {f(100 * m['speed_retained'], '.0f')} % "
-        f"of the undisturbed {f(100 * m['reference_net_speed'], '.1f')} cm/s, straightness {f(m['straightness'])}, "
+        f"walking (last {WINDOW:.0f} s): {f(100 * m['progress_speed'], '.1f')} cm/s along the undisturbed run's way = "
+        f"{f(100 * m['speed_retained'], '.0f')} % of its {f(100 * m['reference_net_speed'], '.1f')} cm/s (net "
+        f"{f(100 * m['net_speed'], '.1f')} cm/s in any direction), straightness {f(m['straightness'])}, "
         f"heading drift vs undisturbed {f(m['heading_drift'], '.0f')} deg",
         f"torso {f(100 * m['torso_height'], '.1f')} cm (undisturbed {f(100 * m['reference_torso_height'], '.1f')} cm, "
         f"lowest after the onset {f(100 * m['min_torso_height'], '.1f')} cm)" + ("; COLLAPSED" if m["collapsed"] else ""),

@@ -170,6 +170,8 @@ def test_measures_against_the_reference():
     m, c = robustness.measures(slow, ref, 0.0, "complete", 2.23, swing)
     assert m["speed_retained"] == pytest.approx(0.4, rel=0.02) and m["heading_drift"] == pytest.approx(90.0, abs=1)
     assert m["coherence"] < 0.8
+    back, _ = robustness.measures(_walk(speed=-0.02), ref, 0.0, "complete", 2.23, swing)  # slides back down
+    assert back["speed_retained"] == pytest.approx(-0.4, rel=0.02) and back["net_speed"] == pytest.approx(0.02)
     fell, _ = robustness.measures({k: v[:1000] for k, v in slow.items()}, ref, 0.0, "diverged", 2.23, swing)
     assert fell["fell"] and fell["fall_time"] == pytest.approx(10.0) and np.isnan(fell["net_speed"])
     assert set(same) == set(robustness.NAMES)

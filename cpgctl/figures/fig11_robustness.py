@@ -25,7 +25,7 @@ from cpgctl.sweep_report import bootstrap_ci
 
 RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 KEEP = ["point", "seed", "architecture", "network", "scenario", "scenario_kind", "status",
-        "robustness_net_speed", "robustness_reference_net_speed", "robustness_speed_retained",
+        "robustness_net_speed", "robustness_reference_net_speed", "robustness_progress_speed", "robustness_speed_retained",
         "robustness_straightness", "robustness_heading_drift", "robustness_torso_height",
         "robustness_reference_torso_height", "robustness_min_torso_height", "robustness_collapsed",
         "robustness_fell", "robustness_fall_time", "robustness_gait_phase_error",
