@@ -494,18 +494,20 @@ COMPARE_COLUMNS = ["scenario", "scenario_name", "architecture", "gait", "seed", 
 
 
 def scenario_logs(folder: Path) -> list[Path]:
-    """The complete scenario logs of a run folder (any scenario name, no partial logs), shipped kinds' order first."""
+    """The complete scenario logs of a run folder (any scenario name, no partial logs but a robustness run that fell,
+    ``<name>.diverged.h5``, when there is no complete one), shipped kinds' order first."""
     found = []
     for path in sorted(Path(folder).glob("*.h5")):
-        if runfolder.is_partial(path):
+        fell = path.name.endswith(".diverged.h5")  # a robustness run whose robot fell is a result (none complete)
+        if runfolder.is_partial(path) and not (fell and not (path.parent / path.name.replace(".diverged", "")).exists()):
             continue
         try:
             with open_log(path) as f:
                 kind = f.attrs.get("kind")
         except LogError:
             continue
-        if kind in SCENARIOS:
-            found.append((SCENARIOS.index(kind), path.stem != kind, path.stem, path))
+        if kind in SCENARIOS and (not fell or kind in ROBUSTNESS_KINDS):
+            found.append((SCENARIOS.index(kind), path.stem != kind, path.stem.removesuffix(".diverged"), path))
     return [p for *_, p in sorted(found)]
 
 

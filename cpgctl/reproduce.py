@@ -30,6 +30,7 @@ import numpy as np
 from cpgctl import config, metrics, runfolder
 from cpgctl.batch import BATCH
 from cpgctl.config import SCENARIO_KINDS, load, load_run
+from cpgctl.robustness import report_lines as robustness_report
 from cpgctl.log import LogError, load_arrays, read_status
 from cpgctl.matsuoka import period, simulate, uv
 from cpgctl.routing import BACK1
@@ -375,8 +376,9 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
                               aggfunc=["mean", "std"] if seeds > 1 else "mean")
     title = "## Final pose error, degrees (mean over the last 20 s" + (
         "; mean and std over seeds)" if seeds > 1 else ")")
-    lines += ["", title, "", "```", pivot.round(2).to_string(), "```", "", "Every run: `compare.csv`.",
-              "", "## Training summaries", ""]
+    lines += ["", title, "", "```", pivot.round(2).to_string(), "```", "", "Every run: `compare.csv`."]
+    lines += robustness_report(table)  # beyond the paper (issue 13): the robustness logs found in these folders
+    lines += ["", "## Training summaries", ""]
     for s in range(seeds):
         for gait, arch in TRAININGS:
             sm = _train_summary(folder_of(out, gait, arch, s) / "train.h5")

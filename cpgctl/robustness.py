@@ -235,3 +235,27 @@ class Setup:
         if self.world is not None and self.world.terrain is not None:
             writer.write(TERRAIN_DATASET, self.world.terrain, units="elevation in [0, 1] x hfield size[2] (hfield_data)")
         return m
+
+
+def report_lines(table) -> list[str]:
+    """A short robustness section for ``cpgctl reproduce``'s report from a ``compare_table`` (its robustness rows):
+    per scenario and architecture, the mean speed retained (a fallen run counts 0) and the falls, over seeds."""
+    head = ["", "## Beyond the paper: robustness scenarios", ""]
+    if "robustness_fell" not in table or table["robustness_fell"].isna().all():
+        return head + ["No robustness scenario logs in these run folders. Run them with `cpgctl evaluate <kind> --run "
+                       "DIR` (README, Robustness scenarios) or the study `cpgctl sweep run robustness`."]
+    t = table[table["robustness_fell"].notna()].copy()
+    fell = t["robustness_fell"].astype(bool)
+    t["kept"] = np.where(fell, 0.0, t["robustness_speed_retained"].astype(float))
+    t["fell"] = fell.astype(float)
+    arches = list(dict.fromkeys(t["architecture"]))
+    lines = head + ["Speed retained over the last 30 s (progress along the undisturbed run's way / its speed; a fallen "
+                    "run counts 0), mean over seeds, and the runs that fell.", "",
+                    "| scenario | " + " | ".join(arches) + " |", "|---|" + "---|" * len(arches)]
+    for name, g in t.groupby("scenario_name", sort=False):
+        cells = []
+        for a in arches:
+            ga = g[g["architecture"] == a]
+            cells.append(f"{ga['kept'].mean():.2f} ({int(ga['fell'].sum())}/{len(ga)} fell)" if len(ga) else "")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines

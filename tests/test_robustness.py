@@ -216,7 +216,8 @@ def test_evaluate_every_kind(run_dir):
         assert np.isfinite(m["speed_retained"]) and np.isfinite(m["torso_height"])
     table = compare_table([run_dir])
     assert {"robustness_speed_retained", "robustness_fell", "robustness_coherence"} <= set(table.columns)
-    assert set(table["scenario"]) == {"sensor-noise", "leg-damage", "payload", "rough-terrain"}
+    assert set(table["scenario"]) == {"sensor-noise", "leg-damage", "payload", "rough-terrain", "slope"}
+    assert table.set_index("scenario_name").loc["cliff", "robustness_fell"]  # the fall is a result, in the table
 
 
 def test_batched_with_others_as_alone(run_dir, tmp_path):
@@ -239,7 +240,7 @@ def test_cli_evaluate_payload(run_dir, tmp_path):
     result = CliRunner().invoke(app, ["evaluate", "payload", "--run", str(run_dir), "--scenario", str(path),
                                       "--duration", "3"])
     assert result.exit_code == 0, result.output
-    assert "of the undisturbed" in result.output and (run_dir / "cli-payload.h5").is_file()
+    assert "along the undisturbed run's way" in result.output and (run_dir / "cli-payload.h5").is_file()
     wrong = CliRunner().invoke(app, ["evaluate", "slope", "--run", str(run_dir), "--scenario", str(path)])
     assert wrong.exit_code == 2 and "is a 'payload' scenario, not 'slope'" in wrong.output
 
