@@ -6,7 +6,8 @@
 # parts (terrain map, sensor flips), so every seed walks another field. 20 trainings of 400 s (the paper's)
 # and 280 scenario rows. Made with
 #   cpgctl sweep run robustness --out results/sweep/robustness
-# and its table reduced to results/robustness-study.csv (scripts/robustness_table.py; Fig. 11 draws it).
+#   python scripts/robustness_table.py results/sweep/robustness/results.csv
+# which reduces its table to results/robustness-study.csv and draws Fig. 11 (results/figures/fig11.png) from it.
 name: robustness
 gait: tripod
 network: paper

@@ -109,6 +109,9 @@ def figure_11(table: pd.DataFrame):
                    color=colors[i % len(colors)], label=ctrl, error_kw={"lw": 0.7})
         if key == "speed":
             ax.axhline(1.0, color="0.4", lw=0.7, ls="--")
+        if key == "robustness_coherence":  # it stays near the undisturbed ~0.995: zoom in
+            low = np.nanmin(s[[key, f"{key}_lo"]].to_numpy(float)) if len(s) else 0.9
+            ax.set_ylim(max(0.0, min(low, 0.99) - 0.005), 1.0)
         panel(ax, letter, label)
         ax.grid(axis="y", lw=0.3, alpha=0.5)
     axes[0].legend(ncol=len(ctrls), fontsize=7, loc="upper right")
