@@ -404,7 +404,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
     p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
-    setup = None
+    setup, given = None, sc
     if sc.kind in ROBUSTNESS_KINDS:  # no replay: the pose error is against the undisturbed run from the onset
         setup = robustness.Setup(sc, run, time)
         sc = sc.model_copy(update={"t_shift": setup.onset, "delta": 0.0})
@@ -424,7 +424,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         "cut_legs": np.asarray(sc.cut_legs, dtype=np.int64),
         "error_legs": np.asarray(sc.error_legs, dtype=np.int64),
         "recovery_threshold": sc.recovery_threshold,
-        "scenario": json.dumps(sc.model_dump(mode="json"), sort_keys=True),
+        "scenario": json.dumps(given.model_dump(mode="json"), sort_keys=True),  # as given (a sweep reuses it by this)
         "scenario_name": sc.name,
         "train_log": str(trained.folder / TRAIN_LOG),
         "train_created": str(trained.attrs.get("created", "")),

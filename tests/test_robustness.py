@@ -201,6 +201,7 @@ def test_evaluate_every_kind(run_dir):
         assert np.array_equal(arrays["control/p"][:201], ref["control/p"][:201])
         assert not np.array_equal(arrays["control/p"][201:500], ref["control/p"][201:500])
         assert attrs["onset"] == 2.0 and arrays["evaluation/coherence"].shape == (500,)
+    assert json.loads(attrs["scenario"]) == scs[1].model_dump(mode="json")  # the config as given (leg-damage)
     damaged = read_attrs(by["leg-damage"].path)
     assert damaged["damage_step"] == 200 and "mjcf_damaged" in damaged
     assert '<body name="payload"' in read_attrs(by["payload"].path)["mjcf"]
