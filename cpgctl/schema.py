@@ -13,7 +13,8 @@ Log levels (``--log``):
   each measured over the last 50 s), the CPG states of the report's claims and control/p (float32),
   with the weights at the start and after the final update; a scenario log
   keeps time, control/p (float32), robot/contact and its pose error; a reference log keeps control/p
-  in float64 (the replayed p^ref). Fig. 8 and 9 draw from it.
+  in float64 (the replayed p^ref). Fig. 8 and 9 draw from it. A robustness scenario's log and the
+  reference keep besides robot/base_pos, robot/quat and motor_cpg/y (ROBUSTNESS_SUMMARY_SERIES: its measures).
 """
 
 from __future__ import annotations
