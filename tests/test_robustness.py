@@ -6,6 +6,7 @@ import json
 import cpgctl  # noqa: F401  (first: it selects the headless GL backend before mujoco loads)
 import mujoco
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from typer.testing import CliRunner
@@ -268,3 +269,26 @@ def test_render_shows_the_world_and_the_damage(run_dir):
     _, attrs = load_arrays(slope, ["time"])
     tilt = render.gravity_tilt(render.scenario_model(attrs))
     assert np.degrees(2 * np.arccos(tilt[0])) == pytest.approx(10.0, abs=1e-3)
+
+
+def test_fig11_from_a_study_table():
+    from cpgctl.figures.common import caption_of
+    from cpgctl.figures.fig11_robustness import figure_11, reduce_table, stats, wilson
+
+    rows = []
+    for arch, network, speed in (("proposed", "paper", 0.9), ("self-sense", "paper", 0.5),
+                                 ("proposed", "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3", 1.0)):
+        for seed in range(4):
+            fell = arch == "self-sense" and seed == 0
+            rows.append({"point": len(rows), "seed": seed, "architecture": arch, "network": network,
+                         "scenario": "payload", "scenario_kind": "payload", "status": "diverged" if fell else "complete",
+                         "robustness_speed_retained": np.nan if fell else speed + 0.01 * seed, "robustness_fell": fell,
+                         "robustness_gait_phase_error_all_legs": 10.0, "robustness_coherence": 0.99})
+    table = reduce_table(pd.DataFrame(rows))
+    assert "proposed + issue-12 network" in set(table["controller"])
+    s = stats(table).set_index("controller")
+    assert s.loc["self-sense", "speed"] == pytest.approx((0 + 0.51 + 0.52 + 0.53) / 4)  # a fall counts 0
+    assert s.loc["self-sense", "fell"] == 0.25 and s.loc["proposed", "fell"] == 0.0
+    assert s.loc["proposed", "speed_lo"] <= s.loc["proposed", "speed"] <= s.loc["proposed", "speed_hi"]
+    assert wilson(0, 5)[0] == 0.0 and wilson(5, 5)[1] == 1.0 and 0 < wilson(1, 4)[0] < 0.25 < wilson(1, 4)[1]
+    assert "95 %" in caption_of(figure_11(table))
