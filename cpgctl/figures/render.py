@@ -186,26 +186,32 @@ def gravity_tilt(model: mujoco.MjModel) -> np.ndarray:
 def render_scenario_frames(attrs: dict, arrays: dict, rows: np.ndarray, tibia: float, dt: float,
                            width: int = 640, height: int = 480) -> list[np.ndarray]:
     """Frames of a robustness scenario log's rows: its world (terrain, payload; a slope drawn tilted) and, from
-    its ``damage_step`` on, the damaged model with the damaged leg red."""
+    its ``damage_step`` on, the damaged model's geometry with the damaged leg red (one renderer: the damaged
+    model has the same layout, its drawn fields are copied in at that step)."""
     terrain = arrays.get("world/terrain")
     step = int(attrs.get("damage_step", -1)) if "mjcf_damaged" in attrs else -1
+    damaged = scenario_model(attrs, terrain, True) if step >= 0 else None
+    model = scenario_model(attrs, terrain)
+    poser, fr = Poser(model), FrameRenderer(model, width, height, shadows=False)
+    tilt = gravity_tilt(model)
     frames = []
-    for damaged, part in ((False, rows[rows < step] if step >= 0 else rows), (True, rows[rows >= step] if step >= 0 else rows[:0])):
-        if not len(part):
-            continue
-        model = scenario_model(attrs, terrain, damaged)
-        poser, fr = Poser(model), FrameRenderer(model, width, height, shadows=False)
-        tilt = gravity_tilt(model)
-        try:
-            az = float(yaw_deg(arrays["robot/quat"][rows[0]])) + 210.0
-            for r in part:
-                qpos = poser.qpos(arrays["robot/base_pos"][r], arrays["robot/quat"][r], arrays["robot/q"][r], tibia)
-                fr.renderer.scene.enabletransform = tilt[0] != 1.0
-                frames.append(_render_tilted(fr, qpos, arrays["robot/base_pos"][r], az, tilt,
-                                             arrays["robot/base_pos"][max(0, r - int(TRAIL_SECONDS / dt)):r + 1]))
-        finally:
-            fr.close()
+    try:
+        az = float(yaw_deg(arrays["robot/quat"][rows[0]])) + 210.0
+        for r in rows:
+            if damaged is not None and r >= step:
+                for name in _DRAWN:
+                    getattr(fr.model, name)[...] = getattr(damaged, name)
+                damaged = None
+            qpos = poser.qpos(arrays["robot/base_pos"][r], arrays["robot/quat"][r], arrays["robot/q"][r], tibia)
+            frames.append(_render_tilted(fr, qpos, arrays["robot/base_pos"][r], az, tilt,
+                                         arrays["robot/base_pos"][max(0, r - int(TRAIL_SECONDS / dt)):r + 1]))
+    finally:
+        fr.close()
     return frames
+
+
+_DRAWN = ("geom_size", "geom_pos", "geom_quat", "geom_rgba", "geom_rbound", "geom_aabb", "body_pos", "body_quat")
+"""Model fields a frame draws from that a damage may change (a shorter tibia, the red leg)."""
 
 
 def _rotate(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
