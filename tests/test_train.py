@@ -157,7 +157,9 @@ def help_rows(args):
 
 def test_cli_help_lists_commands():
     assert help_rows(["--help"]) == {"train", "evaluate", "plot", "reproduce", "bench", "sweep"}
-    assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "compare"}
+    from cpgctl.config import ROBUSTNESS_KINDS
+
+    assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "compare", *ROBUSTNESS_KINDS}
 
 
 def test_killed_run_keeps_a_readable_log(tmp_path):
