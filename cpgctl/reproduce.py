@@ -27,7 +27,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import config, metrics, runfolder
+from cpgctl import claims, config, metrics, runfolder
 from cpgctl.batch import BATCH
 from cpgctl.config import SCENARIO_KINDS, load, load_run
 from cpgctl.log import LogError, load_arrays, read_status
@@ -271,22 +271,20 @@ def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: b
             s = _summary(folder_of(out, "tripod", arch, seed) / f"{name}.h5")
             final[arch, kind] = s["final_error"]
             threshold[kind] = load("scenario", name).recovery_threshold
+    holds = claims.holds(final, threshold)  # one definition with cpgctl sweep report (cpgctl.claims)
     rows = []
-    for kind in SCENARIOS:
-        best = min(ARCHITECTURES, key=lambda a: final[a, kind])
+    for kind, key in zip(SCENARIOS, ("proposed_lowest_ps", "proposed_lowest_sc")):
+        best = claims.lowest(final, kind) or "a tie"
         rows.append(Claim(claim=f"{kind}: proposed ends with the lowest pose error (Fig. 8d-e)", paper="proposed",
-                         measured=final["proposed", kind], unit=f"deg (lowest: {best})", holds=best == "proposed"))
+                         measured=final["proposed", kind], unit=f"deg (lowest: {best})", holds=holds[key]))
     th = threshold["phase-shift"]
     rows.append(Claim(claim=f"phase-shift: self-sense fails (final error >= {th:g} deg)", paper="fails",
-                     measured=final["self-sense", "phase-shift"], unit="deg",
-                     holds=final["self-sense", "phase-shift"] >= th))
+                     measured=final["self-sense", "phase-shift"], unit="deg", holds=holds["self_fails_ps"]))
     rows.append(Claim(claim=f"phase-shift: circ-sense recovers (final error < {th:g} deg)", paper="recovers",
-                     measured=final["circ-sense", "phase-shift"], unit="deg",
-                     holds=final["circ-sense", "phase-shift"] < th))
+                     measured=final["circ-sense", "phase-shift"], unit="deg", holds=holds["circ_recovers_ps"]))
     th = threshold["sensory-cut"]
     rows.append(Claim(claim=f"sensory-cut: circ-sense fails (final error >= {th:g} deg)", paper="fails",
-                     measured=final["circ-sense", "sensory-cut"], unit="deg",
-                     holds=final["circ-sense", "sensory-cut"] >= th))
+                     measured=final["circ-sense", "sensory-cut"], unit="deg", holds=holds["circ_fails_sc"]))
     for arch in ARCHITECTURES:
         for kind in SCENARIOS if pre_shift else []:
             s = _summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")

@@ -6,14 +6,14 @@ architecture and the seed). Per cell it gives the mean and the 95 % percentile-b
 interval over the cell's complete rows (its seeds, and the values of the axes not chosen) of the
 final error per architecture and scenario, and the rate at which each claim of Fig. 8 holds.
 
-The claims are ``reproduce.sync_claims``' (Sec. V-C, Fig. 8), judged on the final error (mean over
-the last 20 s) of the three architectures within one group of points that differ only in their
-architecture (same seed, same other axis values), with the scenarios' recovery threshold:
+The claims are ``cpgctl.claims``' (Sec. V-C, Fig. 8; the same as ``cpgctl reproduce``'s), judged on the
+final error (mean over the last 20 s) of the three architectures within one group of points that differ
+only in their architecture (same seed, same other axis values), with the scenarios' recovery threshold:
 
 * self-sense fails the phase shift (final error >= threshold),
 * circ-sense recovers it (< threshold),
 * circ-sense fails the sensory cut (>= threshold),
-* proposed ends with the lowest final error, in the phase shift and in the sensory cut.
+* proposed ends with the strictly lowest final error, in the phase shift and in the sensory cut.
 
 A group lacking a complete row for one of the architectures or scenarios counts for no claim.
 """
@@ -26,24 +26,13 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from cpgctl import claims
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, save, set_caption, styled
 from cpgctl.runfolder import write_text
 from cpgctl.sweep import RESULTS, SweepError
 
-#: (column, text, function of {(architecture, scenario kind): final error} and {kind: threshold}).
-CLAIMS = (
-    ("self_fails_ps", "phase-shift: self-sense fails",
-     lambda f, th: f["self-sense", "phase-shift"] >= th["phase-shift"]),
-    ("circ_recovers_ps", "phase-shift: circ-sense recovers",
-     lambda f, th: f["circ-sense", "phase-shift"] < th["phase-shift"]),
-    ("circ_fails_sc", "sensory-cut: circ-sense fails",
-     lambda f, th: f["circ-sense", "sensory-cut"] >= th["sensory-cut"]),
-    ("proposed_lowest_ps", "phase-shift: proposed ends lowest",
-     lambda f, th: f["proposed", "phase-shift"] < min(f["self-sense", "phase-shift"], f["circ-sense", "phase-shift"])),
-    ("proposed_lowest_sc", "sensory-cut: proposed ends lowest",
-     lambda f, th: f["proposed", "sensory-cut"] < min(f["self-sense", "sensory-cut"], f["circ-sense", "sensory-cut"])),
-)
+CLAIMS = claims.CLAIMS  # (column, text, test of ({(architecture, kind): final error}, {kind: threshold}))
 ALL = ("all_claims", "all five hold")
 N_BOOT = 2000
 
