@@ -58,3 +58,22 @@ STUDY = (
 def holds(final: dict, threshold: dict) -> dict[str, bool]:
     """{key: whether the claim holds} for every claim of ``CLAIMS`` (KeyError: a run is missing)."""
     return {key: bool(test(final, threshold)) for key, _, test in CLAIMS}
+
+
+def walks(net_speed: float, straightness: float, steps_cleanly: bool, tripod_spread: float,
+          tripod_antiphase: float) -> bool:
+    """The tripod walks at the end of its training: >= 5 cm/s net, straightness >= 0.8, steps cleanly
+    (issue 15), each tripod group's touch-downs within 30 deg and the groups >= 150 deg apart."""
+    return bool(net_speed >= 0.05 and straightness >= 0.8 and steps_cleanly and tripod_spread <= 30
+                and tripod_antiphase >= 150)
+
+
+def training_ok(sensory_min: float, extensor_min: float, flexor_min: float, net_speed: float,
+                straightness: float, steps_cleanly: bool, tripod_spread: float, tripod_antiphase: float) -> bool:
+    """A tripod training within the paper's overlap bounds (the minima over the last 50 s at least the
+    lower bounds of ``summary.PAPER_OVERLAP``) that :func:`walks`."""
+    from cpgctl.summary import PAPER_OVERLAP
+
+    minima = {"sensory": sensory_min, "extensor": extensor_min, "flexor": flexor_min}
+    return bool(all(minima[k] >= lo for k, (lo, _) in PAPER_OVERLAP.items())
+                and walks(net_speed, straightness, steps_cleanly, tripod_spread, tripod_antiphase))
