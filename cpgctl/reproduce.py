@@ -468,4 +468,85 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
         if "-" not in target.stem or target.stem.endswith("tripod-proposed-seed0"):
             figures.append(target)
     report = write_report(out, seeds, sorted(figures), time.perf_counter() - start)
+    add_recommended_section(out, report, seeds, duration, eval_duration, jobs, force, log)
     return report
+
+
+# --------------------------------------------------------------------------- beyond the paper: issue 12
+#: The network config the synchronisation search recommends (docs/synchronisation-search.md, issue 12).
+RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
+
+
+def add_recommended_section(out: Path, report: Path, seeds: int, duration: float | None,
+                            eval_duration: float | None, jobs: int, force: bool, log: str) -> None:
+    """Beyond the paper (issue 12, item 5): the tripod's three architectures trained with the network
+    ``RECOMMENDED`` into ``OUT/recommended/tripod-<architecture>-seed<N>/``, each through the paper's two
+    scenarios (150 s, front legs lagging by T/4), its own Fig. 8 (``OUT/recommended/figures/``), and its
+    claims appended to ``report`` as a section of their own. The paper's parameters stay the default and
+    are reported above it as measured. Work whose log is there is kept (as the rest of reproduce)."""
+    import time
+
+    from cpgctl.evaluate import evaluate_many, resolve_scenario
+    from cpgctl.figures import draw
+    from cpgctl.train import train_many
+
+    start = time.perf_counter()
+    base = out / "recommended"
+    folders = {(arch, seed): folder_of(base, "tripod", arch, seed) for seed in range(seeds) for arch in ARCHITECTURES}
+    todo = []
+    for (arch, seed), folder in folders.items():
+        run = load_run(gait="tripod", architecture=arch, network=RECOMMENDED, seed=seed, duration=duration)
+        _, status = _kept_training("tripod", arch, seed, folder, duration, force)
+        if status is None:
+            todo.append((run, folder, seed_log(seed, log)))
+        elif runfolder.run_of(runfolder.read_attrs(folder / "train.h5"))["network"] != json.loads(run.to_json())["network"]:
+            raise RunExists(f"{folder / 'train.h5'} was not made with the network {RECOMMENDED}; use --force or another --out")
+    for level in sorted({lv for _, _, lv in todo}):
+        train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs)
+    scenarios = [resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)) for kind in SCENARIOS]
+    for (arch, seed), folder in folders.items():
+        train_attrs = runfolder.read_attrs(folder / "train.h5", kind="train")
+        if train_attrs["status"] != "complete":
+            raise LogError(f"{folder / 'train.h5'}: training {train_attrs['status']}; the recommended section needs it")
+        missing = []
+        for sc in scenarios:
+            path = runfolder.log_path(folder, sc.name)
+            if force or read_status(path) != "complete":
+                missing.append(sc)
+                continue
+            try:
+                runfolder.check_scenario_of_training(path, runfolder.read_attrs(path), train_attrs)
+            except LogError:
+                missing.append(sc)
+            else:
+                _check_duration(path, "scenario", eval_duration, sc.duration)
+        if missing:
+            evaluate_many(folder, missing, force=True, log=seed_log(seed, log), nthread=jobs)
+    figures = [Path(p) for p in draw([folders[a, 0] for a in ARCHITECTURES], figures=["8"])]
+    per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in range(seeds)]
+    finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in range(seeds)]
+              for a in ARCHITECTURES for kind in SCENARIOS}
+    lines = ["", f"## Beyond the paper: the recommended controller (`configs/network/{RECOMMENDED}.yaml`)", "",
+             "Issue 12 / docs/synchronisation-search.md: the paper's network with the threshold of eq. (10) moved onto "
+             "each sensory RBF activation (theta 0.5), the motor CPGs coupled linearly and more strongly (lambda1 0, "
+             "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3). The tripod's three architectures are "
+             "trained with it (the paper's training) and run through the same two scenarios as the paper's "
+             "claims above (front legs lagging by T/4); the proposed architecture's training claims come from its "
+             "own training. The search measured all three Fig. 8 claims on 9/15 (seed, shift) pairs at 150 s and "
+             "14/15 at 300 s; at the paper's parameters on 0/15.", "",
+             f"Runs: `recommended/tripod-<architecture>-seed<N>/`; extra cost: {len(folders)} trainings and "
+             f"{len(folders) * len(SCENARIOS)} scenarios, {(time.perf_counter() - start) / 60:.1f} min of wall time "
+             f"in this call (logs already there are kept, not redone).", ""]
+    lines += claims_table(aggregate(per_seed), seeds)
+    lines += ["", "Final pose error, degrees (mean over the last 20 s; mean ± std over seeds):", "", "```",
+              f"{'':12s}" + "".join(f"{a:>16s}" for a in ARCHITECTURES)]
+    for kind in SCENARIOS:
+        lines.append(f"{kind:12s}" + "".join(f"{np.mean(finals[a, kind]):9.2f} ± {np.std(finals[a, kind]):4.2f}"
+                                              for a in ARCHITECTURES))
+    lines.append("```")
+    lines += ["", "### Its Fig. 8 (seed 0)", ""]
+    for fig in figures:
+        caption = fig.with_suffix(".txt")
+        text = caption.read_text().strip() if caption.is_file() else fig.stem
+        lines += [f"![recommended {fig.stem}]({fig.relative_to(out)})", "", f"*{text}*", ""]
+    runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")

@@ -43,10 +43,31 @@ def test_report_has_a_row_for_every_claim(finished):
         assert any(p.name.startswith(f"fig{n}") and p.suffix == ".png" for p in (out / "figures").iterdir())
 
 
+def test_report_has_the_recommended_controller_section(finished):
+    from cpgctl.reproduce import RECOMMENDED
+    from cpgctl.runfolder import read_attrs, run_of
+
+    out, report = finished
+    head, section = report.read_text().split("## Beyond the paper: the recommended controller", 1)
+    assert "## The paper's claims" in head and RECOMMENDED in section
+    rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| claim")]
+    for claim in ("final sensory overlap", "walks the tripod gait", "phase-shift: self-sense fails",
+                  "phase-shift: circ-sense recovers", "sensory-cut: proposed ends with the lowest"):
+        assert any(claim in row and row.rstrip().endswith(("| yes |", "| **no** |")) for row in rows), claim
+    assert "recommended/figures/fig8.png" in section and (out / "recommended" / "figures" / "fig8.png").is_file()
+    for arch in ("proposed", "self-sense", "circ-sense"):
+        net = run_of(read_attrs(out / "recommended" / f"tripod-{arch}-seed0" / "train.h5"))["network"]
+        assert net["activation_threshold"] == 0.5 and net["motor_coupling"] == {"lambda1": 0.0, "lambda2": 0.3}
+        paper = run_of(read_attrs(out / f"tripod-{arch}-seed0" / "train.h5"))["network"]
+        assert paper["activation_threshold"] == 0.0 and paper["motor_coupling"]["lambda2"] is None  # the default
+
+
 def test_second_reproduce_does_no_simulation(finished):
     out, report = finished
     logs = sorted(out.glob("*/*.h5"))
     assert len(logs) == 5 + 3 * 7  # 5 trainings; per tripod run a reference, the two scenarios and four extended
+    logs += sorted(out.glob("recommended/*/*.h5"))
+    assert len(logs) == 5 + 3 * 7 + 3 * 4  # the recommended section: per architecture a training, reference, 2 scenarios
     before = {p: p.stat().st_mtime_ns for p in logs}
     reproduce(out, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2)
     assert {p: p.stat().st_mtime_ns for p in logs} == before
