@@ -144,7 +144,7 @@ def _errors(ax, stats: pd.DataFrame, kind: str, l1s, l2s, paper, threshold: floa
     for s in range(1, len(l1s)):
         ax.axvline(s * len(l2s) - 0.5, color="0.8", lw=0.6)
     ax.set_yscale("log")
-    ax.yaxis.set_major_locator(FixedLocator([0.1, 0.3, 1, 3, 10, 30, 100]))
+    ax.yaxis.set_major_locator(FixedLocator([0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100]))
     ax.yaxis.set_minor_locator(NullLocator())
     ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.set_xlim(-0.6, len(cells) - 0.4)
