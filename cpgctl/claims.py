@@ -60,20 +60,23 @@ def holds(final: dict, threshold: dict) -> dict[str, bool]:
     return {key: bool(test(final, threshold)) for key, _, test in CLAIMS}
 
 
-def walks(net_speed: float, straightness: float, steps_cleanly: bool, tripod_spread: float,
-          tripod_antiphase: float) -> bool:
-    """The tripod walks at the end of its training: >= 5 cm/s net, straightness >= 0.8, steps cleanly
-    (issue 15), each tripod group's touch-downs within 30 deg and the groups >= 150 deg apart."""
-    return bool(net_speed >= 0.05 and straightness >= 0.8 and steps_cleanly and tripod_spread <= 30
-                and tripod_antiphase >= 150)
+def walks(net_speed: float, straightness: float, tripod_spread: float, tripod_antiphase: float,
+          steps_cleanly: bool = True) -> bool:
+    """The tripod walks at the end of its training: >= 5 cm/s net, straightness >= 0.8, each tripod
+    group's touch-downs within 30 deg and the groups >= 150 deg apart, and ``steps_cleanly`` (issue 15;
+    ``cpgctl reproduce``'s claim gives it, :func:`training_ok` does not)."""
+    return bool(net_speed >= 0.05 and straightness >= 0.8 and tripod_spread <= 30 and tripod_antiphase >= 150
+                and steps_cleanly)
 
 
 def training_ok(sensory_min: float, extensor_min: float, flexor_min: float, net_speed: float,
-                straightness: float, steps_cleanly: bool, tripod_spread: float, tripod_antiphase: float) -> bool:
-    """A tripod training within the paper's overlap bounds (the minima over the last 50 s at least the
-    lower bounds of ``summary.PAPER_OVERLAP``) that :func:`walks`."""
+                straightness: float, tripod_spread: float, tripod_antiphase: float) -> bool:
+    """The study's training check (issue 12, as the search's): a tripod training within the paper's
+    overlap bounds (the minima over the last 50 s at least the lower bounds of ``summary.PAPER_OVERLAP``)
+    that :func:`walks` as the paper's does, without issue 15's clean stepping (the paper's own tripod
+    steps cleanly on 1 of 5 seeds)."""
     from cpgctl.summary import PAPER_OVERLAP
 
     minima = {"sensory": sensory_min, "extensor": extensor_min, "flexor": flexor_min}
     return bool(all(minima[k] >= lo for k, (lo, _) in PAPER_OVERLAP.items())
-                and walks(net_speed, straightness, steps_cleanly, tripod_spread, tripod_antiphase))
+                and walks(net_speed, straightness, tripod_spread, tripod_antiphase))

@@ -244,7 +244,7 @@ def training_claims(folder: Path, gait: str) -> list[Claim]:
         rows.append(Claim(claim="tripod: coxa weights similar within {1,6,3} / {2,5,4}, dissimilar across (Fig. 4b)",
                          paper="within > across", measured=within - between, unit="(within - across)",
                          holds=within > between))
-        walks = claims.walks(s.net_speed, s.straightness, s.steps_cleanly, s.tripod_spread, s.tripod_antiphase)
+        walks = claims.walks(s.net_speed, s.straightness, s.tripod_spread, s.tripod_antiphase, s.steps_cleanly)
         rows.append(Claim(claim="tripod: the robot walks the tripod gait at the end of training (>= 5 cm/s, "
                                 "straightness >= 0.8, steps cleanly, groups within 30 deg and >= 150 deg apart)",
                          paper="walks", measured=100 * s.net_speed, unit="cm/s net", holds=bool(walks)))

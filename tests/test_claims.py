@@ -48,3 +48,13 @@ def test_study_claims_name_existing_claims():
     keys = {key for key, _, _ in claims.CLAIMS}
     assert [k for k, _, _ in claims.STUDY] == ["a", "b", "c"]
     assert all(set(parts) <= keys for _, _, parts in claims.STUDY)
+
+
+def test_training_ok_needs_the_overlap_bounds_and_walking_not_clean_stepping():
+    good = dict(sensory_min=0.93, extensor_min=0.996, flexor_min=0.995, net_speed=0.065, straightness=0.97,
+                tripod_spread=25.0, tripod_antiphase=175.0)
+    assert claims.training_ok(**good)
+    for key, bad in (("flexor_min", 0.994), ("sensory_min", 0.91), ("net_speed", 0.04), ("tripod_spread", 30.4),
+                     ("tripod_antiphase", 149.0), ("straightness", 0.79)):
+        assert not claims.training_ok(**{**good, key: bad}), key
+    assert claims.walks(0.065, 0.97, 25.0, 175.0) and not claims.walks(0.065, 0.97, 25.0, 175.0, steps_cleanly=False)

@@ -60,11 +60,10 @@ def read_table(path: Path) -> pd.DataFrame:
 def _training_ok(table: pd.DataFrame) -> pd.Series:
     """Per row: its training within the paper's overlap bounds and walking (``claims.training_ok``)."""
     cols = ["overlap_sensory_min", "overlap_extensor_min", "overlap_flexor_min", "net_speed", "straightness",
-            "steps_cleanly", "tripod_spread", "tripod_antiphase"]
+            "tripod_spread", "tripod_antiphase"]
     if any(c not in table for c in cols):
         return pd.Series(np.nan, index=table.index)
-    ok = table.apply(lambda r: claims.training_ok(r[cols[0]], r[cols[1]], r[cols[2]], r[cols[3]], r[cols[4]],
-                                                  r[cols[5]], r[cols[6]], r[cols[7]]), axis=1)
+    ok = table.apply(lambda r: claims.training_ok(*(r[c] for c in cols)), axis=1)
     return ok.where(table.get("train_status", "complete") == "complete", False).astype(float)
 
 
@@ -224,7 +223,8 @@ def figure_10(table: pd.DataFrame, source: str = "the sweep table"):
         f"is >= the recovery threshold ({thresholds.get(claims.PS, 5.0):g} deg) in the phase shift, (b) "
         f"circ-sense's is below it, (c) proposed's is strictly the lowest of the three in both the phase "
         f"shift and the sensory cut, and all three with the proposed training within the paper's overlap "
-        f"bounds and walking the tripod gait (cpgctl.claims). (e, f) final error per architecture, mean over the "
+        f"bounds (minima over the last 50 s) and walking the tripod gait (>= 5 cm/s, straightness >= 0.8, tripod "
+        f"groups within 30 deg and >= 150 deg apart; cpgctl.claims.training_ok). (e, f) final error per architecture, mean over the "
         f"seeds with its 95 % percentile-bootstrap confidence interval ({N_BOOT} resamples; no bar for one seed), "
         f"log scale; dotted: the threshold. Red: the paper's point (lambda1 = {paper[0]:g}, lambda2 = {paper[1]:g})."
     ))
