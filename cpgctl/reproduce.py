@@ -499,15 +499,18 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
         _, status = _kept_training("tripod", arch, seed, folder, duration, force)
         if status is None:
             todo.append((run, folder, seed_log(seed, log)))
-        elif runfolder.run_of(runfolder.read_attrs(folder / "train.h5"))["network"] != json.loads(run.to_json())["network"]:
+        elif (folder / "train.h5").is_file() and runfolder.run_of(runfolder.read_attrs(folder / "train.h5"))[
+                "network"] != json.loads(run.to_json())["network"]:
             raise RunExists(f"{folder / 'train.h5'} was not made with the network {RECOMMENDED}; use --force or another --out")
     for level in sorted({lv for _, _, lv in todo}):
         train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs)
     scenarios = [resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)) for kind in SCENARIOS]
+    failed = [f"{folder.name}: training not complete, no scenarios" for folder in folders.values()
+              if not (folder / "train.h5").is_file()]  # a diverged training: reported, its seed has no claims
     for (arch, seed), folder in folders.items():
+        if not (folder / "train.h5").is_file():
+            continue
         train_attrs = runfolder.read_attrs(folder / "train.h5", kind="train")
-        if train_attrs["status"] != "complete":
-            raise LogError(f"{folder / 'train.h5'}: training {train_attrs['status']}; the recommended section needs it")
         missing = []
         for sc in scenarios:
             path = runfolder.log_path(folder, sc.name)
@@ -522,9 +525,10 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
                 _check_duration(path, "scenario", eval_duration, sc.duration)
         if missing:
             evaluate_many(folder, missing, force=True, log=seed_log(seed, log), nthread=jobs)
-    figures = [Path(p) for p in draw([folders[a, 0] for a in ARCHITECTURES], figures=["8"])]
-    per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in range(seeds)]
-    finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in range(seeds)]
+    done = [s for s in range(seeds) if all((folders[a, s] / "train.h5").is_file() for a in ARCHITECTURES)]
+    figures = [Path(p) for p in draw([folders[a, 0] for a in ARCHITECTURES], figures=["8"])] if 0 in done else []
+    per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in done]
+    finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in done]
               for a in ARCHITECTURES for kind in SCENARIOS}
     lines = ["", f"## Beyond the paper: the recommended controller (`configs/network/{RECOMMENDED}.yaml`)", "",
              "Issue 12 / docs/synchronisation-search.md: the paper's network with the threshold of eq. (10) moved onto "
@@ -536,8 +540,12 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
              "14/15 at 300 s; at the paper's parameters on 0/15.", "",
              f"Runs: `recommended/tripod-<architecture>-seed<N>/`; extra cost: {len(folders)} trainings and "
              f"{len(folders) * len(SCENARIOS)} scenarios, {(time.perf_counter() - start) / 60:.1f} min of wall time "
-             f"in this call (logs already there are kept, not redone).", ""]
-    lines += claims_table(aggregate(per_seed), seeds)
+             f"in this call (logs already there are kept, not redone); at the default durations about a fifth more "
+             f"simulated time than the paper's part above (per seed 3 x 400 s of training and 3 x 450 s of "
+             f"reference and scenarios, against 5 x 400 s and 3 x 3300 s).", ""]
+    lines += [f"- {line}" for line in failed] + ([""] if failed else [])
+    if per_seed:
+        lines += claims_table(aggregate(per_seed), len(done))
     lines += ["", "Final pose error, degrees (mean over the last 20 s; mean ± std over seeds):", "", "```",
               f"{'':12s}" + "".join(f"{a:>16s}" for a in ARCHITECTURES)]
     for kind in SCENARIOS:
