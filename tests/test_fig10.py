@@ -95,3 +95,6 @@ def test_sweep_report_draws_fig10_for_a_synchronisation_sweep(tmp_path):
                                  DELTA: [0.5575, 1.6725]}}))
     text = write_report(tmp_path, by=[L1, L2]).read_text()
     assert "figures/fig10.png" in text and (tmp_path / "figures" / "fig10.png").is_file()
+    (tmp_path / "figures" / "fig10.png").unlink()
+    result = CliRunner().invoke(app, ["plot", str(tmp_path), "--format", "svg"])  # the sweep folder itself
+    assert result.exit_code == 0 and (tmp_path / "figures" / "fig10.svg").is_file(), result.output
