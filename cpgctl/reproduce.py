@@ -27,7 +27,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import config, metrics, runfolder
+from cpgctl import claims, config, metrics, runfolder
 from cpgctl.batch import BATCH
 from cpgctl.config import PAPER_SCENARIOS, load, load_run
 from cpgctl.robustness import report_lines as robustness_report
@@ -245,8 +245,7 @@ def training_claims(folder: Path, gait: str) -> list[Claim]:
         rows.append(Claim(claim="tripod: coxa weights similar within {1,6,3} / {2,5,4}, dissimilar across (Fig. 4b)",
                          paper="within > across", measured=within - between, unit="(within - across)",
                          holds=within > between))
-        walks = (s.net_speed >= 0.05 and s.straightness >= 0.8 and s.steps_cleanly and s.tripod_spread <= 30
-                 and s.tripod_antiphase >= 150)
+        walks = claims.walks(s.net_speed, s.straightness, s.tripod_spread, s.tripod_antiphase, s.steps_cleanly)
         rows.append(Claim(claim="tripod: the robot walks the tripod gait at the end of training (>= 5 cm/s, "
                                 "straightness >= 0.8, steps cleanly, groups within 30 deg and >= 150 deg apart)",
                          paper="walks", measured=100 * s.net_speed, unit="cm/s net", holds=bool(walks)))
@@ -272,22 +271,20 @@ def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: b
             s = _summary(folder_of(out, "tripod", arch, seed) / f"{name}.h5")
             final[arch, kind] = s["final_error"]
             threshold[kind] = load("scenario", name).recovery_threshold
+    holds = claims.holds(final, threshold)  # one definition with cpgctl sweep report (cpgctl.claims)
     rows = []
-    for kind in SCENARIOS:
-        best = min(ARCHITECTURES, key=lambda a: final[a, kind])
+    for kind, key in zip(SCENARIOS, ("proposed_lowest_ps", "proposed_lowest_sc")):
+        best = claims.lowest(final, kind) or "a tie"
         rows.append(Claim(claim=f"{kind}: proposed ends with the lowest pose error (Fig. 8d-e)", paper="proposed",
-                         measured=final["proposed", kind], unit=f"deg (lowest: {best})", holds=best == "proposed"))
+                         measured=final["proposed", kind], unit=f"deg (lowest: {best})", holds=holds[key]))
     th = threshold["phase-shift"]
     rows.append(Claim(claim=f"phase-shift: self-sense fails (final error >= {th:g} deg)", paper="fails",
-                     measured=final["self-sense", "phase-shift"], unit="deg",
-                     holds=final["self-sense", "phase-shift"] >= th))
+                     measured=final["self-sense", "phase-shift"], unit="deg", holds=holds["self_fails_ps"]))
     rows.append(Claim(claim=f"phase-shift: circ-sense recovers (final error < {th:g} deg)", paper="recovers",
-                     measured=final["circ-sense", "phase-shift"], unit="deg",
-                     holds=final["circ-sense", "phase-shift"] < th))
+                     measured=final["circ-sense", "phase-shift"], unit="deg", holds=holds["circ_recovers_ps"]))
     th = threshold["sensory-cut"]
     rows.append(Claim(claim=f"sensory-cut: circ-sense fails (final error >= {th:g} deg)", paper="fails",
-                     measured=final["circ-sense", "sensory-cut"], unit="deg",
-                     holds=final["circ-sense", "sensory-cut"] >= th))
+                     measured=final["circ-sense", "sensory-cut"], unit="deg", holds=holds["circ_fails_sc"]))
     for arch in ARCHITECTURES:
         for kind in SCENARIOS if pre_shift else []:
             s = _summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")
@@ -515,4 +512,93 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
             figures.append(target)
     report = write_report(out, seeds, sorted(figures), time.perf_counter() - start)
     add_gait_designs(report, out, seeds, duration, force, log)
+    add_recommended_section(out, report, seeds, duration, eval_duration, jobs, force, log)
     return report
+
+
+# --------------------------------------------------------------------------- beyond the paper: issue 12
+#: The network config the synchronisation search recommends (docs/synchronisation-search.md, issue 12).
+RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
+
+
+def add_recommended_section(out: Path, report: Path, seeds: int, duration: float | None,
+                            eval_duration: float | None, jobs: int, force: bool, log: str) -> None:
+    """Beyond the paper (issue 12, item 5): the tripod's three architectures trained with the network
+    ``RECOMMENDED`` into ``OUT/recommended/tripod-<architecture>-seed<N>/``, each through the paper's two
+    scenarios (150 s, front legs lagging by T/4), its own Fig. 8 (``OUT/recommended/figures/``), and its
+    claims appended to ``report`` as a section of their own. The paper's parameters stay the default and
+    are reported above it as measured. Work whose log is there is kept (as the rest of reproduce)."""
+    import time
+
+    from cpgctl.evaluate import evaluate_many, resolve_scenario
+    from cpgctl.figures import draw
+    from cpgctl.train import train_many
+
+    start = time.perf_counter()
+    base = out / "recommended"
+    folders = {(arch, seed): folder_of(base, "tripod", arch, seed) for seed in range(seeds) for arch in ARCHITECTURES}
+    todo = []
+    for (arch, seed), folder in folders.items():
+        run = load_run(gait="tripod", architecture=arch, network=RECOMMENDED, seed=seed, duration=duration)
+        _, status = _kept_training("tripod", arch, seed, folder, duration, force)
+        if status is None:
+            todo.append((run, folder, seed_log(seed, log)))
+        elif (folder / "train.h5").is_file() and runfolder.run_of(runfolder.read_attrs(folder / "train.h5"))[
+                "network"] != json.loads(run.to_json())["network"]:
+            raise RunExists(f"{folder / 'train.h5'} was not made with the network {RECOMMENDED}; use --force or another --out")
+    for level in sorted({lv for _, _, lv in todo}):
+        train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs)
+    scenarios = [resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)) for kind in SCENARIOS]
+    failed = [f"{folder.name}: training not complete, no scenarios" for folder in folders.values()
+              if not (folder / "train.h5").is_file()]  # a diverged training: reported, its seed has no claims
+    for (arch, seed), folder in folders.items():
+        if not (folder / "train.h5").is_file():
+            continue
+        train_attrs = runfolder.read_attrs(folder / "train.h5", kind="train")
+        missing = []
+        for sc in scenarios:
+            path = runfolder.log_path(folder, sc.name)
+            if force or read_status(path) != "complete":
+                missing.append(sc)
+                continue
+            try:
+                runfolder.check_scenario_of_training(path, runfolder.read_attrs(path), train_attrs)
+            except LogError:
+                missing.append(sc)
+            else:
+                _check_duration(path, "scenario", eval_duration, sc.duration)
+        if missing:
+            evaluate_many(folder, missing, force=True, log=seed_log(seed, log), nthread=jobs)
+    done = [s for s in range(seeds) if all((folders[a, s] / "train.h5").is_file() for a in ARCHITECTURES)]
+    figures = [Path(p) for p in draw([folders[a, 0] for a in ARCHITECTURES], figures=["8"])] if 0 in done else []
+    per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in done]
+    finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in done]
+              for a in ARCHITECTURES for kind in SCENARIOS}
+    lines = ["", f"## Beyond the paper: the recommended controller (`configs/network/{RECOMMENDED}.yaml`)", "",
+             "Issue 12 / docs/synchronisation-search.md: the paper's network with the threshold of eq. (10) moved onto "
+             "each sensory RBF activation (theta 0.5), the motor CPGs coupled linearly and more strongly (lambda1 0, "
+             "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3). The tripod's three architectures are "
+             "trained with it (the paper's training) and run through the same two scenarios as the paper's "
+             "claims above (front legs lagging by T/4); the proposed architecture's training claims come from its "
+             "own training. The search measured all three Fig. 8 claims on 9/15 (seed, shift) pairs at 150 s and "
+             "14/15 at 300 s; at the paper's parameters on 0/15.", "",
+             f"Runs: `recommended/tripod-<architecture>-seed<N>/`; extra cost: {len(folders)} trainings and "
+             f"{len(folders) * len(SCENARIOS)} scenarios, {(time.perf_counter() - start) / 60:.1f} min of wall time "
+             f"in this call (logs already there are kept, not redone); at the default durations about a fifth more "
+             f"simulated time than the paper's part above (per seed 3 x 400 s of training and 3 x 450 s of "
+             f"reference and scenarios, against 5 x 400 s and 3 x 3300 s).", ""]
+    lines += [f"- {line}" for line in failed] + ([""] if failed else [])
+    if per_seed:
+        lines += claims_table(aggregate(per_seed), len(done))
+    lines += ["", "Final pose error, degrees (mean over the last 20 s; mean ± std over seeds):", "", "```",
+              f"{'':12s}" + "".join(f"{a:>16s}" for a in ARCHITECTURES)]
+    for kind in SCENARIOS:
+        lines.append(f"{kind:12s}" + "".join(f"{np.mean(finals[a, kind]):9.2f} ± {np.std(finals[a, kind]):4.2f}"
+                                              for a in ARCHITECTURES))
+    lines.append("```")
+    lines += ["", "### Its Fig. 8 (seed 0)", ""]
+    for fig in figures:
+        caption = fig.with_suffix(".txt")
+        text = caption.read_text().strip() if caption.is_file() else fig.stem
+        lines += [f"![recommended {fig.stem}]({fig.relative_to(out)})", "", f"*{text}*", ""]
+    runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
