@@ -510,9 +510,14 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
                 shutil.copy2(path.with_suffix(".txt"), target.with_suffix(".txt"))
         if "-" not in target.stem or target.stem.endswith("tripod-proposed-seed0"):
             figures.append(target)
-    report = write_report(out, seeds, sorted(figures), time.perf_counter() - start)
+    paper_wall = time.perf_counter() - start
+    report = write_report(out, seeds, sorted(figures), paper_wall)
     add_gait_designs(report, out, seeds, duration, force, log)
     add_recommended_section(out, report, seeds, duration, eval_duration, jobs, force, log)
+    wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
+    head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
+    runfolder.write_text(report, report.read_text().replace(
+        head, f"Wall time of this reproduction: {wall / 60:.1f} min ({paper_wall / 60:.1f} min for the paper's part).", 1))
     return report
 
 

@@ -139,3 +139,15 @@ def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
     assert message.count("redone (made from another training)") == len(ALL_SCENARIOS)
     created = read_attrs(folder / "train.h5")["created"]
     assert all(read_attrs(folder / f"{name}.h5")["train_created"] == created for name in ALL_SCENARIOS)
+
+
+def test_report_wall_time_counts_the_sections_beyond_the_paper(finished):
+    """The report's wall time is the whole call's (issue 10: reproduce --seeds 20 is timed by it), with the
+    paper's part beside it; the two are read back and ordered."""
+    import re
+
+    _, report = finished
+    m = re.search(r"Wall time of this reproduction: ([0-9.]+) min \(([0-9.]+) min for the paper's part\)\.",
+                  report.read_text())
+    assert m, "the report's wall-time line"
+    assert float(m.group(1)) >= float(m.group(2))
