@@ -44,6 +44,9 @@ SCENARIOS = list(PAPER_SCENARIOS)  # the paper's protocol (protocol §7), 150 s
 #: Beyond the paper: the same scenarios over 600 s, with the front legs lagging (-long) or leading (-lead).
 EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
 ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all
+#: Beyond the paper (issue 13): the robustness scenarios of the report's short table, run on each tripod folder
+#: (60 s each, cut to --eval-duration where that is shorter; README, Robustness scenarios).
+ROBUSTNESS = ["rough-terrain", "slope", "leg-damage", "sensor-noise", "payload-heavy"]
 #: Fig. 4 / Sec. VI: the coxa weights of back(1) bind to this many limit-cycle segments.
 PAPER_SEGMENTS = {"tripod": 2, "caterpillar": 3, "ripple": 6}
 
@@ -143,7 +146,23 @@ def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full
 
     done, todo = [], []
     train_attrs = runfolder.read_attrs(runfolder.log_path(folder, runfolder.TRAIN), kind="train")
-    for name in ALL_SCENARIOS:
+    robust = ROBUSTNESS if runfolder.run_of(train_attrs)["gait"]["name"] == "tripod" else []
+    for name in ALL_SCENARIOS + robust:
+        if name in robust:
+            scenario = robustness_scenario(name, duration)
+            path = runfolder.log_path(folder, name)
+            if force or read_status(path) != "complete":
+                todo.append(scenario)
+                continue
+            try:
+                runfolder.check_scenario_of_training(path, runfolder.read_attrs(path), train_attrs)
+            except LogError:
+                done.append(f"{name} redone (made from another training)")
+                todo.append(scenario)
+                continue
+            _check_duration(path, "scenario", scenario.duration, scenario.duration)
+            done.append(f"{name} kept")
+            continue
         scenario = load("scenario", name)
         path = runfolder.log_path(folder, name)
         if not force and read_status(path) == "complete":
@@ -161,6 +180,21 @@ def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full
         results = evaluate_many(folder, todo, force=True, log=log, nthread=1)
         done += [f"{sc.name} {r.summary.final_error:.1f} deg" for sc, r in zip(todo, results)]
     return f"{folder.name}: " + ", ".join(done), "complete"
+
+
+def robustness_scenario(name: str, duration: float | None):
+    """The shipped robustness scenario ``name``, at most ``duration`` s long; an onset (t_damage, t_start)
+    that would not fall inside the shorter run moves to 30 % of it, as the paper's t_shift does."""
+    from cpgctl.config import ScenarioConfig
+
+    sc = load("scenario", name)
+    if duration is None or duration >= sc.duration:
+        return sc
+    data = {**sc.model_dump(), "duration": duration}
+    for block, field in (("damage", "t_damage"), ("noise", "t_start")):
+        if data.get(block) is not None and data[block][field] >= duration:
+            data[block] = {**data[block], field: short_t_shift(duration)}
+    return ScenarioConfig.model_validate(data)
 
 
 # --------------------------------------------------------------------------- claims (from logs only)

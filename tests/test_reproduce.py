@@ -2,7 +2,7 @@
 
 import pytest
 
-from cpgctl.reproduce import PAPER_SEGMENTS, reproduce
+from cpgctl.reproduce import PAPER_SEGMENTS, ROBUSTNESS, reproduce
 
 pytestmark = pytest.mark.slow  # every test here trains and evaluates all runs (about a minute)
 
@@ -19,7 +19,8 @@ def finished(tmp_path_factory):
 def test_report_has_a_row_for_every_claim(finished):
     out, report = finished
     text = report.read_text()
-    rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| claim")]
+    claims_part = text.split("## Beyond the paper", 1)[0]  # the sections beyond the paper have tables of their own
+    rows = [line for line in claims_part.splitlines() if line.startswith("| ") and not line.startswith("| claim")]
     expected = [
         "intrinsic period T0",
         "final sensory overlap", "final extensor overlap", "final flexor overlap",
@@ -65,9 +66,10 @@ def test_report_has_the_recommended_controller_section(finished):
 def test_second_reproduce_does_no_simulation(finished):
     out, report = finished
     logs = sorted(out.glob("*/*.h5"))
-    assert len(logs) == 5 + 3 * 7  # 5 trainings; per tripod run a reference, the two scenarios and four extended
+    # 5 trainings; per tripod run a reference, the two scenarios, four extended and the robustness ones (issue 13)
+    assert len(logs) == 5 + 3 * (7 + len(ROBUSTNESS))
     logs += sorted(out.glob("recommended/*/*.h5"))
-    assert len(logs) == 5 + 3 * 7 + 3 * 4  # the recommended section: per architecture a training, reference, 2 scenarios
+    assert len(logs) == 5 + 3 * (7 + len(ROBUSTNESS)) + 3 * 4  # the recommended section: per architecture a training, reference, 2 scenarios
     before = {p: p.stat().st_mtime_ns for p in logs}
     reproduce(out, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2)
     assert {p: p.stat().st_mtime_ns for p in logs} == before
@@ -136,7 +138,7 @@ def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
     eval_job(folder, 3.0, False)
     train(load_run(duration=3.0, network="paper"), folder, force=True)  # retrained: a new train.h5
     message, _ = eval_job(folder, 3.0, False)
-    assert message.count("redone (made from another training)") == len(ALL_SCENARIOS)
+    assert message.count("redone (made from another training)") == len(ALL_SCENARIOS) + len(ROBUSTNESS)  # a tripod folder
     created = read_attrs(folder / "train.h5")["created"]
     assert all(read_attrs(folder / f"{name}.h5")["train_created"] == created for name in ALL_SCENARIOS)
 
@@ -151,3 +153,20 @@ def test_report_wall_time_counts_the_sections_beyond_the_paper(finished):
                   report.read_text())
     assert m, "the report's wall-time line"
     assert float(m.group(1)) >= float(m.group(2))
+
+
+def test_report_has_a_robustness_table(finished):
+    """Issue 13: the report's robustness section tabulates the shipped scenarios run on each tripod architecture,
+    each a speed retained (a number) and the falls, from the logs in the folders."""
+    import re
+
+    out, report = finished
+    section = report.read_text().split("## Beyond the paper: robustness scenarios", 1)[1].split("\n## ", 1)[0]
+    rows = {line.split("|")[1].strip(): line for line in section.splitlines() if line.startswith("| ")}
+    assert set(ROBUSTNESS) <= set(rows), rows.keys()
+    for name in ROBUSTNESS:
+        cells = [c.strip() for c in rows[name].strip().strip("|").split("|")[1:]]
+        assert len(cells) == 3 and all(re.fullmatch(r"-?[0-9.]+ \(\d/1 fell\)", c) for c in cells), rows[name]
+        for arch in ("proposed", "self-sense", "circ-sense"):
+            assert (out / f"tripod-{arch}-seed0" / f"{name}.h5").is_file() or \
+                (out / f"tripod-{arch}-seed0" / f"{name}.diverged.h5").is_file()
