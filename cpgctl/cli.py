@@ -245,30 +245,40 @@ def compare(
 @user_errors
 def plot(
     dirs: list[Path] = typer.Argument(..., help="Run folder(s); figures comparing runs take several. Or a sweep "
-                                                "folder / its results table (.parquet, .csv): Fig. 10."),
+                                                "folder / its results table (.parquet, .csv): Fig. 10 or 11."),
     figure: list[str] = typer.Option([], "--figure", help="Figure(s) to draw: 1 to 9 from run folders (default all), "
-                                                          "10 from a sweep folder or table."),
+                                                          "10 (synchronisation) or 11 (robustness) from a sweep folder or table."),
     fmt: str = typer.Option("png", "--format", help="png, pdf or svg."),
     video: bool = typer.Option(False, "--video", help="Also write an MP4 of the walk."),
 ) -> None:
     """Draw the paper's figures from the logs in DIR (never simulates) into DIR/figures/; from a sweep
-    folder or table, Fig. 10 (the synchronisation study) into figures/ beside the table."""
+    folder or table, Fig. 10 (a synchronisation study) or Fig. 11 (a robustness study) into figures/
+    beside the table."""
     from cpgctl.figures import draw
     from cpgctl.figures.fig10_synchronisation_study import draw_table, table_path
 
     if fmt not in ("png", "pdf", "svg"):
         fail(f"--format: must be png, pdf or svg, got '{fmt}'")
+    from cpgctl.figures import fig11_robustness
+
     tables = [d for d in dirs if table_path(d) is not None]
-    wants_10 = [f for f in figure if str(f).strip().lower().removeprefix("fig").removeprefix("ure").strip() == "10"]
-    if tables or wants_10:
+    number = lambda f: str(f).strip().lower().removeprefix("fig").removeprefix("ure").strip()  # noqa: E731
+    wants_table = [f for f in figure if number(f) in ("10", "11")]
+    if tables or wants_table:
         if len(tables) != len(dirs):
             where = next(d for d in dirs if table_path(d) is None)
-            fail(f"{where}: figure 10 is drawn from a sweep folder (with results.parquet) or its .csv / .parquet "
-                 f"table; give only those (figures 1 to 9: run folders)")
-        if len(wants_10) != len(figure) or video:
-            fail("--figure: a sweep folder or table draws figure 10 only" + (" (no --video)" if video else ""))
+            fail(f"{where}: figure 10 or 11 is drawn from a sweep folder (with results.parquet) or its .csv / "
+                 f".parquet table; give only those (figures 1 to 9: run folders)")
+        if len(wants_table) != len(figure) or video:
+            fail("--figure: a sweep folder or table draws figure 10 (a synchronisation study) or 11 (a robustness "
+                 "study) only" + (" (no --video)" if video else ""))
         for d in tables:
-            typer.echo(f"wrote {draw_table(d, fmt)}")
+            robust = fig11_robustness.is_robustness_table(table_path(d))
+            if figure and {number(f) for f in figure} != {"11" if robust else "10"}:
+                fail(f"--figure: {d} is a {'robustness' if robust else 'synchronisation'} study table: it draws "
+                     f"figure {'11' if robust else '10'}")
+            drawn = fig11_robustness.draw_table(table_path(d), fmt) if robust else draw_table(d, fmt)
+            typer.echo(f"wrote {drawn}")
         return
     for path in draw(dirs, figures=figure or None, fmt=fmt, video=video):
         typer.echo(f"wrote {path}")

@@ -292,3 +292,24 @@ def test_fig11_from_a_study_table():
     assert s.loc["proposed", "speed_lo"] <= s.loc["proposed", "speed"] <= s.loc["proposed", "speed_hi"]
     assert wilson(0, 5)[0] == 0.0 and wilson(5, 5)[1] == 1.0 and 0 < wilson(1, 4)[0] < 0.25 < wilson(1, 4)[1]
     assert "95 %" in caption_of(figure_11(table))
+
+
+def test_plot_draws_fig11_from_the_committed_study_table(tmp_path):
+    """`cpgctl plot TABLE` tells a robustness study table from a synchronisation one and draws Fig. 11 beside it;
+    asking a robustness table for figure 10 is one line, exit 2."""
+    import shutil
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from cpgctl.cli import app
+
+    src = Path(__file__).resolve().parents[1] / "results" / "robustness-study.csv"
+    shutil.copy(src, tmp_path / "robustness.csv")
+    runner = CliRunner()
+    result = runner.invoke(app, ["plot", str(tmp_path / "robustness.csv")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "figures" / "fig11.png").stat().st_size > 10_000
+    assert "95 %" in (tmp_path / "figures" / "fig11.txt").read_text()
+    result = runner.invoke(app, ["plot", str(tmp_path / "robustness.csv"), "--figure", "10"])
+    assert result.exit_code == 2 and "robustness study table" in result.output and "Traceback" not in result.output

@@ -128,6 +128,32 @@ def figure_11(table: pd.DataFrame):
         "percentile-bootstrap CIs of the mean over seeds."))
 
 
+def is_robustness_table(path) -> bool:
+    """Whether the table file ``path`` (.csv / .parquet) holds robustness measures (Fig. 11), not a synchronisation study."""
+    path = Path(path)
+    cols = pd.read_parquet(path).columns if path.suffix == ".parquet" else pd.read_csv(path, nrows=0).columns
+    return "robustness_speed_retained" in cols
+
+
+def draw_table(table_file, fmt: str = "png") -> Path:
+    """Fig. 11 from a robustness sweep table (or its reduced form, results/robustness-study.csv) into
+    ``figures/`` beside it."""
+    from cpgctl.log import LogError
+    from cpgctl.runfolder import FolderLock
+
+    table_file = Path(table_file)
+    table = pd.read_parquet(table_file) if table_file.suffix == ".parquet" else pd.read_csv(table_file)
+    missing = [c for c in ("architecture", "scenario", "seed", "robustness_speed_retained") if c not in table]
+    if missing:
+        raise LogError(f"{table_file}: has no column '{missing[0]}' (figure 11 needs a robustness sweep table, "
+                       "e.g. of configs/sweep/robustness.yaml)")
+    if "controller" not in table:
+        table = reduce_table(table)
+    out = table_file.parent / "figures"
+    with FolderLock(out):
+        return save(figure_11(table), out, "fig11", fmt)
+
+
 def main(argv: list[str]) -> None:
     table = pd.read_csv(argv[0])
     out = Path(argv[1]) if len(argv) > 1 else Path(argv[0]).parent / "figures"
