@@ -639,5 +639,5 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
     for fig in figures:
         caption = fig.with_suffix(".txt")
         text = caption.read_text().strip() if caption.is_file() else fig.stem
-        lines += [f"![recommended {fig.stem}]({fig.relative_to(out)})", "", f"*{text}*", ""]
+        lines += [f"![recommended {fig.stem}]({Path(fig).resolve().relative_to(out.resolve())})", "", f"*{text}*", ""]
     runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")

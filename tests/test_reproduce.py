@@ -11,9 +11,17 @@ TRAIN_S, EVAL_S = 6.0, 10.0
 
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduce")
-    report = reproduce(out, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2)
-    return out, report
+    import os
+    from pathlib import Path
+
+    root = tmp_path_factory.mktemp("reproduce")
+    cwd = os.getcwd()
+    os.chdir(root)  # a relative OUT, as `cpgctl reproduce` has by default (results/reproduce)
+    try:
+        report = reproduce(Path("out"), duration=TRAIN_S, eval_duration=EVAL_S, jobs=2)
+    finally:
+        os.chdir(cwd)
+    return root / "out", root / report
 
 
 def test_report_has_a_row_for_every_claim(finished):
