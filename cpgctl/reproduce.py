@@ -70,6 +70,20 @@ def _check_duration(path: Path, key: str, wanted: float | None, default: float) 
         raise RunExists(f"{path} was made with duration {made:g} s, not {want:g} s; use --force or another --out")
 
 
+def _scenario_state(path: Path, train_attrs: dict, force: bool, wanted: float | None, default: float) -> str:
+    """Whether the scenario log ``path`` is kept: 'kept' (complete, made from this training, of the duration
+    asked for; RunExists when of another), 'other' (complete but made from another training: redo it) or
+    'missing' (no complete log, or ``force``)."""
+    if force or read_status(path) != "complete":
+        return "missing"
+    try:
+        runfolder.check_scenario_of_training(path, runfolder.read_attrs(path), train_attrs)
+    except LogError:
+        return "other"
+    _check_duration(path, "scenario", wanted, default)
+    return "kept"
+
+
 def worker_job(func):
     """A job of a worker process: interrupted (SIGINT from :func:`reproduce`), it has closed its log as
     interrupted; the worker then exits instead of taking the next queued job."""
@@ -150,32 +164,18 @@ def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full
     for name in ALL_SCENARIOS + robust:
         if name in robust:
             scenario = robustness_scenario(name, duration)
-            path = runfolder.log_path(folder, name)
-            if force or read_status(path) != "complete":
-                todo.append(scenario)
-                continue
-            try:
-                runfolder.check_scenario_of_training(path, runfolder.read_attrs(path), train_attrs)
-            except LogError:
-                done.append(f"{name} redone (made from another training)")
-                todo.append(scenario)
-                continue
-            _check_duration(path, "scenario", scenario.duration, scenario.duration)
+            wanted, default = scenario.duration, scenario.duration
+        else:
+            scenario = load("scenario", name)
+            wanted, default = duration, scenario.duration
+        state = _scenario_state(runfolder.log_path(folder, name), train_attrs, force, wanted, default)
+        if state == "kept":
             done.append(f"{name} kept")
             continue
-        scenario = load("scenario", name)
-        path = runfolder.log_path(folder, name)
-        if not force and read_status(path) == "complete":
-            attrs = runfolder.read_attrs(path)
-            try:
-                runfolder.check_scenario_of_training(path, attrs, train_attrs)
-            except LogError:
-                done.append(f"{name} redone (made from another training)")
-            else:
-                _check_duration(path, "scenario", duration, scenario.duration)
-                done.append(f"{name} kept")
-                continue
-        todo.append(resolve_scenario(scenario.kind, name, duration=duration, t_shift=short_t_shift(duration)))
+        if state == "other":
+            done.append(f"{name} redone (made from another training)")
+        todo.append(scenario if name in robust else
+                    resolve_scenario(scenario.kind, name, duration=duration, t_shift=short_t_shift(duration)))
     if todo:
         results = evaluate_many(folder, todo, force=True, log=log, nthread=1)
         done += [f"{sc.name} {r.summary.final_error:.1f} deg" for sc, r in zip(todo, results)]
@@ -596,16 +596,8 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
         train_attrs = runfolder.read_attrs(folder / "train.h5", kind="train")
         missing = []
         for sc in scenarios:
-            path = runfolder.log_path(folder, sc.name)
-            if force or read_status(path) != "complete":
+            if _scenario_state(runfolder.log_path(folder, sc.name), train_attrs, force, eval_duration, sc.duration) != "kept":
                 missing.append(sc)
-                continue
-            try:
-                runfolder.check_scenario_of_training(path, runfolder.read_attrs(path), train_attrs)
-            except LogError:
-                missing.append(sc)
-            else:
-                _check_duration(path, "scenario", eval_duration, sc.duration)
         if missing:
             evaluate_many(folder, missing, force=True, log=seed_log(seed, log), nthread=jobs)
     done = [s for s in range(seeds) if all((folders[a, s] / "train.h5").is_file() for a in ARCHITECTURES)]
