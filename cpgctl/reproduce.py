@@ -451,8 +451,10 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
         todo = [(load_run(gait=gait, architecture="proposed", robot=robot, network=network, seed=seed,
                           duration=duration), folder) for seed, folder in enumerate(folders)
                 if _kept_training(gait, "proposed", seed, folder, duration, force)[1] is None]
-        if todo:
-            train_many(todo, force=True, log=log, batch=len(todo))
+        for level in sorted({seed_log(seed, log) for seed, folder in enumerate(folders)}):
+            batch = [(r, f) for r, f in todo if seed_log(int(f.name.rsplit("seed", 1)[1]), log) == level]
+            if batch:
+                train_many(batch, force=True, log=level, batch=len(batch))
         for seed, folder in enumerate(folders):
             for what, path in ((f"{robot} / {network}", folder / "train.h5"),
                                ("phantomx / paper (the paper's)", folder_of(out, gait, "proposed", seed) / "train.h5")):
@@ -468,7 +470,52 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
                     f"{min(r, default=float('nan')):.2f}), phase error {sm.gait_phase_error:.1f} deg, torso "
                     f"roll within {sm.roll_max:.1f} deg, pitch within {sm.pitch_max:.1f} deg, overlap minima "
                     f"{' / '.join(f'{sm.overlap[k].min:.3f}' for k in PAPER_OVERLAP)}")
+    lines += design_figures(out)
     runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
+
+
+def design_figures(out: Path) -> list[str]:
+    """Seed 0's gait designs drawn (issue 15, item 4) into ``OUT/designs/figures/``: Fig. 3 with the gaits walked
+    by the designs beside the paper's configs, Fig. 4 of the designs, and each design's ``figures/walk.mp4``;
+    the report lines that show them. A figure whose logs are missing or too lean is one line saying so."""
+    from cpgctl.figures.common import find_runs, save
+    from cpgctl.figures.fig2_robot import write_walk_video
+    from cpgctl.figures.fig3_gaits import figure_3
+    from cpgctl.figures.fig4_sensory_binding import figure_4
+    from cpgctl.log import LogError
+    from cpgctl.schema import FIGURE_LEVELS, LEVELS
+
+    designs = [out / "designs" / f"{gait}-{robot}-{network}-seed0" for gait, robot, network in GAIT_DESIGNS]
+    designs = [d for d in designs if (d / "train.h5").is_file()]
+    paper = [folder_of(out, gait, "proposed", 0) for gait in dict.fromkeys(g for g, _ in TRAININGS)]
+    paper = [d for d in paper if (d / "train.h5").is_file()]
+    lines = ["", "### The gaits walked (seed 0)", ""]
+    if not designs:
+        return lines + ["- no complete seed-0 training of a design: no figures"]
+    fig_dir = out / "designs" / "figures"
+    drawn = []
+    for name, build, dirs in (("fig3", figure_3, designs + paper), ("fig4", figure_4, designs)):
+        lean = [d for d in dirs if runfolder.read_attrs(d / "train.h5").get("log_level", "full")
+                not in FIGURE_LEVELS.get(name[3:], LEVELS)]
+        if lean:
+            lines.append(f"- {name}: not drawn ({lean[0] / 'train.h5'} is logged at "
+                         f"'{runfolder.read_attrs(lean[0] / 'train.h5')['log_level']}'; it needs "
+                         f"{' or '.join(FIGURE_LEVELS[name[3:]])})")
+            continue
+        try:
+            drawn.append(save(build(find_runs(dirs)), fig_dir, name, "png"))
+        except LogError as err:
+            lines.append(f"- {name}: not drawn ({err})")
+    for fig in drawn:
+        caption = fig.with_suffix(".txt").read_text().strip()
+        lines += [f"![designs {fig.stem}]({fig.resolve().relative_to(out.resolve())})", "", f"*{caption}*", ""]
+    for d in designs:
+        try:
+            video = write_walk_video(find_runs([d])[0], d / "figures" / "walk.mp4")
+            lines.append(f"- video of {d.name}: `{video.resolve().relative_to(out.resolve())}` (the last 8 s of training)")
+        except LogError as err:
+            lines.append(f"- video of {d.name}: not written ({err})")
+    return lines
 
 
 # --------------------------------------------------------------------------- orchestration

@@ -14,7 +14,7 @@ from cpgctl.figures import FIGURES, draw
 from cpgctl.figures import common
 from cpgctl.figures.fig1_architecture import plot_architecture, plot_target_pattern
 from cpgctl.figures.fig2_robot import model_geometry, plot_frame, plot_leg, plot_top_view
-from cpgctl.figures.fig3_gaits import event_spans, plot_gait_pattern
+from cpgctl.figures.fig3_gaits import event_spans, figure_3, plot_gait_pattern, stance_map
 from cpgctl.figures.fig4_sensory_binding import plot_similarity, plot_uv_binding
 from cpgctl.metrics import cosine_similarity
 from cpgctl.figures.fig5_motor_binding import plot_activations
@@ -247,6 +247,30 @@ def test_fig4_has_a_row_per_gait(synthetic):
     text = path.with_suffix(".txt").read_text()
     assert "(a, b) tripod" in text and "(c, d) ripple" in text
     assert path.suffix == ".svg" and path.read_text().lstrip().startswith("<?xml")
+
+
+def test_stance_map_folds_contacts_on_the_cycle():
+    g = load("gait", "tripod")
+    t = np.arange(0, 50, DT)
+    phase = (t / g.period) % 1
+    swing = np.stack([((phase - g.swing_start[k]) % 1) < g.swing_duration for k in range(1, 7)], axis=1)
+    m = stance_map((~swing).astype(np.float32), t, g.period, bins=20)
+    assert m.shape == (6, 20)
+    centres = (np.arange(20) + 0.5) / 20
+    for k in range(1, 7):  # bins wholly inside the swing are 0, wholly inside the stance 1
+        inside = ((centres - g.swing_start[k]) % 1 - 0.5 * g.swing_duration) % 1
+        far = np.abs(inside - 0.0) < 0.5 * g.swing_duration - 0.05
+        assert np.all(m[k - 1, far] == 0) and np.all(m[k - 1, np.abs(inside - 0.5) < 0.2] == 1)
+
+
+def test_fig3_shows_the_gaits_walked_from_training_logs(synthetic):
+    root, dirs = synthetic
+    fig = figure_3(dirs)
+    text = common.caption_of(fig)
+    # one panel per (gait, robot): the proposed tripod of the three, then the ripple
+    assert "(d) tripod-proposed; (e) ripple-proposed." in text and "gaits walked" in text
+    assert sum(1 for ax in fig.get_axes() if ax.get_visible() and ax.images) == 2
+    assert "gaits walked" not in common.caption_of(figure_3())
 
 
 def test_one_folder_gets_its_own_figures(synthetic):

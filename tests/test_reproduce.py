@@ -71,6 +71,22 @@ def test_report_has_the_recommended_controller_section(finished):
         assert paper["activation_threshold"] == 0.0 and paper["motor_coupling"]["lambda2"] is None  # the default
 
 
+def test_report_shows_the_gaits_walked_by_the_designs(finished):
+    from cpgctl.reproduce import GAIT_DESIGNS
+
+    out, report = finished
+    section = report.read_text().split("## Beyond the paper: gaits that walk", 1)[1].split("\n## ", 1)[0]
+    assert "### The gaits walked (seed 0)" in section
+    for name in ("fig3", "fig4"):
+        assert f"designs/figures/{name}.png" in section and (out / "designs" / "figures" / f"{name}.png").is_file()
+    caption = (out / "designs" / "figures" / "fig3.txt").read_text()
+    for gait, robot, network in GAIT_DESIGNS:  # every design seed 0 walked in Fig. 3 and has its video
+        folder = f"{gait}-{robot}-{network}-seed0"
+        assert folder in caption and f"designs/{folder}/figures/walk.mp4" in section
+        assert (out / "designs" / folder / "figures" / "walk.mp4").stat().st_size > 1000
+    assert "tripod-proposed-seed0" in caption  # beside the paper's configs
+
+
 def test_second_reproduce_does_no_simulation(finished):
     out, report = finished
     logs = sorted(out.glob("*/*.h5"))
