@@ -26,6 +26,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from cpgctl import claims as claims_of
+
 SHIFTS = {"lag4": 0.5575, "lag8": 0.27875, "lead4": 1.6725}
 KINDS = ("phase-shift", "sensory-cut")
 ARCHS = ("self-sense", "circ-sense", "proposed")
@@ -35,11 +37,11 @@ TRAIN_KEYS = ("overlap_sensory_min", "overlap_extensor_min", "overlap_flexor_min
 
 
 def training_ok(t: dict) -> bool:
-    """The paper's final overlap bounds (Sec. V-B) and the tripod walking test of ``reproduce`` as it was
-    before issue 15 (speed, straightness, groups; not its stepping criterion, which the recorded results predate)."""
-    return bool(t["overlap_sensory_min"] >= 0.917 and t["overlap_extensor_min"] >= 0.995
-                and t["overlap_flexor_min"] >= 0.995 and t["net_speed"] >= 0.05 and t["straightness"] >= 0.8
-                and t["tripod_spread"] <= 30 and t["tripod_antiphase"] >= 150)
+    """``cpgctl.claims.training_ok``: the paper's final overlap bounds (Sec. V-B) and the tripod walking test of
+    ``reproduce`` as it was before issue 15 (speed, straightness, groups; not its stepping criterion, which the
+    recorded results predate)."""
+    return claims_of.training_ok(t["overlap_sensory_min"], t["overlap_extensor_min"], t["overlap_flexor_min"],
+                                 t["net_speed"], t["straightness"], t["tripod_spread"], t["tripod_antiphase"])
 
 
 def scenario_file(out: Path, kind: str, shift: str, duration: float = 150.0) -> Path:
@@ -177,16 +179,17 @@ def claims(df):
         if len(fe) < 6:
             continue
         ok_train = bool(g[g.arch == "proposed"].train_ok.iloc[0])
-        lowest = {k: min(ARCHS, key=lambda a: fe[a, k]) for k in KINDS}
+        th = {k: THRESHOLD for k in KINDS}
+        held = claims_of.holds(fe, th)  # the one definition of the claims (cpgctl.claims): a tie is not lowest
         row = dict(network=net, duration=duration, seed=seed, shift=shift,
                    self_ps=fe["self-sense", "phase-shift"], circ_ps=fe["circ-sense", "phase-shift"],
                    prop_ps=fe["proposed", "phase-shift"], self_sc=fe["self-sense", "sensory-cut"],
                    circ_sc=fe["circ-sense", "sensory-cut"], prop_sc=fe["proposed", "sensory-cut"],
                    prop_sc_345=f345["proposed", "sensory-cut"],
-                   a=fe["self-sense", "phase-shift"] >= THRESHOLD, b=fe["circ-sense", "phase-shift"] < THRESHOLD,
-                   c=lowest["phase-shift"] == "proposed" and lowest["sensory-cut"] == "proposed",
-                   c_345=all(min(ARCHS, key=lambda a: f345[a, k]) == "proposed" for k in KINDS),
-                   circ_fails_sc=fe["circ-sense", "sensory-cut"] >= THRESHOLD, train_ok=ok_train)
+                   a=held["self_fails_ps"], b=held["circ_recovers_ps"],
+                   c=held["proposed_lowest_ps"] and held["proposed_lowest_sc"],
+                   c_345=all(claims_of.lowest(f345, k) == "proposed" for k in KINDS),
+                   circ_fails_sc=held["circ_fails_sc"], train_ok=ok_train)
         row["all"] = bool(row["a"] and row["b"] and row["c"] and ok_train)
         out.append(row)
     return pd.DataFrame(out)
