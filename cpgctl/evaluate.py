@@ -483,8 +483,10 @@ def format_scenario_summary(s: ScenarioSummary) -> list[str]:
         f"{s.scenario}: {s.gait}/{s.architecture} seed {s.seed}, Delta {s.delta:.4g} s "
         f"from t = {s.t_shift:.4g} s, {s.duration:.4g} s run ({s.status})"
     )
+    before = "" if s.pre_shift_error is None or not np.isfinite(s.pre_shift_error) else \
+        f"before the {'onset' if s.robustness is not None else 'shift'} {s.pre_shift_error:.2g}, "
     err = (
-        f"pose error (deg RMS, {legs}): before the shift {s.pre_shift_error:.2g}, "
+        f"pose error (deg RMS, {legs}): {before}"
         f"peak {_fmt(s.peak_error)}, final (last {FINAL_WINDOW:.0f} s) {_fmt(s.final_error)}"
     )
     rec = s.recovery_time

@@ -110,6 +110,17 @@ def test_summary(phase_shift):
     assert 2 <= len(lines) <= 3 and all("\n" not in line for line in lines)
 
 
+def test_summary_lines_leave_out_an_undefined_pre_shift_error(phase_shift):
+    from dataclasses import replace
+
+    s = phase_shift.summary
+    assert "before the shift" in format_scenario_summary(s)[1]
+    fell = {"fell": True, "fall_time": 30.0, "onset": 0.0, "min_torso_height": 0.02}  # a robustness run from t = 0
+    lines = format_scenario_summary(replace(s, pre_shift_error=float("nan"), robustness=fell))
+    assert not any("before the" in line or "shift nan" in line for line in lines)
+    assert "before the onset 0.5" in format_scenario_summary(replace(s, pre_shift_error=0.5, robustness=fell))[-1]
+
+
 def test_sensory_cut_zeroes_leg6_after_shift(sensory_cut):
     arrays, attrs = read(sensory_cut.path, ["sensors/x", "control/p", "evaluation/error", "evaluation/p_ref_shifted"])
     assert attrs["kind"] == "sensory-cut" and list(attrs["cut_legs"]) == [6]
