@@ -37,8 +37,16 @@ class Modulation:
     """(12,) least femur descend command of an airborne foot, femur entries only (beyond the paper,
     ``RobotConfig.search``); all 0 (the paper's eq. 5) skips it."""
 
+    stance: np.ndarray | None = None
+    """(12,) least coxa extensor activation of a foot on the ground, coxa entries only (beyond the paper,
+    ``RobotConfig.stance_retract``); all 0 (the paper's eq. 4) skips it."""
+
+    cut: np.ndarray | None = None
+    """(12,) touch inhibition of the coxa flexor, coxa entries only (beyond the paper,
+    ``RobotConfig.protract_cut``); all 0 (the paper's eq. 4) skips it."""
+
     def __post_init__(self):
-        for name in ("kappa", "search"):
+        for name in ("kappa", "search", "stance", "cut"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, np.zeros(np.shape(self.gain)))
 
@@ -54,6 +62,8 @@ class Modulation:
             theta2=np.array([[m.theta2] if np.ndim(m.theta2) == 0 else m.theta2 for m in mods]),
             kappa=np.stack([m.kappa for m in mods]),
             search=np.stack([m.search for m in mods]),
+            stance=np.stack([m.stance for m in mods]),
+            cut=np.stack([m.cut for m in mods]),
         )
 
     @classmethod
@@ -67,10 +77,12 @@ class Modulation:
             theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
             kappa=per_joint(robot.kappa),
             search=np.repeat([0.0, robot.search], 6),
+            stance=np.repeat([robot.stance_retract, 0.0], 6),
+            cut=np.repeat([robot.protract_cut, 0.0], 6),
         )
 
 
-FEMUR = slice(6, 12)
+COXA, FEMUR = slice(0, 6), slice(6, 12)
 
 
 def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modulation,
@@ -82,10 +94,13 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
     the paper) each activation first becomes h(a - kappa) / (1 - kappa): only its peak moves the joint. With
     a search level rho > 0 (beyond the paper) the femur extensor is h(max(a^e, rho) - x_touch): a foot that
     is off the ground outside its lift is pushed back down, so that a stance foot the body's rocking
-    unloads does not hang in the air as a step of its own.
+    unloads does not hang in the air as a step of its own. With a stance reflex (beyond the paper) the coxa of
+    a foot on the ground retracts at least with rho_c and is not protracted (``stance_reflex``).
     """
     if mod.kappa.any():
         a_e, a_f = peak(a_e, mod.kappa), peak(a_f, mod.kappa)
+    if mod.stance.any() or mod.cut.any():
+        a_e, a_f = stance_reflex(a_e, a_f, touch, mod)
     if out is None:
         out = np.empty_like(a_e)
     ext = out
@@ -99,6 +114,16 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
     ext *= mod.sigma_e
     ext += a_f * mod.sigma_f
     return ext
+
+
+def stance_reflex(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modulation) -> tuple[np.ndarray, np.ndarray]:
+    """The coxa's activations of a foot on the ground (beyond the paper): the extensor (retraction) at least
+    rho_c, max(a^e, rho_c x_touch), and the flexor (protraction) inhibited as eq. (5) inhibits the femur's
+    descend, h(a^f - c x_touch); new arrays, the femur entries unchanged."""
+    a_e, a_f = a_e.copy(), a_f.copy()
+    np.maximum(a_e[..., COXA], mod.stance[..., COXA] * touch, out=a_e[..., COXA])
+    a_f[..., COXA] = np.maximum(a_f[..., COXA] - mod.cut[..., COXA] * touch, 0.0)
+    return a_e, a_f
 
 
 def peak(a: np.ndarray, kappa: np.ndarray) -> np.ndarray:

@@ -32,6 +32,7 @@ TOKENS = {
     "t2": ("robot", "theta2"), "tc": ("robot", "theta2_coxa"),
     "rf": ("robot", "p_rest", "femur"), "rc": ("robot", "p_rest", "coxa"),
     "tb": ("robot", "tibia_stance"), "sr": ("robot", "search"),
+    "st": ("robot", "stance_retract"), "pc": ("robot", "protract_cut"),
     "w": ("gait", "swing_duration"),
     "lf": ("gait", "lift_fraction"),
     "rs": ("gait", "retract_shift"),

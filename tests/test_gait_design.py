@@ -123,6 +123,25 @@ def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path)
     np.testing.assert_allclose(strong[6:], 0.8 * mod.sigma_e[6:])  # above rho the extensor is eq. (5)'s
 
 
+def test_stance_reflex_retracts_a_stance_coxa_and_cuts_its_protraction_only_on_the_ground(tmp_path):
+    paper = Modulation.from_robot(load("robot", "phantomx"))
+    assert not paper.stance.any() and not paper.cut.any()
+    mod = Modulation.from_robot(_robot(tmp_path, stance_retract=0.4, protract_cut=1.0))
+    a_e, a_f = np.full(12, 0.1), np.full(12, 0.7)
+    touch = np.array([1.0, 0, 1, 0, 1, 0])
+    a = phase_control(a_e, a_f, touch, mod)
+    ground, air = touch == 1, touch == 0
+    np.testing.assert_allclose(a[:6][ground], 0.4 * mod.sigma_e[:6][ground])  # max(0.1, 0.4), h(0.7 - 1) = 0
+    np.testing.assert_allclose(a[:6][air], 0.1 * mod.sigma_e[:6][air] + 0.7 * mod.sigma_f[:6][air])  # eq. (4)
+    np.testing.assert_array_equal(a[6:], phase_control(a_e, a_f, touch, paper)[6:])  # the femur as the paper's
+    stacked = Modulation.stack([mod, paper])
+    both = phase_control(np.stack([a_e, a_e]), np.stack([a_f, a_f]), np.stack([touch, touch]), stacked)
+    np.testing.assert_array_equal(both[0], a)
+    np.testing.assert_array_equal(both[1], phase_control(a_e, a_f, touch, paper))
+    with pytest.raises(ConfigError, match="stance_retract"):
+        _robot(tmp_path, stance_retract=1.5)
+
+
 def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
     import json
 
