@@ -264,6 +264,11 @@ class GaitConfig(_Model):
     """Shift of the coxa's retraction event d^e (the power stroke) in fractions of the stance (beyond the
     paper): None is protocol §2's middle third of the stance; 1/3 puts it in the last third, so that the
     coxa is most retracted when the foot lifts instead of sliding the stance foot forward before the lift."""
+    retract_fraction: Annotated[float, Field(gt=0, le=1)] | None = None
+    """Length of the coxa's retraction event d^e in fractions of the stance, centred where protocol §2 puts it
+    (beyond the paper): None is protocol §2's third. The ripple's third of a 5/6 stance (5/18 of the cycle) is
+    longer than the tripod's (1/6): the RBF centroid of a long window lies further inside the CPG's limit cycle,
+    so its peak activation (the overlap) stays lower (docs/gait-study.md §5)."""
 
     @field_validator("swing_start")
     @classmethod

@@ -24,9 +24,13 @@ class Events:
     period: float
 
 
-def retract(s: float, w: float, shift: float | None) -> tuple[float, float]:
+def retract(s: float, w: float, shift: float | None, length: float | None = None) -> tuple[float, float]:
     """The coxa's retraction window of a leg whose swing is [s, s + w): the middle third of the stance
-    (protocol §2), or shifted by ``shift`` of the stance (``GaitConfig.retract_shift``)."""
+    (protocol §2), or shifted by ``shift`` of the stance (``GaitConfig.retract_shift``), or ``length`` of the
+    stance long around the same centre (``GaitConfig.retract_fraction``)."""
+    if length is not None:
+        mid = 0.5 + (shift or 0.0)
+        return s + w + (1 - w) * (mid - length / 2), s + w + (1 - w) * (mid + length / 2)
     if shift is None:
         return s + w + (1 - w) / 3, s + w + 2 * (1 - w) / 3
     return s + w + (1 - w) * (1 / 3 + shift), s + w + (1 - w) * (2 / 3 + shift)
@@ -44,7 +48,7 @@ def gait_events(gait: GaitConfig) -> Events:
             ("f", femur): (s, s + (w / 3 if gait.lift_fraction is None else w * gait.lift_fraction)),  # lift
             ("f", coxa): (s + w / 3, s + 2 * w / 3),  # protract
             ("e", femur): (s + 2 * w / 3, s + w),  # descend
-            ("e", coxa): retract(s, w, gait.retract_shift),  # retract: power stroke
+            ("e", coxa): retract(s, w, gait.retract_shift, gait.retract_fraction),  # retract: power stroke
         }
         for key, (a, b) in windows.items():
             start[key], end[key] = a % 1, b % 1

@@ -35,7 +35,7 @@ TOKENS = {
     "st": ("robot", "stance_retract"), "pc": ("robot", "protract_cut"),
     "w": ("gait", "swing_duration"),
     "lf": ("gait", "lift_fraction"),
-    "rs": ("gait", "retract_shift"),
+    "rs": ("gait", "retract_shift"), "rl": ("gait", "retract_fraction"),
     "es": ("network", "eps_sensory"),
 }
 

@@ -111,6 +111,24 @@ def test_retract_shift_moves_the_power_stroke_within_the_stance(tmp_path):
     np.testing.assert_array_equal(ev.start_f, paper.start_f)
 
 
+def test_retract_fraction_shortens_the_power_stroke_around_the_same_centre(tmp_path):
+    data = load("gait", "ripple").model_dump()
+    data["retract_fraction"] = 0.2
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump(data))
+    ev, paper = gait_events(load("gait", path)), gait_events(load("gait", "ripple"))
+    # leg 1 swings over [2/3, 5/6): its stance (5/6 long) is centred at 1/4; protocol §2: [1/9, 7/18) (5/18 long)
+    assert (paper.start_e[0], paper.end_e[0]) == pytest.approx((1 / 9, 7 / 18))
+    assert (ev.start_e[0], ev.end_e[0]) == pytest.approx((1 / 6, 1 / 3))  # 0.2 of the stance = 1/6 of the cycle
+    np.testing.assert_array_equal(ev.start_e[6:], paper.start_e[6:])
+    np.testing.assert_array_equal(ev.start_f, paper.start_f)
+    np.testing.assert_array_equal(ev.end_f, paper.end_f)
+    data["retract_fraction"] = 0.0
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="retract_fraction"):
+        load("gait", path)
+
+
 def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path):
     mod = Modulation.from_robot(_robot(tmp_path, search=0.3))
     a_e, a_f = np.zeros(12), np.zeros(12)
