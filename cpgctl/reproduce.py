@@ -432,9 +432,15 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
 
 # --------------------------------------------------------------------------- beyond the paper: gaits that walk
 #: Issue 15: (gait, robot, network) of each gait design trained beside the paper's configs (README, "Gaits that
-#: walk (beyond the paper)"; docs/gait-study.md).
+#: walk (beyond the paper)"; docs/gait-study.md); a design's gait file is named after the paper's gait it
+#: changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
 GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
-                ("ripple", "phantomx-femur-peak-search", "paper")]  # the closest ripple: clean steps, slow
+                ("ripple-short-retraction", "phantomx-coxa-stance", "paper")]
+
+
+def paper_gait(gait: str) -> str:
+    """The paper's gait that a design's gait file changes: the name before its first '-'."""
+    return gait.split("-")[0]
 
 
 def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None, force: bool, log: str) -> None:
@@ -454,15 +460,16 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
         if todo:
             train_many(todo, force=True, log=log, batch=len(todo))
         for seed, folder in enumerate(folders):
-            for what, path in ((f"{robot} / {network}", folder / "train.h5"),
-                               ("phantomx / paper (the paper's)", folder_of(out, gait, "proposed", seed) / "train.h5")):
+            for name, what, path in ((gait, f"{robot} / {network}", folder / "train.h5"),
+                                     (paper_gait(gait), "phantomx / paper (the paper's)",
+                                      folder_of(out, paper_gait(gait), "proposed", seed) / "train.h5")):
                 if not path.is_file():
-                    lines.append(f"- {gait}, {what}, seed {seed}: no complete log")
+                    lines.append(f"- {name}, {what}, seed {seed}: no complete log")
                     continue
                 sm = _train_summary(path)
                 r = [v for v in sm.phase_concentration if not np.isnan(v)]
                 lines.append(
-                    f"- {gait}, {what}, seed {seed}: net {100 * sm.net_speed:.2f} cm/s, straightness "
+                    f"- {name}, {what}, seed {seed}: net {100 * sm.net_speed:.2f} cm/s, straightness "
                     f"{sm.straightness:.2f}, {sum(sm.clean_legs)} of 6 legs clean (touch-downs per cycle "
                     f"{' / '.join(f'{v:.2f}' for v in sm.steps_per_cycle)}, least R "
                     f"{min(r, default=float('nan')):.2f}), phase error {sm.gait_phase_error:.1f} deg, torso "

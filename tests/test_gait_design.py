@@ -187,7 +187,7 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
 
     import h5py
 
-    from cpgctl.reproduce import GAIT_DESIGNS, add_gait_designs
+    from cpgctl.reproduce import GAIT_DESIGNS, add_gait_designs, paper_gait
 
     report = tmp_path / "report.md"
     report.write_text("# report\n")
@@ -199,7 +199,7 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
         with h5py.File(log) as f:
             assert json.loads(f.attrs["config"])["robot"] == load("robot", robot).model_dump(mode="json")
         assert f"- {gait}, {robot} / {network}, seed 0: net " in text
-        assert f"- {gait}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
+        assert f"- {paper_gait(gait)}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
         before = log.stat().st_mtime_ns
         add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
         assert log.stat().st_mtime_ns == before  # kept, not trained again
@@ -208,6 +208,8 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
 def test_study_variant_names_say_what_they_change():
     import importlib.util
     from pathlib import Path
+
+    from cpgctl.reproduce import paper_gait as paper_gait_of
 
     path = Path(__file__).resolve().parents[1] / "scripts" / "gait_study.py"
     spec = importlib.util.spec_from_file_location("gait_study", path)
@@ -220,7 +222,13 @@ def test_study_variant_names_say_what_they_change():
     run = study.variant_run("tripod_kf0.6_rf0", 3, 50.0)
     design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
     assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
-    ripple = load("robot", "phantomx-femur-peak-search")  # and the closest ripple is ripple_kf0.8_rf0_sr0.3
+    ripple = load("robot", "phantomx-femur-peak-search")  # and the earlier closest ripple is ripple_kf0.8_rf0_sr0.3
     assert study.variant_run("ripple_kf0.8_rf0_sr0.3", 0, 50.0).robot.model_copy(update={"name": ripple.name}) == ripple
+    # the shipped ripple design (robot and gait files) is ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2
+    run = study.variant_run("ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2", 0, 50.0)
+    robot, gait = load("robot", "phantomx-coxa-stance"), load("gait", "ripple-short-retraction")
+    assert run.robot.model_copy(update={"name": robot.name}) == robot
+    assert run.gait.model_copy(update={"name": gait.name}) == gait
+    assert paper_gait_of(gait.name) == "ripple"
     with pytest.raises(SystemExit, match="unknown token"):
         study.parse_variant("tripod_zz1")
