@@ -18,6 +18,13 @@ def per_joint(values) -> np.ndarray:
     return np.repeat([values.coxa, values.femur], 6).astype(float)
 
 
+def per_leg(value) -> np.ndarray:
+    """One value for every leg, or {leg: value} (legs left out: 0), as a (6,) array of legs 1..6."""
+    if isinstance(value, dict):
+        return np.array([float(value.get(k, 0.0)) for k in range(1, 7)])
+    return np.full(6, float(value))
+
+
 @dataclass(frozen=True)
 class Modulation:
     """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats; theta2 is (12,) with
@@ -77,8 +84,8 @@ class Modulation:
             theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
             kappa=per_joint(robot.kappa),
             search=np.repeat([0.0, robot.search], 6),
-            stance=np.repeat([robot.stance_retract, 0.0], 6),
-            cut=np.repeat([robot.protract_cut, 0.0], 6),
+            stance=np.r_[per_leg(robot.stance_retract), np.zeros(6)],
+            cut=np.r_[per_leg(robot.protract_cut), np.zeros(6)],
         )
 
 
