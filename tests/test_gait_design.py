@@ -237,3 +237,26 @@ def test_study_variant_names_say_what_they_change():
     assert paper_gait_of(gait.name) == "ripple"
     with pytest.raises(SystemExit, match="unknown token"):
         study.parse_variant("tripod_zz1")
+
+
+def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path):
+    """30 s trainings (reduced from the study's 400 s): with the shipped slow ripple's robot most of the coxa's
+    protraction happens with the foot on the ground (the near-sinusoid of eq. 6 drags it forward: 0.70 measured);
+    with phantomx-coxa-stance the protraction is cut by touch and happens in the air (0.25 measured, the rest
+    is contact chatter at touch-down). docs/gait-study.md §5."""
+    import h5py
+
+    from cpgctl.config import load_run
+    from cpgctl.train import train_many
+
+    share = {}
+    for gait, robot in (("ripple", "phantomx-femur-peak-search"), ("ripple-short-retraction", "phantomx-coxa-stance")):
+        folder = tmp_path / robot
+        train_many([(load_run(gait=gait, robot=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
+        with h5py.File(folder / "train.h5") as f:
+            time, p, contact = f["time"][:], f["control/p"][:, :6], f["robot/contact"][:]
+        keep = time >= 10.0
+        protraction = np.clip(-np.diff(p[keep], axis=0), 0.0, None)  # coxa p falls: protraction (sigma_f < 0)
+        share[robot] = protraction[contact[keep][:-1] > 0].sum() / protraction.sum()
+    assert share["phantomx-femur-peak-search"] > 0.5
+    assert share["phantomx-coxa-stance"] < 0.35
