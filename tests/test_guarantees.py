@@ -136,7 +136,7 @@ def test_shell_completion_offers_shipped_names():
     assert "--install-completion" in cpgctl("--help", cwd=ROOT).stdout
     env = {**os.environ, "_CPGCTL_COMPLETE": "complete_bash", "COMP_WORDS": "cpgctl train --gait ri", "COMP_CWORD": "3"}
     completion = subprocess.run([sys.executable, "-m", "cpgctl"], env=env, capture_output=True, text=True)
-    assert completion.stdout.split() == ["ripple"]
+    assert completion.stdout.split() == ["ripple", "ripple-short-retraction"]
 
 
 def test_flags_show_as_flags():
