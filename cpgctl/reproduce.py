@@ -435,7 +435,8 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
 #: walk (beyond the paper)"; docs/gait-study.md); a design's gait file is named after the paper's gait it
 #: changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
 GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
-                ("ripple-short-retraction", "phantomx-coxa-stance", "paper")]
+                ("ripple-short-retraction", "phantomx-coxa-stance", "paper"),
+                ("caterpillar-middle-brake", "phantomx-coxa-stance-ends", "paper")]  # the closest: clean, in order, slow
 
 
 def paper_gait(gait: str) -> str:
