@@ -493,17 +493,28 @@ class RobotConfig(_Model):
     search: between(0, 1) = 0.0
     """rho: least femur extensor activation of an airborne foot, eq. (5) as h(max(a^e, rho) - x_touch)
     (beyond the paper); 0 is the paper's eq. (5)."""
-    stance_retract: between(0, 1) | dict[LegKey, between(0, 1)] = 0.0
+    stance_retract: float | dict[int, float] = 0.0
     """rho_c: least coxa extensor (retraction) activation of a foot on the ground, eq. (4) for the coxa as
     sigma_e max(a^e, rho_c x_touch) + ... (beyond the paper, a stance reflex): a stance foot keeps
     retracting through a long stance instead of following the coxa's near-sinusoid; 0 is the paper's eq. (4).
     One value for every leg, or per leg ({leg: value}, legs left out 0)."""
-    protract_cut: between(0, 1) | dict[LegKey, between(0, 1)] = 0.0
+    protract_cut: float | dict[int, float] = 0.0
     """c: touch inhibition of the coxa flexor (protraction), eq. (5) applied to the coxa as
     h(a^f - c x_touch) (beyond the paper): a foot on the ground is not swung forward; 0 is the paper's eq. (4).
     One value for every leg, or per leg as ``stance_retract``."""
     flip_tilt: between(0, 180, above=True) = 80.0
     """A run diverges when the torso tilts more than this many degrees."""
+
+    @field_validator("stance_retract", "protract_cut", mode="before")
+    @classmethod
+    def _one_or_per_leg(cls, v):
+        """A number in [0, 1], or {leg 1..6: number in [0, 1]} (keys may be JSON strings)."""
+        per_leg = isinstance(v, dict)
+        items = {_leg_key(k): x for k, x in v.items()} if per_leg else {None: v}
+        number = lambda x: isinstance(x, (int, float)) and not isinstance(x, bool) and 0 <= x <= 1
+        if not all(number(x) for x in items.values()) or (per_leg and not set(items) <= set(LEGS)):
+            raise ValueError(f"must be a number in [0, 1], or one per leg as {{leg 1..6: number in [0, 1]}}, got {v!r}")
+        return {k: float(x) for k, x in items.items()} if per_leg else float(v)
 
     @model_validator(mode="after")
     def _signs(self):

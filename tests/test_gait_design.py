@@ -161,8 +161,11 @@ def test_stance_reflex_retracts_a_stance_coxa_and_cuts_its_protraction_only_on_t
     ends = Modulation.from_robot(_robot(tmp_path, stance_retract={1: 0.4, 2: 0.4, 3: 0.4, 4: 0.4}, protract_cut={5: 1.0}))
     np.testing.assert_array_equal(ends.stance[:6], [0.4, 0.4, 0.4, 0.4, 0.0, 0.0])  # per leg, left out: 0
     np.testing.assert_array_equal(ends.cut[:6], [0, 0, 0, 0, 1, 0])
-    with pytest.raises(ConfigError, match="protract_cut"):
-        _robot(tmp_path, protract_cut={7: 1.0})
+    for bad in ({7: 1.0}, {1: 1.5}, True):
+        with pytest.raises(ConfigError) as err:
+            _robot(tmp_path, protract_cut=bad)
+        msg = str(err.value)
+        assert "robot.yaml: protract_cut: must be a number in [0, 1], or one per leg" in msg and "\n" not in msg
 
 
 def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
