@@ -18,6 +18,13 @@ def per_joint(values) -> np.ndarray:
     return np.repeat([values.coxa, values.femur], 6).astype(float)
 
 
+def per_leg(value) -> np.ndarray:
+    """One value for every leg, or {leg: value} (legs left out: 0), as a (6,) array of legs 1..6."""
+    if isinstance(value, dict):
+        return np.array([float(value.get(k, 0.0)) for k in range(1, 7)])
+    return np.full(6, float(value))
+
+
 @dataclass(frozen=True)
 class Modulation:
     """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats; theta2 is (12,) with
@@ -37,8 +44,16 @@ class Modulation:
     """(12,) least femur descend command of an airborne foot, femur entries only (beyond the paper,
     ``RobotConfig.search``); all 0 (the paper's eq. 5) skips it."""
 
+    stance: np.ndarray | None = None
+    """(12,) least coxa extensor activation of a foot on the ground, coxa entries only (beyond the paper,
+    ``RobotConfig.stance_retract``); all 0 (the paper's eq. 4) skips it."""
+
+    cut: np.ndarray | None = None
+    """(12,) touch inhibition of the coxa flexor, coxa entries only (beyond the paper,
+    ``RobotConfig.protract_cut``); all 0 (the paper's eq. 4) skips it."""
+
     def __post_init__(self):
-        for name in ("kappa", "search"):
+        for name in ("kappa", "search", "stance", "cut"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, np.zeros(np.shape(self.gain)))
 
@@ -54,6 +69,8 @@ class Modulation:
             theta2=np.array([[m.theta2] if np.ndim(m.theta2) == 0 else m.theta2 for m in mods]),
             kappa=np.stack([m.kappa for m in mods]),
             search=np.stack([m.search for m in mods]),
+            stance=np.stack([m.stance for m in mods]),
+            cut=np.stack([m.cut for m in mods]),
         )
 
     @classmethod
@@ -67,10 +84,12 @@ class Modulation:
             theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
             kappa=per_joint(robot.kappa),
             search=np.repeat([0.0, robot.search], 6),
+            stance=np.r_[per_leg(robot.stance_retract), np.zeros(6)],
+            cut=np.r_[per_leg(robot.protract_cut), np.zeros(6)],
         )
 
 
-FEMUR = slice(6, 12)
+COXA, FEMUR = slice(0, 6), slice(6, 12)
 
 
 def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modulation,
@@ -82,10 +101,13 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
     the paper) each activation first becomes h(a - kappa) / (1 - kappa): only its peak moves the joint. With
     a search level rho > 0 (beyond the paper) the femur extensor is h(max(a^e, rho) - x_touch): a foot that
     is off the ground outside its lift is pushed back down, so that a stance foot the body's rocking
-    unloads does not hang in the air as a step of its own.
+    unloads does not hang in the air as a step of its own. With a stance reflex (beyond the paper) the coxa of
+    a foot on the ground retracts at least with rho_c and is not protracted (``stance_reflex``).
     """
     if mod.kappa.any():
         a_e, a_f = peak(a_e, mod.kappa), peak(a_f, mod.kappa)
+    if mod.stance.any() or mod.cut.any():
+        a_e, a_f = stance_reflex(a_e, a_f, touch, mod)
     if out is None:
         out = np.empty_like(a_e)
     ext = out
@@ -99,6 +121,16 @@ def phase_control(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modu
     ext *= mod.sigma_e
     ext += a_f * mod.sigma_f
     return ext
+
+
+def stance_reflex(a_e: np.ndarray, a_f: np.ndarray, touch: np.ndarray, mod: Modulation) -> tuple[np.ndarray, np.ndarray]:
+    """The coxa's activations of a foot on the ground (beyond the paper): the extensor (retraction) at least
+    rho_c, max(a^e, rho_c x_touch), and the flexor (protraction) inhibited as eq. (5) inhibits the femur's
+    descend, h(a^f - c x_touch); new arrays, the femur entries unchanged."""
+    a_e, a_f = a_e.copy(), a_f.copy()
+    np.maximum(a_e[..., COXA], mod.stance[..., COXA] * touch, out=a_e[..., COXA])
+    a_f[..., COXA] = np.maximum(a_f[..., COXA] - mod.cut[..., COXA] * touch, 0.0)
+    return a_e, a_f
 
 
 def peak(a: np.ndarray, kappa: np.ndarray) -> np.ndarray:

@@ -111,6 +111,24 @@ def test_retract_shift_moves_the_power_stroke_within_the_stance(tmp_path):
     np.testing.assert_array_equal(ev.start_f, paper.start_f)
 
 
+def test_retract_fraction_shortens_the_power_stroke_around_the_same_centre(tmp_path):
+    data = load("gait", "ripple").model_dump()
+    data["retract_fraction"] = 0.2
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump(data))
+    ev, paper = gait_events(load("gait", path)), gait_events(load("gait", "ripple"))
+    # leg 1 swings over [2/3, 5/6): its stance (5/6 long) is centred at 1/4; protocol §2: [1/9, 7/18) (5/18 long)
+    assert (paper.start_e[0], paper.end_e[0]) == pytest.approx((1 / 9, 7 / 18))
+    assert (ev.start_e[0], ev.end_e[0]) == pytest.approx((1 / 6, 1 / 3))  # 0.2 of the stance = 1/6 of the cycle
+    np.testing.assert_array_equal(ev.start_e[6:], paper.start_e[6:])
+    np.testing.assert_array_equal(ev.start_f, paper.start_f)
+    np.testing.assert_array_equal(ev.end_f, paper.end_f)
+    data["retract_fraction"] = 0.0
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError, match="retract_fraction"):
+        load("gait", path)
+
+
 def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path):
     mod = Modulation.from_robot(_robot(tmp_path, search=0.3))
     a_e, a_f = np.zeros(12), np.zeros(12)
@@ -121,6 +139,33 @@ def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path)
     np.testing.assert_array_equal(ground[6:], 0.0)  # h(0.3 - 1) = 0 on the ground
     strong = phase_control(np.full(12, 0.8), a_f, np.zeros(6), mod)
     np.testing.assert_allclose(strong[6:], 0.8 * mod.sigma_e[6:])  # above rho the extensor is eq. (5)'s
+
+
+def test_stance_reflex_retracts_a_stance_coxa_and_cuts_its_protraction_only_on_the_ground(tmp_path):
+    paper = Modulation.from_robot(load("robot", "phantomx"))
+    assert not paper.stance.any() and not paper.cut.any()
+    mod = Modulation.from_robot(_robot(tmp_path, stance_retract=0.4, protract_cut=1.0))
+    a_e, a_f = np.full(12, 0.1), np.full(12, 0.7)
+    touch = np.array([1.0, 0, 1, 0, 1, 0])
+    a = phase_control(a_e, a_f, touch, mod)
+    ground, air = touch == 1, touch == 0
+    np.testing.assert_allclose(a[:6][ground], 0.4 * mod.sigma_e[:6][ground])  # max(0.1, 0.4), h(0.7 - 1) = 0
+    np.testing.assert_allclose(a[:6][air], 0.1 * mod.sigma_e[:6][air] + 0.7 * mod.sigma_f[:6][air])  # eq. (4)
+    np.testing.assert_array_equal(a[6:], phase_control(a_e, a_f, touch, paper)[6:])  # the femur as the paper's
+    stacked = Modulation.stack([mod, paper])
+    both = phase_control(np.stack([a_e, a_e]), np.stack([a_f, a_f]), np.stack([touch, touch]), stacked)
+    np.testing.assert_array_equal(both[0], a)
+    np.testing.assert_array_equal(both[1], phase_control(a_e, a_f, touch, paper))
+    with pytest.raises(ConfigError, match="stance_retract"):
+        _robot(tmp_path, stance_retract=1.5)
+    ends = Modulation.from_robot(_robot(tmp_path, stance_retract={1: 0.4, 2: 0.4, 3: 0.4, 4: 0.4}, protract_cut={5: 1.0}))
+    np.testing.assert_array_equal(ends.stance[:6], [0.4, 0.4, 0.4, 0.4, 0.0, 0.0])  # per leg, left out: 0
+    np.testing.assert_array_equal(ends.cut[:6], [0, 0, 0, 0, 1, 0])
+    for bad in ({7: 1.0}, {1: 1.5}, True):
+        with pytest.raises(ConfigError) as err:
+            _robot(tmp_path, protract_cut=bad)
+        msg = str(err.value)
+        assert "robot.yaml: protract_cut: must be a number in [0, 1], or one per leg" in msg and "\n" not in msg
 
 
 def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
@@ -150,7 +195,7 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
 
     import h5py
 
-    from cpgctl.reproduce import GAIT_DESIGNS, add_gait_designs
+    from cpgctl.reproduce import GAIT_DESIGNS, add_gait_designs, paper_gait
 
     report = tmp_path / "report.md"
     report.write_text("# report\n")
@@ -162,7 +207,7 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
         with h5py.File(log) as f:
             assert json.loads(f.attrs["config"])["robot"] == load("robot", robot).model_dump(mode="json")
         assert f"- {gait}, {robot} / {network}, seed 0: net " in text
-        assert f"- {gait}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
+        assert f"- {paper_gait(gait)}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
         before = log.stat().st_mtime_ns
         add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
         assert log.stat().st_mtime_ns == before  # kept, not trained again
@@ -171,6 +216,8 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
 def test_study_variant_names_say_what_they_change():
     import importlib.util
     from pathlib import Path
+
+    from cpgctl.reproduce import paper_gait as paper_gait_of
 
     path = Path(__file__).resolve().parents[1] / "scripts" / "gait_study.py"
     spec = importlib.util.spec_from_file_location("gait_study", path)
@@ -183,7 +230,36 @@ def test_study_variant_names_say_what_they_change():
     run = study.variant_run("tripod_kf0.6_rf0", 3, 50.0)
     design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
     assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
-    ripple = load("robot", "phantomx-femur-peak-search")  # and the closest ripple is ripple_kf0.8_rf0_sr0.3
+    ripple = load("robot", "phantomx-femur-peak-search")  # and the earlier closest ripple is ripple_kf0.8_rf0_sr0.3
     assert study.variant_run("ripple_kf0.8_rf0_sr0.3", 0, 50.0).robot.model_copy(update={"name": ripple.name}) == ripple
+    # the shipped ripple design (robot and gait files) is ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2
+    run = study.variant_run("ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2", 0, 50.0)
+    robot, gait = load("robot", "phantomx-coxa-stance"), load("gait", "ripple-short-retraction")
+    assert run.robot.model_copy(update={"name": robot.name}) == robot
+    assert run.gait.model_copy(update={"name": gait.name}) == gait
+    assert paper_gait_of(gait.name) == "ripple"
     with pytest.raises(SystemExit, match="unknown token"):
         study.parse_variant("tripod_zz1")
+
+
+def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path):
+    """30 s trainings (reduced from the study's 400 s): with the shipped slow ripple's robot most of the coxa's
+    protraction happens with the foot on the ground (the near-sinusoid of eq. 6 drags it forward: 0.70 measured);
+    with phantomx-coxa-stance the protraction is cut by touch and happens in the air (0.25 measured, the rest
+    is contact chatter at touch-down). docs/gait-study.md §5."""
+    import h5py
+
+    from cpgctl.config import load_run
+    from cpgctl.train import train_many
+
+    share = {}
+    for gait, robot in (("ripple", "phantomx-femur-peak-search"), ("ripple-short-retraction", "phantomx-coxa-stance")):
+        folder = tmp_path / robot
+        train_many([(load_run(gait=gait, robot=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
+        with h5py.File(folder / "train.h5") as f:
+            time, p, contact = f["time"][:], f["control/p"][:, :6], f["robot/contact"][:]
+        keep = time >= 10.0
+        protraction = np.clip(-np.diff(p[keep], axis=0), 0.0, None)  # coxa p falls: protraction (sigma_f < 0)
+        share[robot] = protraction[contact[keep][:-1] > 0].sum() / protraction.sum()
+    assert share["phantomx-femur-peak-search"] > 0.5
+    assert share["phantomx-coxa-stance"] < 0.35
