@@ -129,7 +129,11 @@ def _walked_runs(runs: list[Run]) -> list[dict]:
     for run in sorted(with_log(runs, "train"), key=not_proposed):
         cfg = run_config(run.attrs("train"))
         chosen.setdefault((cfg["gait"]["name"], cfg["robot"].get("name", "")), run)
-    order = sorted(chosen, key=lambda key: (GAITS.index(key[0]) if key[0] in GAITS else len(GAITS), key))
+    def rank(key: tuple[str, str]) -> tuple:  # a design's gait ('ripple-short-retraction') beside its paper gait
+        base = key[0].split("-")[0]
+        return (GAITS.index(base) if base in GAITS else len(GAITS), key[0] != base, key)
+
+    order = sorted(chosen, key=rank)
     return [walked_data(chosen[key]) for key in order[:MAX_WALKED]]
 
 
