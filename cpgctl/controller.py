@@ -11,7 +11,9 @@ every operation is elementwise or a reduction inside one member, never across th
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+import os
+from dataclasses import MISSING, dataclass, fields
+from functools import lru_cache
 
 import numpy as np
 
@@ -124,6 +126,63 @@ def layer_coupling(net: NetworkConfig) -> tuple[np.ndarray, np.ndarray] | None:
     return lam1, lam2
 
 
+KERNEL_MODULATION = ("sigma_e", "sigma_f", "gain", "p_rest", "theta1", "theta2", "kappa", "search")
+"""The Modulation fields the compiled kernel (cpgctl.kernel) computes with; any other must be at its default."""
+
+
+def kernel_covers(mod: Modulation) -> bool:
+    """Every Modulation option outside ``KERNEL_MODULATION`` holds its default value (so that options added
+    later, which the kernel does not know, send a controller to the numpy path)."""
+    kind = type(mod)
+    required = [f.name for f in fields(kind) if f.default is MISSING and f.default_factory is MISSING]
+    if not set(required) <= set(KERNEL_MODULATION):  # a required constant the kernel does not know
+        return False
+    default = kind(**{name: getattr(mod, name) for name in required})
+    return all(np.array_equal(getattr(mod, f.name), getattr(default, f.name))
+               for f in fields(kind) if f.name not in KERNEL_MODULATION)
+
+
+def compiled_kernel():
+    """The module cpgctl.kernel once it reproduced the numpy path bit for bit on this machine (a short
+    closed check, once per process), else None (numba missing, or a CPU, numpy or BLAS whose rounding it
+    does not repeat): then every controller takes the numpy path. ``CPGCTL_KERNEL=off`` in the environment
+    turns it off (to compare the paths)."""
+    return None if os.environ.get("CPGCTL_KERNEL", "on") == "off" else _checked_kernel()
+
+
+@lru_cache(maxsize=1)
+def _checked_kernel():
+    try:
+        from cpgctl import kernel
+    except ImportError:
+        return None
+    return kernel if kernel_agrees(kernel) else None
+
+
+def kernel_agrees(kernel, steps: int = 300) -> bool:
+    """The default member, and one with every option the kernel covers switched on, stepped by both paths
+    on random sensors and targets: every record and state equal."""
+    from cpgctl.config import load_run
+    base = load_run()
+    rob = base.robot.model_copy(update={"kappa": base.robot.kappa.model_copy(update={"coxa": 0.3, "femur": 0.2}),
+                                        "search": 0.1, "theta2_coxa": 0.02})
+    net = base.network.model_copy(update={"activation_threshold": 0.1, "motor_coupling": base.network.motor_coupling
+                                          .model_copy(update={"lambda1": 0.2})})
+    rng = np.random.default_rng(0)
+    for run in (base, base.model_copy(update={"robot": rob, "network": net})):
+        ref, ker = (PhaseController.from_run(run, kernel=False) for _ in range(2))
+        ker._compile(kernel)
+        with np.errstate(all="ignore"):
+            for _ in range(steps):
+                x = (rng.random((1, 18)) < 0.5) * rng.random((1, 18))
+                d = (rng.random((1, 24)) < 0.3).astype(float)
+                ref.step(x, d[:, :12], d[:, 12:], 1.0)
+                ker.step(x, d[:, :12], d[:, 12:], 1.0)
+                if not all(np.array_equal(getattr(ref, a), getattr(ker, a)) for a in ("rec", "y", "m", "p")):
+                    return False
+    return True
+
+
 class PhaseController:
     """Holds the state of B members and applies one network step of protocol §4 (steps 2-4) to all.
 
@@ -133,9 +192,14 @@ class PhaseController:
     """
 
     def __init__(self, net: NetworkConfig | list[NetworkConfig], w: np.ndarray, modulation: Modulation,
-                 state: ControllerState, omega: np.ndarray | None = None):
+                 state: ControllerState, omega: np.ndarray | None = None, kernel: bool | None = None):
         """``omega`` (B,): the start frequency factors of members with frequency adaptation (default their
-        ``adaptation.start`` at the tuned period; ``from_run`` gives the gait's); ``adaptation`` is None when no member adapts (the paper's path)."""
+        ``adaptation.start`` at the tuned period; ``from_run`` gives the gait's); ``adaptation`` is None when no member adapts (the paper's path).
+
+        ``kernel``: None (default) steps with the compiled kernel (cpgctl.kernel, bit for bit the numpy
+        path) when it covers every member's options and passed its check on this machine, else numpy;
+        False: numpy always. ``compiled`` says which path this controller takes.
+        """
         self.nets = [net] if isinstance(net, NetworkConfig) else list(net)
         self.w = np.asarray(w, float).reshape(-1, N_SENS, N_MOT)
         self.modulation = Modulation.stack([modulation]) if np.ndim(modulation.theta1) == 0 else modulation
@@ -166,6 +230,34 @@ class PhaseController:
         self._d = np.empty((b, 24))
         self._d_rbf = np.empty((b, N_RBF))
         self.adaptation = Adaptation(self.nets, omega) if any(n.adaptation.enabled for n in self.nets) else None
+        self._kernel, self.kernel_option = None, kernel
+        if kernel is not False and self.adaptation is None and kernel_covers(self.modulation):
+            compiled = compiled_kernel()
+            if compiled is not None:
+                self._compile(compiled)
+
+    @property
+    def compiled(self) -> bool:
+        """This controller steps with the compiled kernel (else with numpy)."""
+        return self._kernel is not None
+
+    def _compile(self, kernel) -> None:
+        """Step with ``kernel`` from now on: the constant arrays its loops read, (B, ...) each, made once."""
+        b, mod, coef = self.batch, self.modulation, self.coef
+
+        def per(name, n):
+            return np.broadcast_to(np.asarray(getattr(mod, name), float), (b, n))
+
+        theta = np.zeros(b) if self._theta is None else self._theta[:, 0, 0].copy()
+        options = ((kernel.THRESHOLDED if self._theta is not None else 0) | (kernel.PEAKED if mod.kappa.any() else 0)
+                   | (kernel.SEARCHING if mod.search.any() else 0))
+        consts = np.stack([per(name, 12) for name in kernel.MODULATION], axis=1)  # (B, 8, 12)
+        kb = np.concatenate([coef.k, coef.bias], axis=1)  # (B, 9, 4)
+        coupling = np.stack([np.broadcast_to(coef.lambda1, (b, 30)), np.broadcast_to(coef.gain, (b, 30))], axis=1)
+        self._kernel = kernel
+        self._neg_eps = np.ascontiguousarray(self.neg_eps)
+        self._k_phase = (np.ascontiguousarray(self.w), theta, consts, options)
+        self._k_euler = (self.rec, kb, coupling, np.array(self.dt, float), consts)
 
     @property
     def batch(self) -> int:
@@ -178,24 +270,26 @@ class PhaseController:
         return net
 
     @classmethod
-    def from_run(cls, run: RunConfig, seed: int | None = None) -> "PhaseController":
+    def from_run(cls, run: RunConfig, seed: int | None = None, kernel: bool | None = None) -> "PhaseController":
         seed = run.training.seed if seed is None else seed
         modulation = Modulation.from_robot(run.robot)
         state = initial_state(run.network, modulation, np.random.default_rng(seed))
         ad = run.network.adaptation
         omega = np.array([ad.start(run.gait.period)]) if ad.enabled else None
-        return cls(run.network, routing_matrix(run.architecture), modulation, state, omega)
+        return cls(run.network, routing_matrix(run.architecture), modulation, state, omega, kernel)
 
     @classmethod
     def stack(cls, members: list["PhaseController"]) -> "PhaseController":
-        """One controller of all members' members, in order (their current states)."""
+        """One controller of all members' members, in order (their current states); numpy only when one of
+        them was made numpy only (``kernel=False``)."""
         state = ControllerState(**{f.name: np.concatenate([getattr(c.state, f.name) for c in members])
                                    for f in fields(ControllerState)})
         mods = [c.modulation for c in members]
         modulation = Modulation(**{f.name: np.concatenate([getattr(m, f.name) for m in mods]) for f in fields(Modulation)})
         omega = np.concatenate([c.omega for c in members])
+        kernel = False if any(c.kernel_option is False for c in members) else None
         return cls([n for c in members for n in c.nets], np.concatenate([c.w for c in members]), modulation, state,
-                   omega)
+                   omega, kernel)
 
     @property
     def omega(self) -> np.ndarray:
@@ -209,6 +303,11 @@ class PhaseController:
     def activate(self, x: np.ndarray) -> StepRecord:
         """protocol §4 steps 2-3 from sensors x (B, 18): every activation, the phase control and the velocity
         at the current state, into ``record`` (the state is not changed)."""
+        if self._kernel is not None:
+            self._kernel.rbf_exponent(np.asarray(x, float), self.y, self.m, self.p, self.rec, self._neg_eps, self._diff)
+            np.exp(self._a, out=self._a)  # numpy's exp, as below (see cpgctl.kernel)
+            self._kernel.phase_velocity(self.rec, self.p, *self._k_phase)
+            return self.record
         rec, mod = self.record, self.modulation
         self._x[...] = x
         self._y[...] = self.y  # y_sens and y_mot: one block of the record
@@ -232,6 +331,10 @@ class PhaseController:
         d_e, d_f: (B, 12) targets; eta: (B,) learning rates (0 freezes a member's weights).
         """
         eta = np.asarray(eta, float)
+        if self._kernel is not None:
+            self._kernel.euler_step(self.y, self.m, self.p, self._diff, np.asarray(d_e, float), np.asarray(d_f, float),
+                                    eta, *self._k_euler)
+            return
         if eta.any():  # a member with eta = 0 adds exactly 0 to its weights
             self._d[:, :12], self._d[:, 12:] = d_e, d_f
             grossberg_update(self.m, self._diff, np.take(self._d, RBF_TARGET, axis=1, out=self._d_rbf), self.dt * eta)

@@ -1,0 +1,116 @@
+"""The compiled controller step (cpgctl.kernel) is the numpy path bit for bit, and the numpy path is taken
+wherever the kernel does not cover a member (issue 10)."""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from cpgctl import controller
+from cpgctl.config import load_run
+from cpgctl.controller import PhaseController, compiled_kernel, kernel_agrees, kernel_covers
+from cpgctl.modulation import Modulation
+from cpgctl.train import train_many
+
+
+def log_bytes(path):
+    out = {}
+    with h5py.File(path) as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()].tobytes()) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+def test_the_default_controller_is_compiled():
+    assert compiled_kernel() is not None, "numba missing, or the kernel no longer repeats the numpy path"
+    assert PhaseController.from_run(load_run()).compiled
+    assert not PhaseController.from_run(load_run(), kernel=False).compiled
+
+
+def test_kernel_agrees_with_options_on():
+    """The self-check: the default member and one with kappa, search, theta2_coxa, an activation threshold
+    and a motor coupling, 300 steps each, every record and state equal."""
+    assert kernel_agrees(compiled_kernel())
+
+
+def test_training_logs_of_both_paths_are_identical(tmp_path, monkeypatch):
+    """Closed-loop trainings (3 s, 300 steps each, with learning) as a batch of two members: every dataset of
+    the logs byte for byte, the kernel's and the numpy path's."""
+    runs = [load_run(duration=3.0), load_run(gait="ripple", architecture="circ-sense", seed=2, duration=3.0)]
+    kernel = [r.path for r in train_many([(r, tmp_path / f"k{i}") for i, r in enumerate(runs)], log="full")]
+    monkeypatch.setenv("CPGCTL_KERNEL", "off")
+    assert not PhaseController.from_run(runs[0]).compiled
+    numpy = [r.path for r in train_many([(r, tmp_path / f"n{i}") for i, r in enumerate(runs)], log="full")]
+    for a, b in zip(kernel, numpy):
+        la, lb = log_bytes(a), log_bytes(b)
+        assert la.keys() == lb.keys() and len(la) > 20
+        for name in la:
+            assert la[name] == lb[name], name
+
+
+def test_a_changed_step_is_caught():
+    """The check can fail: a kernel whose Euler step differs in one bit of one CPG is rejected."""
+    k = compiled_kernel()
+
+    class Off:
+        def __getattr__(self, name):
+            return getattr(k, name)
+
+        @staticmethod
+        def euler_step(y, *args):
+            k.euler_step(y, *args)
+            y[0, 0, 0] = np.nextafter(y[0, 0, 0], np.inf)
+
+    assert not kernel_agrees(Off(), steps=5)
+
+
+def test_fallback_to_numpy():
+    run = load_run()
+    adapt = run.model_copy(update={"network": run.network.model_copy(
+        update={"adaptation": run.network.adaptation.model_copy(update={"enabled": True})})})
+    assert not PhaseController.from_run(adapt).compiled  # frequency adaptation: numpy
+    both = PhaseController.stack([PhaseController.from_run(run), PhaseController.from_run(run, kernel=False)])
+    assert not both.compiled  # a member made numpy only keeps its batch on numpy
+    assert PhaseController.stack([PhaseController.from_run(run), PhaseController.from_run(run, seed=1)]).compiled
+
+
+@dataclass(frozen=True)
+class Wider(Modulation):
+    """A Modulation with an option added later (the kernel does not know it)."""
+
+    tilt: np.ndarray | None = None
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.tilt is None:
+            object.__setattr__(self, "tilt", np.zeros(np.shape(self.gain)))
+
+
+def test_an_unknown_modulation_option_sends_to_numpy():
+    mod = Modulation.from_robot(load_run().robot)
+    assert kernel_covers(mod)
+    base = {name: getattr(mod, name) for name in controller.KERNEL_MODULATION}
+    assert kernel_covers(Wider(**base))  # at its default: the kernel still computes the same
+    assert not kernel_covers(Wider(**base, tilt=np.full(12, 0.1)))
+    run = load_run()
+    state = controller.initial_state(run.network, mod, np.random.default_rng(0))
+    stacked = {name: getattr(Modulation.stack([mod]), name) for name in controller.KERNEL_MODULATION}
+    w = np.ones((18, 12))
+    assert not PhaseController(run.network, w, Wider(**stacked, tilt=np.full((1, 12), 0.1)), state).compiled
+    assert PhaseController(run.network, w, Wider(**stacked), state).compiled
+
+
+def test_kernel_off_by_environment(monkeypatch):
+    monkeypatch.setenv("CPGCTL_KERNEL", "off")
+    assert compiled_kernel() is None
+    monkeypatch.setenv("CPGCTL_KERNEL", "on")
+    assert compiled_kernel() is not None
+
+
+@pytest.mark.parametrize("name", ["rbf_exponent", "phase_velocity", "euler_step"])
+def test_kernel_is_cached(name):
+    """cache=True: the compiled loops are written beside the module (and loaded by the next process)."""
+    fn = getattr(compiled_kernel(), name)
+    assert len(fn.signatures) == 1
+    assert list(Path(fn.stats.cache_path).glob(f"kernel.{name}-*.nbi"))
