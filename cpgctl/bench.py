@@ -48,9 +48,10 @@ def bare_batch_seconds(robot, p_deg: np.ndarray) -> float:
     return time.perf_counter() - start
 
 
-def controller_step_us(batch: int = 1, n: int = 2000) -> float:
-    """Microseconds per controller step (protocol §4 steps 2-4) of ``batch`` members on random binary sensors."""
-    ctrl = PhaseController.stack([PhaseController.from_run(load_run(), seed=s) for s in range(batch)])
+def controller_step_us(batch: int = 1, n: int = 2000, kernel: bool | None = None) -> float:
+    """Microseconds per controller step (protocol §4 steps 2-4) of ``batch`` members on random binary sensors;
+    ``kernel=False``: the numpy path (else the compiled one where available, see ``PhaseController``)."""
+    ctrl = PhaseController.stack([PhaseController.from_run(load_run(), seed=s, kernel=kernel) for s in range(batch)])
     rng = np.random.default_rng(0)
     x = (rng.random((n, batch, 18)) < 0.5).astype(float)
     d = (rng.random((n, batch, 12)) < 0.2).astype(float)
@@ -108,6 +109,7 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
     bare_many = bare_batch_seconds(run.robot, pn)
     steps = len(p1)
     load = os.getloadavg()[0]
+    path = "compiled kernel" if PhaseController.from_run(run).compiled else "numpy"
 
     def row(what, wall, sim, bare=None, goal=None):
         ratio = f"{wall / bare:5.2f}x bare physics" + (f" (goal <= {goal})" if goal else "") if bare else ""
@@ -122,8 +124,9 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
         row(f"training, {batch} runs (batch)", many_wall, batch * duration, bare_many, 1.15),
         *([row(f"training, {batch} runs ({cores} procs)", procs_wall, batch * duration, bare_many, 1.15)]
           if procs_wall else []),
-        f"controller step: {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us per run "
-        f"({batch} runs); sensor and pose read: {read_us(run.robot):.1f} us (1 run), "
+        f"controller step ({path}): {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us "
+        f"per run ({batch} runs); numpy path: {controller_step_us(1, kernel=False):.1f} us (1 run), "
+        f"{controller_step_us(batch, kernel=False) / batch:.1f} us per run; sensor and pose read: {read_us(run.robot):.1f} us (1 run), "
         f"{read_us(run.robot, batch) / batch:.2f} us per run ({batch} runs); physics per network step: "
         f"{bare_one / steps * 1e6:.1f} us",
     ]

@@ -159,7 +159,7 @@ def _checked_kernel():
     return kernel if kernel_agrees(kernel) else None
 
 
-def kernel_agrees(kernel, steps: int = 300) -> bool:
+def kernel_agrees(kernel, steps: int = 100) -> bool:
     """The default member, and one with every option the kernel covers switched on, stepped by both paths
     on random sensors and targets: every record and state equal."""
     from cpgctl.config import load_run

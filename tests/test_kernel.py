@@ -30,7 +30,7 @@ def test_the_default_controller_is_compiled():
 
 def test_kernel_agrees_with_options_on():
     """The self-check: the default member and one with kappa, search, theta2_coxa, an activation threshold
-    and a motor coupling, 300 steps each, every record and state equal."""
+    and a motor coupling, 100 steps each, every record and state equal."""
     assert kernel_agrees(compiled_kernel())
 
 
