@@ -114,3 +114,17 @@ def test_kernel_is_cached(name):
     fn = getattr(compiled_kernel(), name)
     assert len(fn.signatures) == 1
     assert list(Path(fn.stats.cache_path).glob(f"kernel.{name}-*.nbi"))
+
+
+def test_inputs_broadcast_as_on_the_numpy_path():
+    """Sensors (18,), targets (12,) and a scalar eta for a batch of two: both paths give the same."""
+    run = load_run()
+    pair = [PhaseController.stack([PhaseController.from_run(run, seed=s, kernel=k) for s in (0, 1)]) for k in (None, False)]
+    assert pair[0].compiled and not pair[1].compiled
+    x, d = np.r_[np.ones(6), np.zeros(12)], np.r_[np.ones(3), np.zeros(9)]
+    for c in pair:
+        for _ in range(20):
+            c.activate(x)
+            c.advance(d, d[::-1], 1.0)
+    for name in ("rec", "y", "m", "p"):
+        assert np.array_equal(getattr(pair[0], name), getattr(pair[1], name)), name
