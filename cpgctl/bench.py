@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import subprocess
+import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 import time
@@ -60,6 +62,16 @@ def controller_step_us(batch: int = 1, n: int = 2000, kernel: bool | None = None
     for t in range(n):
         ctrl.step(x[t], d[t], d[t], eta)
     return (time.perf_counter() - start) / n * 1e6
+
+
+def kernel_load_seconds() -> float:
+    """Wall seconds a fresh process spends making the compiled kernel ready (numba's import, the cached
+    code's load, or its compile on a cold cache, and the self-check): paid once per process, inside the
+    timed trainings' first. NaN when the kernel is unavailable or off."""
+    code = ("import time; from cpgctl.controller import compiled_kernel; t = time.perf_counter(); "
+            "k = compiled_kernel(); print(time.perf_counter() - t if k is not None else 'nan')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    return float(out.stdout.strip() or "nan")
 
 
 def read_us(robot, batch: int = 1, n: int = 2000) -> float:
@@ -128,5 +140,5 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
         f"per run ({batch} runs); numpy path: {controller_step_us(1, kernel=False):.1f} us (1 run), "
         f"{controller_step_us(batch, kernel=False) / batch:.1f} us per run; sensor and pose read: {read_us(run.robot):.1f} us (1 run), "
         f"{read_us(run.robot, batch) / batch:.2f} us per run ({batch} runs); physics per network step: "
-        f"{bare_one / steps * 1e6:.1f} us",
+        f"{bare_one / steps * 1e6:.1f} us; making the kernel ready in a new process: {kernel_load_seconds():.2f} s",
     ]

@@ -128,3 +128,8 @@ def test_inputs_broadcast_as_on_the_numpy_path():
             c.advance(d, d[::-1], 1.0)
     for name in ("rec", "y", "m", "p"):
         assert np.array_equal(getattr(pair[0], name), getattr(pair[1], name)), name
+
+
+def test_bench_times_both_paths():
+    from cpgctl.bench import controller_step_us
+    assert controller_step_us(2, n=20) > 0 and controller_step_us(2, n=20, kernel=False) > 0
