@@ -7,6 +7,9 @@ is only the routing matrix W (see ``routing``); there is no per-architecture bra
 A controller holds B members (B = 1 is a single run) with the batch axis first. Members may differ
 in every parameter (network, routing, calibration); each member's arithmetic is the same as alone:
 every operation is elementwise or a reduction inside one member, never across the batch.
+
+The numpy code below is the reference; where it covers a controller, the same step runs compiled
+(``cpgctl.kernel``, bit for bit this arithmetic; ``compiled_kernel`` and ``kernel_covers`` decide).
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
 """The controller step compiled (numba): protocol §4 steps 2-4, eq. (1)-(10), as three loops over the
-members of a batch, bit for bit the numpy path of ``cpgctl.controller`` (``PhaseController(kernel=True)``).
+members of a batch, bit for bit the numpy path of ``cpgctl.controller`` (which uses it by default where it
+covers a controller's options: ``controller.compiled_kernel``, ``kernel_covers``).
 
 Bit identity holds because every loop repeats the numpy path's floating-point operations in its order:
 
@@ -11,8 +12,10 @@ Bit identity holds because every loop repeats the numpy path's floating-point op
 - the RBF activation exp(-eps |y - m|^2) stays one numpy call (numpy's own SIMD exp on this CPU differs
   from libm's in the last bit), between the first two loops.
 
-tests/test_kernel.py checks both paths agree bit for bit on a closed-loop training. The functions carry
-explicit signatures (any array layout) and ``cache=True``: compiled once per installation, then loaded.
+``controller.kernel_agrees`` checks this once per process before the kernel is used (a CPU or BLAS that
+rounds otherwise sends every controller to numpy); tests/test_kernel.py compares both paths' logs of
+closed-loop trainings. The functions carry explicit signatures (C order for the controller's own arrays,
+any layout, read only, for the caller's) and ``cache=True``: compiled once per installation, then loaded.
 """
 
 from __future__ import annotations
@@ -69,7 +72,7 @@ A, A2 = (types.Array(types.float64, n, "A", readonly=True) for n in (1, 2))
 C1, C2, C3 = (types.Array(types.float64, n, "C") for n in (1, 2, 3))
 
 
-@njit(types.void(A2, C3, C3, C2, C2, C2, C3), cache=True, nogil=True)
+@njit(types.void(A2, C3, C3, C2, C2, C2, C3), cache=True)
 def rbf_exponent(x, y, m, p, rec, neg_eps, diff):
     """Record x (B, 18), y (B, 30, 4), p (B, 12) into rec (B, RECORD_SIZE); diff = y - m (B, 240, 4) of
     every RBF neuron and its exponent -eps |y - m|^2 into the record's activations (Sec. IV)."""
@@ -91,7 +94,7 @@ def rbf_exponent(x, y, m, p, rec, neg_eps, diff):
             rec[b, A0 + r] = ((d0 * d0 + d2 * d2) + (d1 * d1 + d3 * d3)) * neg_eps[b, r]
 
 
-@njit(types.void(C2, C2, C3, C1, C3, types.int64), cache=True, nogil=True)
+@njit(types.void(C2, C2, C3, C1, C3, types.int64), cache=True)
 def phase_velocity(rec, p, w, theta, mod, options):
     """From the activations in rec: the motor input c, eq. (2), the phase control a, eq. (4)-(5), and the
     velocity nu, eq. (6), into rec. w (B, 18, 12) routing, theta (B,) activation thresholds, mod (B, 8, 12)
@@ -124,7 +127,7 @@ def phase_velocity(rec, p, w, theta, mod, options):
             rec[b, NU0 + j] = a * (1.0 - damp) + off * mod[b, THETA2, j]
 
 
-@njit(types.void(C3, C3, C2, C3, A2, A2, A, C2, C3, C3, C1, C3), cache=True, nogil=True)
+@njit(types.void(C3, C3, C2, C3, A2, A2, A, C2, C3, C3, C1, C3), cache=True)
 def euler_step(y, m, p, diff, d_e, d_f, eta, rec, kb, coupling, dt, mod):
     """protocol §4 step 4 in place: the weights by eq. (1) (all members when some eta (B,) is not 0, as the
     numpy path), the 30 CPGs by eq. (7)-(10) and p by p + G nu. diff = y - m from ``rbf_exponent``; kb
