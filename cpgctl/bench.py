@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import subprocess
+import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 import time
@@ -48,9 +50,10 @@ def bare_batch_seconds(robot, p_deg: np.ndarray) -> float:
     return time.perf_counter() - start
 
 
-def controller_step_us(batch: int = 1, n: int = 2000) -> float:
-    """Microseconds per controller step (protocol §4 steps 2-4) of ``batch`` members on random binary sensors."""
-    ctrl = PhaseController.stack([PhaseController.from_run(load_run(), seed=s) for s in range(batch)])
+def controller_step_us(batch: int = 1, n: int = 2000, kernel: bool | None = None) -> float:
+    """Microseconds per controller step (protocol §4 steps 2-4) of ``batch`` members on random binary sensors;
+    ``kernel=False``: the numpy path (else the compiled one where available, see ``PhaseController``)."""
+    ctrl = PhaseController.stack([PhaseController.from_run(load_run(), seed=s, kernel=kernel) for s in range(batch)])
     rng = np.random.default_rng(0)
     x = (rng.random((n, batch, 18)) < 0.5).astype(float)
     d = (rng.random((n, batch, 12)) < 0.2).astype(float)
@@ -59,6 +62,16 @@ def controller_step_us(batch: int = 1, n: int = 2000) -> float:
     for t in range(n):
         ctrl.step(x[t], d[t], d[t], eta)
     return (time.perf_counter() - start) / n * 1e6
+
+
+def kernel_load_seconds() -> float:
+    """Wall seconds a fresh process spends making the compiled kernel ready (numba's import, the cached
+    code's load, or its compile on a cold cache, and the self-check): paid once per process, inside the
+    timed trainings' first. NaN when the kernel is unavailable or off."""
+    code = ("import time; from cpgctl.controller import compiled_kernel; t = time.perf_counter(); "
+            "k = compiled_kernel(); print(time.perf_counter() - t if k is not None else 'nan')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    return float(out.stdout.strip() or "nan")
 
 
 def read_us(robot, batch: int = 1, n: int = 2000) -> float:
@@ -108,6 +121,7 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
     bare_many = bare_batch_seconds(run.robot, pn)
     steps = len(p1)
     load = os.getloadavg()[0]
+    path = "compiled kernel" if PhaseController.from_run(run).compiled else "numpy"
 
     def row(what, wall, sim, bare=None, goal=None):
         ratio = f"{wall / bare:5.2f}x bare physics" + (f" (goal <= {goal})" if goal else "") if bare else ""
@@ -122,8 +136,9 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
         row(f"training, {batch} runs (batch)", many_wall, batch * duration, bare_many, 1.15),
         *([row(f"training, {batch} runs ({cores} procs)", procs_wall, batch * duration, bare_many, 1.15)]
           if procs_wall else []),
-        f"controller step: {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us per run "
-        f"({batch} runs); sensor and pose read: {read_us(run.robot):.1f} us (1 run), "
+        f"controller step ({path}): {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us "
+        f"per run ({batch} runs); numpy path: {controller_step_us(1, kernel=False):.1f} us (1 run), "
+        f"{controller_step_us(batch, kernel=False) / batch:.1f} us per run; sensor and pose read: {read_us(run.robot):.1f} us (1 run), "
         f"{read_us(run.robot, batch) / batch:.2f} us per run ({batch} runs); physics per network step: "
-        f"{bare_one / steps * 1e6:.1f} us",
+        f"{bare_one / steps * 1e6:.1f} us; making the kernel ready in a new process: {kernel_load_seconds():.2f} s",
     ]
