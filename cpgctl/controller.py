@@ -129,7 +129,7 @@ def layer_coupling(net: NetworkConfig) -> tuple[np.ndarray, np.ndarray] | None:
     return lam1, lam2
 
 
-KERNEL_MODULATION = ("sigma_e", "sigma_f", "gain", "p_rest", "theta1", "theta2", "kappa", "search")
+KERNEL_MODULATION = ("sigma_e", "sigma_f", "gain", "p_rest", "theta1", "theta2", "kappa", "search", "stance", "cut")
 """The Modulation fields the compiled kernel (cpgctl.kernel) computes with; any other must be at its default."""
 
 
@@ -168,7 +168,8 @@ def kernel_agrees(kernel, steps: int = 100) -> bool:
     from cpgctl.config import load_run
     base = load_run()
     rob = base.robot.model_copy(update={"kappa": base.robot.kappa.model_copy(update={"coxa": 0.3, "femur": 0.2}),
-                                        "search": 0.1, "theta2_coxa": 0.02})
+                                        "search": 0.1, "theta2_coxa": 0.02, "stance_retract": {1: 0.5, 4: 0.3},
+                                        "protract_cut": 0.7})
     net = base.network.model_copy(update={"activation_threshold": 0.1, "motor_coupling": base.network.motor_coupling
                                           .model_copy(update={"lambda1": 0.2})})
     rng = np.random.default_rng(0)
@@ -253,8 +254,9 @@ class PhaseController:
 
         theta = np.zeros(b) if self._theta is None else self._theta[:, 0, 0].copy()
         options = ((kernel.THRESHOLDED if self._theta is not None else 0) | (kernel.PEAKED if mod.kappa.any() else 0)
-                   | (kernel.SEARCHING if mod.search.any() else 0))
-        consts = np.stack([per(name, 12) for name in kernel.MODULATION], axis=1)  # (B, 8, 12)
+                   | (kernel.SEARCHING if mod.search.any() else 0)
+                   | (kernel.REFLEX if mod.stance.any() or mod.cut.any() else 0))
+        consts = np.stack([per(name, 12) for name in kernel.MODULATION], axis=1)  # (B, 10, 12)
         kb = np.concatenate([coef.k, coef.bias], axis=1)  # (B, 9, 4)
         coupling = np.stack([np.broadcast_to(coef.lambda1, (b, 30)), np.broadcast_to(coef.gain, (b, 30))], axis=1)
         self._kernel = kernel

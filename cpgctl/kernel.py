@@ -41,11 +41,12 @@ if ((N_SENS, N_MOT, N_RBF) != (controller.N_SENS, controller.N_MOT, controller.N
         or [X0, C0, Y0, A0, PHASE0, NU0, P0] != [controller.RECORD[k][0] for k in ("x", "c", "y", "a_rbf", "a", "nu", "p")]
         or not np.array_equal(CPG_OF, controller.RBF_CPG) or not np.array_equal(TARGET_OF, controller.RBF_TARGET)):
     raise ImportError("cpgctl.kernel: the controller's record layout or RBF routing changed; update the kernel")
-MODULATION = ("sigma_e", "sigma_f", "kappa", "search", "theta1", "theta2", "p_rest", "gain")
-"""Rows of the (B, 8, 12) modulation constants ``phase_velocity`` and ``euler_step`` read."""
-SIGMA_E, SIGMA_F, KAPPA, SEARCH, THETA1, THETA2, P_REST, GAIN = range(8)
-THRESHOLDED, PEAKED, SEARCHING = 1, 2, 4
-"""Bits of ``phase_velocity``'s options: activation threshold, peak threshold kappa, search level rho."""
+MODULATION = ("sigma_e", "sigma_f", "kappa", "search", "theta1", "theta2", "p_rest", "gain", "stance", "cut")
+"""Rows of the (B, 10, 12) modulation constants ``phase_velocity`` and ``euler_step`` read."""
+SIGMA_E, SIGMA_F, KAPPA, SEARCH, THETA1, THETA2, P_REST, GAIN, STANCE, CUT = range(10)
+THRESHOLDED, PEAKED, SEARCHING, REFLEX = 1, 2, 4, 8
+"""Bits of ``phase_velocity``'s options: activation threshold, peak threshold kappa, search level rho, the
+coxa stance reflex (``modulation.stance_reflex``: stance_retract rho_c, protract_cut c)."""
 
 
 @intrinsic
@@ -97,7 +98,7 @@ def rbf_exponent(x, y, m, p, rec, neg_eps, diff):
 @njit(types.void(C2, C2, C3, C1, C3, types.int64), cache=True)
 def phase_velocity(rec, p, w, theta, mod, options):
     """From the activations in rec: the motor input c, eq. (2), the phase control a, eq. (4)-(5), and the
-    velocity nu, eq. (6), into rec. w (B, 18, 12) routing, theta (B,) activation thresholds, mod (B, 8, 12)
+    velocity nu, eq. (6), into rec. w (B, 18, 12) routing, theta (B,) activation thresholds, mod (B, 10, 12)
     the ``MODULATION`` constants; ``options``: the bits of the options some member uses."""
     for b in range(w.shape[0]):
         for j in range(N_MOT):
@@ -113,6 +114,12 @@ def phase_velocity(rec, p, w, theta, mod, options):
             if options & PEAKED:  # modulation.peak
                 a_e = relu(a_e - mod[b, KAPPA, j]) / (1.0 - mod[b, KAPPA, j])
                 a_f = relu(a_f - mod[b, KAPPA, j]) / (1.0 - mod[b, KAPPA, j])
+            if options & REFLEX and j < 6:  # modulation.stance_reflex: max(a^e, rho_c x_touch), h(a^f - c x_touch)
+                touch = rec[b, X0 + j]
+                held = mod[b, STANCE, j] * touch
+                if not (a_e != a_e or a_e > held):  # np.maximum(a_e, held): NaN stays, a tie gives held
+                    a_e = held
+                a_f = relu(a_f - mod[b, CUT, j] * touch)
             ext = a_e
             if j >= 6:  # femur: h(a^e - x_touch), or h(max(a^e, rho) - x_touch)
                 if options & SEARCHING and ext < mod[b, SEARCH, j]:
@@ -132,7 +139,7 @@ def euler_step(y, m, p, diff, d_e, d_f, eta, rec, kb, coupling, dt, mod):
     """protocol §4 step 4 in place: the weights by eq. (1) (all members when some eta (B,) is not 0, as the
     numpy path), the 30 CPGs by eq. (7)-(10) and p by p + G nu. diff = y - m from ``rbf_exponent``; kb
     (B, 9, 4): K (8 rows, see ``matsuoka._coefficients``) then the bias; coupling (B, 2, 30): lambda1 and
-    lambda2 / gamma per CPG; dt (B,); mod (B, 8, 12) the ``MODULATION`` constants."""
+    lambda2 / gamma per CPG; dt (B,); mod (B, 10, 12) the ``MODULATION`` constants."""
     learn = False
     for b in range(y.shape[0]):
         if eta[b] != 0.0:

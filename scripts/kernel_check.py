@@ -1,6 +1,6 @@
 """The compiled controller step against the numpy path in lockstep over a real closed-loop training.
 
-    python scripts/kernel_check.py [DURATION] [GAIT] [ARCHITECTURE] [SEED]
+    python scripts/kernel_check.py [DURATION] [GAIT] [ARCHITECTURE] [SEED] [ROBOT]
 
 Runs one training (default the paper's: 400 s, tripod, proposed, seed 0) through the loop with two
 controllers side by side, the kernel's driving the robot and the numpy path's fed the same sensors and
@@ -50,8 +50,8 @@ class Lockstep:
         self.t += 1
 
 
-def main(duration=400.0, gait="tripod", architecture="proposed", seed=0):
-    run = load_run(gait=gait, architecture=architecture, seed=int(seed), duration=float(duration))
+def main(duration=400.0, gait="tripod", architecture="proposed", seed=0, robot="phantomx"):
+    run = load_run(gait=gait, architecture=architecture, robot=robot, seed=int(seed), duration=float(duration))
     n = round(run.training.duration / run.network.dt)
     eta = run.network.eta
     drive = Drive([gait_events(run.gait)], dt=[run.network.dt], offset=[0], eta0=[eta.eta0],
@@ -60,7 +60,7 @@ def main(duration=400.0, gait="tripod", architecture="proposed", seed=0):
     (out,) = run_loop(physics=HexapodBatch(run.robot, 1), controller=twin, drive=drive,
                       members=[Member(None, {}, n)])
     where = "every step agreed" if twin.first is None else "first difference at step {} after {} in {}".format(*twin.first)
-    print(f"{gait} {architecture} seed {seed}, {out.steps} steps ({out.status}): {where}")
+    print(f"{gait} {architecture} {robot} seed {seed}, {out.steps} steps ({out.status}): {where}")
     return twin.first is None
 
 

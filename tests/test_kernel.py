@@ -29,19 +29,26 @@ def test_the_default_controller_is_compiled():
 
 
 def test_kernel_agrees_with_options_on():
-    """The self-check: the default member and one with kappa, search, theta2_coxa, an activation threshold
-    and a motor coupling, 100 steps each, every record and state equal."""
+    """The self-check: the default member and one with kappa, search, theta2_coxa, the coxa stance reflex
+    (stance_retract, protract_cut), an activation threshold and a motor coupling, 100 steps each, every
+    record and state equal."""
     assert kernel_agrees(compiled_kernel())
 
 
 def test_training_logs_of_both_paths_are_identical(tmp_path, monkeypatch):
     """Closed-loop trainings (3 s, 300 steps each, with learning) as a batch of two members: every dataset of
     the logs byte for byte, the kernel's and the numpy path's."""
-    runs = [load_run(duration=3.0), load_run(gait="ripple", architecture="circ-sense", seed=2, duration=3.0)]
-    kernel = [r.path for r in train_many([(r, tmp_path / f"k{i}") for i, r in enumerate(runs)], log="full")]
+    runs = [load_run(duration=3.0), load_run(gait="ripple", architecture="circ-sense", seed=2, duration=3.0),
+            load_run(gait="ripple-short-retraction", robot="phantomx-coxa-stance", duration=3.0)]  # the stance reflex
+    assert all(PhaseController.from_run(r).compiled for r in runs)
+    def train_all(prefix):  # the two paper runs as one batch, the design (another robot) alone
+        return [r.path for group in (runs[:2], runs[2:])
+                for r in train_many([(r, tmp_path / f"{prefix}{runs.index(r)}") for r in group], log="full")]
+
+    kernel = train_all("k")
     monkeypatch.setenv("CPGCTL_KERNEL", "off")
     assert not PhaseController.from_run(runs[0]).compiled
-    numpy = [r.path for r in train_many([(r, tmp_path / f"n{i}") for i, r in enumerate(runs)], log="full")]
+    numpy = train_all("n")
     for a, b in zip(kernel, numpy):
         la, lb = log_bytes(a), log_bytes(b)
         assert la.keys() == lb.keys() and len(la) > 20
