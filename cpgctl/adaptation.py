@@ -149,7 +149,7 @@ class Adaptation:
         b = len(nets)
         self.z, self.z1, self.mean = np.zeros((b, 30), complex), np.zeros((b, 30), complex), np.zeros((b, 30))
         self.df = np.zeros(b)
-        self.cross, self.power = np.zeros(b), np.zeros(b)
+        self.cross, self.power, self.strength = np.zeros((b, 30)), np.zeros((b, 30)), np.zeros((b, 30))
         self.clipped = np.zeros(b, dtype=np.int64)
         self.history: list[np.ndarray] = []
 
@@ -173,12 +173,17 @@ class Adaptation:
             z1 += k * ((s - mean) * np.exp(-2j * np.pi * phi_s) - z1)  # (A3), one phasor per CPG, the drive's
             z_old = z.copy()                                           # mean removed, low-passed twice
             z += k * (z1 - z)
-            # the rate of arg z_j weighted by |z_j|^2, summed over the CPGs (a phasor too small to have a
-            # direction weighs little; per CPG, so that pulses of joints half a cycle apart do not cancel)
-            turn = np.sum(np.imag(np.conj(z_old) * z)) / (2 * np.pi * self.dt[b])
-            self.cross[b] += k * (turn - self.cross[b])
-            self.power[b] += k * (np.sum(np.abs(z) ** 2) - self.power[b])
-            self.df[b] = self.cross[b] / self.power[b] if self.power[b] > 0 else 0.0
+            # (A4) the rate of arg z_j per CPG (numerator and |z_j|^2 low-passed), weighted by the power of
+            # CPG j's drive: not by |z_j|^2, which the low-pass shrinks the faster z_j turns (by
+            # (1 + (2 pi Df tau_d)^2)^-2: 0.03 at 0.09 Hz, tau_d = 4 s), so that CPGs whose drive keeps their
+            # own rhythm (a still phasor, full power) outweighed those that carry the new one (issue 14)
+            cross, power, strength = self.cross[b, sl], self.power[b, sl], self.strength[b, sl]
+            cross += k * (np.imag(np.conj(z_old) * z) / (2 * np.pi * self.dt[b]) - cross)
+            power += k * (np.abs(z) ** 2 - power)
+            strength += k * ((s - mean) ** 2 - strength)
+            rate = np.divide(cross, power, out=np.zeros_like(cross), where=power > 0)
+            total = np.sum(strength)
+            self.df[b] = np.sum(strength * rate) / total if total > 0 else 0.0
             if len(self.history) <= self.warmup[b]:
                 continue
             learning = eta[b] > 0

@@ -388,14 +388,19 @@ class ScenarioConfig(_Model):
     period_factor: between(0.5, 2.0) = 1.0
     """period-change (beyond the paper): from t_shift the forced legs replay the reference time-scaled to
     this many gait periods a cycle (1.1: 10 % slower); the other kinds leave it at 1."""
+    omega: Literal["free", "frozen"] = "free"
+    """Frequency adaptation (beyond the paper) in this run, for a run trained with it: free, omega follows
+    (A3, A4); frozen, it keeps the trained value (the rhythm of a run without adaptation, from the same training)."""
 
     @model_serializer(mode="wrap")
     def _dump(self, handler):
-        """period_factor only where it is not 1, the robustness blocks only where given: the dumps (log
-        attributes, the sweep's reuse check) of the paper's kinds stay as they were."""
+        """period_factor only where it is not 1, omega only where frozen, the robustness blocks only where
+        given: the dumps (log attributes, the sweep's reuse check) of the paper's kinds stay as they were."""
         data = handler(self)
         if data.get("period_factor") == 1.0:
             del data["period_factor"]
+        if data.get("omega") == "free":
+            del data["omega"]
         for block in _BLOCKS.values():
             if data.get(block, 0) is None:
                 del data[block]

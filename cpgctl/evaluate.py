@@ -153,10 +153,16 @@ def start_state(trained: TrainedRun, modulation: Modulation) -> ControllerState:
     return state
 
 
-def make_controller(run: RunConfig, state: ControllerState, omega: float | None = None) -> PhaseController:
-    """``omega``: the trained frequency factor of a run with frequency adaptation (else None)."""
+def make_controller(run: RunConfig, state: ControllerState, omega: float | None = None,
+                    frozen: bool = False) -> PhaseController:
+    """``omega``: the trained frequency factor of a run with frequency adaptation (else None); ``frozen``:
+    it stays there (follow and Hebbian gains 0: omega + dt 0, exactly; scenario ``omega: frozen``)."""
     modulation = Modulation.from_robot(run.robot)
-    return PhaseController(run.network, routing_matrix(run.architecture), modulation, state.copy(),
+    net = run.network
+    if frozen and net.adaptation.enabled:
+        frozen_rule = net.adaptation.model_copy(update={"follow_gain": 0.0, "hebbian_gain": 0.0})
+        net = net.model_copy(update={"adaptation": frozen_rule})
+    return PhaseController(net, routing_matrix(run.architecture), modulation, state.copy(),
                            None if omega is None else np.array([omega]))
 
 
@@ -171,12 +177,13 @@ class _Logged:
 
     def __init__(self, trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                  disturbance: ScenarioDisturbance | None,
-                 finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full"):
+                 finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full",
+                 frozen: bool = False):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
         self.world = None  # a robustness scenario's changed world (cpgctl.world.World)
         controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)),
-                                     adaptation.trained_omega(trained.attrs))
+                                     adaptation.trained_omega(trained.attrs), frozen)
         self.net = run.network
         series = step_series(log, kind)
         self.writer = runfolder.new_log(trained.folder, name, kind,
@@ -231,11 +238,12 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
 def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
                 desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
-                log: str = "full") -> tuple[Path, str, int]:
+                log: str = "full", frozen: bool = False) -> tuple[Path, str, int]:
     """One frozen-weight run (a batch of one); returns (path, status, steps)."""
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     try:
-        (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log)], bar)
+        (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log,
+                                        frozen)], bar)
     finally:
         _close_progress(bar)
     return result
@@ -262,6 +270,7 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
         kept, status, steps = _run_logged(
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
             f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
+            frozen=True,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
         )
         if status != "complete":
             raise LogError(
@@ -461,7 +470,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         holder["summary"] = summary
         return {"summary": summary.to_json()}
 
-    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log)
+    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen")
     logged.world = setup.world if setup is not None else None
 
     def result() -> ScenarioResult:

@@ -71,6 +71,45 @@ def test_the_detector_locks_omega_to_the_target_pulses():
     assert np.ptp(tail) < 0.01  # and omega stays put
 
 
+def test_the_detector_reads_the_whole_error_beside_cpgs_that_keep_their_own_rhythm():
+    """(A4) at a 0.1 Hz error: 6 sensory CPGs driven at 1/T0 + 0.1 Hz, 12 by pulses at their own phase (the
+    legs that follow the CPGs). Df is the drive-weighted mean rate, 0.1 x 6 / 18; weighting by |z_j|^2, which
+    the low-pass shrinks the faster z_j turns, read 0.001 (omega reached 1.10 of 1.25 at -20 %, issue 14)."""
+    net = NetworkConfig(adaptation=AdaptationConfig(enabled=True, follow_gain=0.0, warmup=0.0))
+    ad, dt = Adaptation([net]), net.dt
+    t0, n = ad.t0[0], int(80 / dt)
+    free = simulate(np.array([0.1, 0.0, 0.0, 0.0]), np.zeros(n + 4000), net.matsuoka, dt)[4000:]
+    own = ad.cycles[0].phase_of(free) < 0.25
+    for step in range(n):
+        inputs = np.full((1, 30), 0.5)
+        inputs[0, :6] += (((1 / t0 + 0.1) * step * dt) % 1.0 < 0.25)
+        inputs[0, 6:18] += own[step]
+        ad.update(np.broadcast_to(free[step], (1, 30, 4)).copy(), inputs, np.zeros((1, 24)), np.zeros(1))
+    assert ad.df[0] == pytest.approx(0.1 * 6 / 18, rel=0.05)
+    assert ad.omega[0] == 1.0 and len(ad.history) == n  # follow_gain 0: omega frozen, exactly
+
+
+def test_a_frozen_scenario_keeps_omega_and_the_default_dump(tmp_path):
+    """Scenario ``omega: frozen``: the evaluation's controller has no follow or Hebbian gain (omega + dt 0,
+    exactly: the run without adaptation, from the same training); ``free`` is left out of the dump."""
+    from cpgctl.controller import initial_state
+    from cpgctl.evaluate import make_controller
+    from cpgctl.modulation import Modulation
+
+    sc = load("scenario", "period-change")
+    assert "omega" not in sc.model_dump() and sc.omega == "free"
+    frozen = sc.model_copy(update={"omega": "frozen"})
+    assert frozen.model_dump()["omega"] == "frozen"
+    with pytest.raises(ConfigError, match=r"omega.*'free' or 'frozen'"):
+        validate("scenario", {**sc.model_dump(), "omega": "fixed"}, "sc.yaml")
+    run = adaptive(load_run(), follow_gain=0.3, hebbian_gain=0.5)
+    state = initial_state(run.network, Modulation.from_robot(run.robot), np.random.default_rng(0))
+    for flag, k_f, eps in ((True, 0.0, 0.0), (False, 0.3, 0.5)):
+        ad = make_controller(run, state, 1.05, frozen=flag).adaptation
+        assert (ad.k_f[0], ad.eps_h[0], ad.omega[0]) == (k_f, eps, 1.05)
+    assert make_controller(load_run(), state, None, frozen=True).adaptation is None  # no adaptation: the paper's
+
+
 def test_omega_is_clipped_and_the_log_says_so(tmp_path):
     cfg = AdaptationConfig(enabled=True, detector_gain=10.0, omega_max=1.05, warmup=0.0)
     ad = run_single(1.6, 20.0, cfg)
@@ -156,7 +195,7 @@ def test_cli_impossible_gain_exits_2_with_one_line(tmp_path):
 def test_fig12_follow_ratio_and_stats(tmp_path):
     from cpgctl.figures.fig12_frequency_adaptation import ENABLED, add_follow, error_stats
 
-    t = np.arange(6000) * 0.01
+    t = np.arange(16000) * 0.01
     rows = []
     for k, (factor, on) in enumerate([(1.0, True), (1.1, False)]):  # the controlled joint at the forced period, or not
         p = np.zeros((len(t), 12))
@@ -165,6 +204,7 @@ def test_fig12_follow_ratio_and_stats(tmp_path):
         (tmp_path / f"runs/r{k}").mkdir(parents=True)
         with h5py.File(tmp_path / f"runs/r{k}/period-change.h5", "w") as f:
             f["control/p"] = p
+            f["evaluation/error"] = np.where(t < 150, 8.0, 4.0) + (not on)  # the error over 130-150 s: 8 (9 off)
             f.attrs["dt"] = 0.01
         for seed, err in enumerate((10.0, 12.0, 14.0)):
             rows.append({"scenario": "period-change", "architecture": "proposed", ENABLED: on, "seed": seed,
@@ -172,6 +212,8 @@ def test_fig12_follow_ratio_and_stats(tmp_path):
                          "run": f"runs/r{k}", "scenario_log": "period-change"})
     import pandas as pd
     stats = error_stats(add_follow(pd.DataFrame(rows), tmp_path)).set_index("adaptation")
+    assert stats.loc[True, "error_150"] == 8.0 and stats.loc[False, "error_150"] == 9.0
+    assert stats.loc[True, "omega_final"] == 1.0  # the logs hold no adaptation attribute
     assert stats.loc[True, "follow_ratio"] == pytest.approx(1.0, abs=2e-3)
     assert stats.loc[False, "follow_ratio"] == pytest.approx(1 / 1.1, abs=2e-3)
     assert stats.loc[True, "final_error"] == pytest.approx(12.0) and stats.loc[False, "final_error"] == pytest.approx(17.0)

@@ -2,7 +2,7 @@
 # reference time-scaled to a period 0.8 x T (20 % faster); pose error of the other legs against that scaled reference.
 name: period-change-faster20
 kind: period-change
-duration: 150.0          # seconds
+duration: 300.0          # seconds (the phase needs long to settle: README "Frequency adaptation")
 t_shift: 44.6            # seconds
 delta: 0.0               # no phase shift (the phase drifts with the period)
 period_factor: 0.8

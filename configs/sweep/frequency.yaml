@@ -1,15 +1,18 @@
 # Frequency adaptation (issue 14, beyond the paper; README "Frequency adaptation (beyond the paper)"):
-# do the other legs follow front legs whose rhythm changes, with and without adaptation? The 2.23 s tripod,
-# the three architectures, adaptation off / on, seeds 0-2: 18 trainings of 400 s, each evaluated in the
-# 10 % slower and 10 % faster period-change scenarios (36 rows). Made with
-#   cpgctl sweep run frequency --out results/sweep/frequency
+# do the other legs follow front legs whose rhythm changes, with and without adaptation? The 2.23 s tripod
+# trained with `network: adaptive` (at 2.23 s omega stays 1: the training is the paper's, float for float),
+# the three architectures, seeds 0-4: 15 trainings of 400 s, each evaluated in the four period-change
+# scenarios (10 % and 20 % slower and faster, 300 s) with omega frozen at its trained value (= adaptation
+# off, bit for bit) and free (= on): 120 rows. Made with
+#   cpgctl sweep run frequency --out SWEEP
+#   cpgctl plot SWEEP --out results/figures      # Fig. 12, and its table with --table
 # and the table committed as results/frequency-adaptation.csv (the columns of the figure; results/README.md).
 name: frequency
 gait: tripod
-network: paper
+network: adaptive
 training: paper
-scenarios: [period-change, period-change-faster10]
+scenarios: [period-change, period-change-faster10, period-change-slower20, period-change-faster20]
 axes:
-  network.adaptation.enabled: [false, true]
   architecture: [self-sense, circ-sense, proposed]
-seeds: 3
+  scenario.omega: [frozen, free]
+seeds: 5
