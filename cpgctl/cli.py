@@ -245,41 +245,55 @@ def compare(
 @user_errors
 def plot(
     dirs: list[Path] = typer.Argument(..., help="Run folder(s); figures comparing runs take several. Or a sweep "
-                                                "folder / its results table (.parquet, .csv): Fig. 10 or 11."),
+                                                "folder / its results table (.parquet, .csv): Fig. 10, 11 or 12."),
     figure: list[str] = typer.Option([], "--figure", help="Figure(s) to draw: 1 to 9 from run folders (default all), "
-                                                          "10 (synchronisation) or 11 (robustness) from a sweep folder or table."),
+                                                          "10 (synchronisation), 11 (robustness) or 12 (frequency "
+                                                          "adaptation) from a sweep folder or table."),
     fmt: str = typer.Option("png", "--format", help="png, pdf or svg."),
     video: bool = typer.Option(False, "--video", help="Also write an MP4 of the walk."),
+    train: list[Path] = typer.Option([], "--train", help="Fig. 12: a training (run folder or train.h5) for omega "
+                                                         "over a training (repeat; default: found in the sweep)."),
+    scenario_log: Optional[Path] = typer.Option(None, "--scenario-log", help="Fig. 12: a period-change log for "
+                                                "omega over a scenario (default: found in the sweep)."),
 ) -> None:
     """Draw the paper's figures from the logs in DIR (never simulates) into DIR/figures/; from a sweep
-    folder or table, Fig. 10 (a synchronisation study) or Fig. 11 (a robustness study) into figures/
-    beside the table."""
+    folder or table, Fig. 10 (a synchronisation study), 11 (a robustness study) or 12 (a frequency study)
+    into figures/ beside the table."""
     from cpgctl.figures import draw
     from cpgctl.figures.fig10_synchronisation_study import draw_table, table_path
 
     if fmt not in ("png", "pdf", "svg"):
         fail(f"--format: must be png, pdf or svg, got '{fmt}'")
-    from cpgctl.figures import fig11_robustness
+    from cpgctl.figures import fig11_robustness, fig12_frequency_adaptation as fig12
 
     tables = [d for d in dirs if table_path(d) is not None]
     number = lambda f: str(f).strip().lower().removeprefix("fig").removeprefix("ure").strip()  # noqa: E731
-    wants_table = [f for f in figure if number(f) in ("10", "11")]
+    wants_table = [f for f in figure if number(f) in ("10", "11", "12")]
+    for given in [*train, *([scenario_log] if scenario_log else [])]:
+        if not given.exists():
+            fail(f"{given}: no such file or folder (--train / --scenario-log: a log of frequency adaptation)")
     if tables or wants_table:
         if len(tables) != len(dirs):
             where = next(d for d in dirs if table_path(d) is None)
-            fail(f"{where}: figure 10 or 11 is drawn from a sweep folder (with results.parquet) or its .csv / "
+            fail(f"{where}: figures 10 to 12 are drawn from a sweep folder (with results.parquet) or its .csv / "
                  f".parquet table; give only those (figures 1 to 9: run folders)")
         if len(wants_table) != len(figure) or video:
-            fail("--figure: a sweep folder or table draws figure 10 (a synchronisation study) or 11 (a robustness "
-                 "study) only" + (" (no --video)" if video else ""))
+            fail("--figure: a sweep folder or table draws figure 10 (a synchronisation study), 11 (a robustness "
+                 "study) or 12 (a frequency study) only" + (" (no --video)" if video else ""))
         for d in tables:
-            robust = fig11_robustness.is_robustness_table(table_path(d))
-            if figure and {number(f) for f in figure} != {"11" if robust else "10"}:
-                fail(f"--figure: {d} is a {'robustness' if robust else 'synchronisation'} study table: it draws "
-                     f"figure {'11' if robust else '10'}")
-            drawn = fig11_robustness.draw_table(table_path(d), fmt) if robust else draw_table(d, fmt)
+            kind = (("12", "frequency") if fig12.is_frequency_table(table_path(d)) else ("11", "robustness")
+                    if fig11_robustness.is_robustness_table(table_path(d)) else ("10", "synchronisation"))
+            if figure and {number(f) for f in figure} != {kind[0]}:
+                fail(f"--figure: {d} is a {kind[1]} study table: it draws figure {kind[0]}")
+            if (train or scenario_log) and kind[0] != "12":
+                fail(f"--train, --scenario-log: only for figure 12; {d} is a {kind[1]} study table")
+            drawn = {"12": lambda: fig12.draw_table(d, fmt, train, scenario_log),
+                     "11": lambda: fig11_robustness.draw_table(table_path(d), fmt),
+                     "10": lambda: draw_table(d, fmt)}[kind[0]]()
             typer.echo(f"wrote {drawn}")
         return
+    if train or scenario_log:
+        fail("--train, --scenario-log: only for figure 12, drawn from a frequency sweep folder or table")
     for path in draw(dirs, figures=figure or None, fmt=fmt, video=video):
         typer.echo(f"wrote {path}")
 

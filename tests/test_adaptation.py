@@ -213,8 +213,42 @@ def test_fig12_follow_ratio_and_stats(tmp_path):
     import pandas as pd
     stats = error_stats(add_follow(pd.DataFrame(rows), tmp_path)).set_index("adaptation")
     assert stats.loc[True, "error_150"] == 8.0 and stats.loc[False, "error_150"] == 9.0
+    assert stats.loc[True, "error_after_150"] == 4.0  # from 150 s to the end of these 160 s logs
     assert stats.loc[True, "omega_final"] == 1.0  # the logs hold no adaptation attribute
     assert stats.loc[True, "follow_ratio"] == pytest.approx(1.0, abs=2e-3)
     assert stats.loc[False, "follow_ratio"] == pytest.approx(1 / 1.1, abs=2e-3)
     assert stats.loc[True, "final_error"] == pytest.approx(12.0) and stats.loc[False, "final_error"] == pytest.approx(17.0)
     assert stats.loc[True, "ci_lo"] < 12.0 < stats.loc[True, "ci_hi"] and stats.loc[True, "recovered"] == 0.0
+
+
+def test_plot_draws_fig12_from_the_committed_table(tmp_path):
+    """The committed frequency study (results/frequency-adaptation.csv, configs/sweep/frequency.yaml): what the
+    README says of it holds, and `cpgctl plot TABLE` tells it from Fig. 10 / 11 tables and draws Fig. 12 beside it."""
+    import shutil
+
+    import pandas as pd
+    from typer.testing import CliRunner
+
+    from cpgctl.cli import app
+
+    src = ROOT / "results" / "frequency-adaptation.csv"
+    t = pd.read_csv(src)
+    factor = t["scenario"].map({"period-change": 1.1, "period-change-faster10": 0.9, "period-change-slower20": 1.2,
+                                "period-change-faster20": 0.8})
+    assert len(t) == 120 and factor.notna().all() and (t["status"] == "complete").all()
+    assert t.groupby(["scenario", "architecture", "adaptation"]).size().eq(5).all()  # seeds 0-4 each
+    off, on = t[~t["adaptation"]], t[t["adaptation"]]
+    assert (off["pre_shift_error"] == 0).all() and (off["omega_final"] == 1).all()  # frozen: the run without adaptation
+    assert np.allclose(off["follow_ratio"], 1 / factor[off.index], rtol=0.01)  # the other legs keep their period
+    assert np.allclose(on["follow_ratio"], 1.0, atol=0.02)  # with omega free they walk at the forced legs' period
+    assert np.allclose(on["omega_final"], 1 / factor[on.index], rtol=0.02)
+    shutil.copy(src, tmp_path / "frequency.csv")
+    runner = CliRunner()
+    result = runner.invoke(app, ["plot", str(tmp_path / "frequency.csv")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "figures" / "fig12.png").stat().st_size > 10_000
+    assert "follow ratio" in (tmp_path / "figures" / "fig12.txt").read_text()
+    result = runner.invoke(app, ["plot", str(tmp_path / "frequency.csv"), "--figure", "11"])
+    assert result.exit_code == 2 and "frequency study table" in result.output and "Traceback" not in result.output
+    result = runner.invoke(app, ["plot", str(ROOT / "results" / "robustness-study.csv"), "--train", str(tmp_path)])
+    assert result.exit_code == 2 and "only for figure 12" in result.output
