@@ -140,6 +140,7 @@ class Adaptation:
         self.k_f = np.array([c.follow_gain for c in cfgs])
         self.dead_f = np.array([c.follow_dead_band for c in cfgs])
         self.tau_d = np.array([c.detector_tau for c in cfgs])
+        self.by_drive = np.array([c.detector_weights == "drive" for c in cfgs])
         self.dead = np.array([c.dead_band for c in cfgs])
         self.warmup = np.array([int(round(c.warmup / n.dt)) for c, n in zip(cfgs, nets)])
         self.layers = [_LAYERS[c.layers] for c in cfgs]
@@ -182,8 +183,9 @@ class Adaptation:
             power += k * (np.abs(z) ** 2 - power)
             strength += k * ((s - mean) ** 2 - strength)
             rate = np.divide(cross, power, out=np.zeros_like(cross), where=power > 0)
-            total = np.sum(strength)
-            self.df[b] = np.sum(strength * rate) / total if total > 0 else 0.0
+            weight = strength if self.by_drive[b] else power  # detector_weights: drive | phasor (the first rule)
+            total = np.sum(weight)
+            self.df[b] = np.sum(weight * rate) / total if total > 0 else 0.0
             if len(self.history) <= self.warmup[b]:
                 continue
             learning = eta[b] > 0

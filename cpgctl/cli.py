@@ -275,7 +275,7 @@ def plot(
     if tables or wants_table:
         if len(tables) != len(dirs):
             where = next(d for d in dirs if table_path(d) is None)
-            fail(f"{where}: figures 10 to 12 are drawn from a sweep folder (with results.parquet) or its .csv / "
+            fail(f"{where}: figure 10, 11 or 12 is drawn from a sweep folder (with results.parquet) or its .csv / "
                  f".parquet table; give only those (figures 1 to 9: run folders)")
         if len(wants_table) != len(figure) or video:
             fail("--figure: a sweep folder or table draws figure 10 (a synchronisation study), 11 (a robustness "

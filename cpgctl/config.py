@@ -163,6 +163,9 @@ class AdaptationConfig(_Model):
     """K_d when the weights are frozen (evaluation; drive: the inputs of ``layers``), 1/s; 0 freezes omega."""
     detector_tau: between(0.05, 1000) = 4.0
     """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
+    detector_weights: Literal["drive", "phasor"] = "drive"
+    """(A4) weights each CPG's rate by its drive's power (drive), or by |z_j|^2 (phasor: the first rule,
+    which the low-pass makes blind to large errors: at -20 % omega crept to 1.10 of 1.25; README)."""
     dead_band: between(0, 1) = 0.004
     """Hz: a detected frequency error below this moves omega by nothing while the weights learn (CPGs
     entrained to the targets show none: omega stays at its start, tuned_period / T)."""
@@ -172,6 +175,14 @@ class AdaptationConfig(_Model):
     """Seconds after a start (training or evaluation) in which the detector's filters settle and omega stays."""
     layers: Literal["motor", "sensory", "all"] = "sensory"
     """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        """detector_weights only where it is not the default: the dumps (logs, sweep hashes) as before it."""
+        data = handler(self)
+        if data.get("detector_weights") == "drive":
+            del data["detector_weights"]
+        return data
 
     @model_validator(mode="after")
     def _bounds(self):

@@ -73,20 +73,25 @@ def test_the_detector_locks_omega_to_the_target_pulses():
 
 def test_the_detector_reads_the_whole_error_beside_cpgs_that_keep_their_own_rhythm():
     """(A4) at a 0.1 Hz error: 6 sensory CPGs driven at 1/T0 + 0.1 Hz, 12 by pulses at their own phase (the
-    legs that follow the CPGs). Df is the drive-weighted mean rate, 0.1 x 6 / 18; weighting by |z_j|^2, which
-    the low-pass shrinks the faster z_j turns, read 0.001 (omega reached 1.10 of 1.25 at -20 %, issue 14)."""
-    net = NetworkConfig(adaptation=AdaptationConfig(enabled=True, follow_gain=0.0, warmup=0.0))
-    ad, dt = Adaptation([net]), net.dt
+    legs that follow the CPGs). Df is the drive-weighted mean rate, 0.1 x 6 / 18; weighting by |z_j|^2
+    (detector_weights: phasor), which the low-pass shrinks the faster z_j turns, reads 0.001 (omega reached
+    1.10 of 1.25 at -20 %, issue 14)."""
+    nets = [NetworkConfig(adaptation=AdaptationConfig(enabled=True, follow_gain=0.0, warmup=0.0, detector_weights=w))
+            for w in ("drive", "phasor")]
+    ad, net = Adaptation(nets), nets[0]
+    dt = net.dt
     t0, n = ad.t0[0], int(80 / dt)
     free = simulate(np.array([0.1, 0.0, 0.0, 0.0]), np.zeros(n + 4000), net.matsuoka, dt)[4000:]
     own = ad.cycles[0].phase_of(free) < 0.25
     for step in range(n):
-        inputs = np.full((1, 30), 0.5)
-        inputs[0, :6] += (((1 / t0 + 0.1) * step * dt) % 1.0 < 0.25)
-        inputs[0, 6:18] += own[step]
-        ad.update(np.broadcast_to(free[step], (1, 30, 4)).copy(), inputs, np.zeros((1, 24)), np.zeros(1))
+        inputs = np.full((2, 30), 0.5)
+        inputs[:, :6] += (((1 / t0 + 0.1) * step * dt) % 1.0 < 0.25)
+        inputs[:, 6:18] += own[step]
+        ad.update(np.broadcast_to(free[step], (2, 30, 4)).copy(), inputs, np.zeros((2, 24)), np.zeros(2))
     assert ad.df[0] == pytest.approx(0.1 * 6 / 18, rel=0.05)
-    assert ad.omega[0] == 1.0 and len(ad.history) == n  # follow_gain 0: omega frozen, exactly
+    assert 0 < ad.df[1] < 0.1 * 0.05  # detector_weights: phasor, the first rule
+    assert (ad.omega == 1.0).all() and len(ad.history) == n  # follow_gain 0: omega frozen, exactly
+    assert "detector_weights" not in json.dumps(nets[0].model_dump()) and "phasor" in json.dumps(nets[1].model_dump())
 
 
 def test_a_frozen_scenario_keeps_omega_and_the_default_dump(tmp_path):

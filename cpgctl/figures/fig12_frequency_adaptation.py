@@ -19,7 +19,6 @@ and its free period-change-faster20 log there.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
