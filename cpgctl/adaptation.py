@@ -174,16 +174,17 @@ class Adaptation:
             z1 += k * ((s - mean) * np.exp(-2j * np.pi * phi_s) - z1)  # (A3), one phasor per CPG, the drive's
             z_old = z.copy()                                           # mean removed, low-passed twice
             z += k * (z1 - z)
-            # (A4) the rate of arg z_j per CPG (numerator and |z_j|^2 low-passed), weighted by the power of
-            # CPG j's drive: not by |z_j|^2, which the low-pass shrinks the faster z_j turns (by
-            # (1 + (2 pi Df tau_d)^2)^-2: 0.03 at 0.09 Hz, tau_d = 4 s), so that CPGs whose drive keeps their
-            # own rhythm (a still phasor, full power) outweighed those that carry the new one (issue 14)
+            # (A4) the rate of arg z_j per CPG (numerator and |z_j|^2 low-passed), weighted by |z_j|^2 (a phasor
+            # too small to have a direction weighs little; per CPG, so that pulses of joints half a cycle apart
+            # do not cancel), or by the power of CPG j's drive (detector_weights: drive): |z_j|^2 is shrunk by
+            # the low-pass the faster z_j turns ((1 + (2 pi Df tau_d)^2)^-2: 0.03 at 0.09 Hz, tau_d = 4 s), so
+            # CPGs whose drive keeps their own rhythm (a still phasor) outweigh those that carry a large error
             cross, power, strength = self.cross[b, sl], self.power[b, sl], self.strength[b, sl]
             cross += k * (np.imag(np.conj(z_old) * z) / (2 * np.pi * self.dt[b]) - cross)
             power += k * (np.abs(z) ** 2 - power)
             strength += k * ((s - mean) ** 2 - strength)
             rate = np.divide(cross, power, out=np.zeros_like(cross), where=power > 0)
-            weight = strength if self.by_drive[b] else power  # detector_weights: drive | phasor (the first rule)
+            weight = strength if self.by_drive[b] else power
             total = np.sum(weight)
             self.df[b] = np.sum(weight * rate) / total if total > 0 else 0.0
             if len(self.history) <= self.warmup[b]:

@@ -163,9 +163,9 @@ class AdaptationConfig(_Model):
     """K_d when the weights are frozen (evaluation; drive: the inputs of ``layers``), 1/s; 0 freezes omega."""
     detector_tau: between(0.05, 1000) = 4.0
     """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
-    detector_weights: Literal["drive", "phasor"] = "drive"
-    """(A4) weights each CPG's rate by its drive's power (drive), or by |z_j|^2 (phasor: the first rule,
-    which the low-pass makes blind to large errors: at -20 % omega crept to 1.10 of 1.25; README)."""
+    detector_weights: Literal["phasor", "drive"] = "phasor"
+    """(A4) weights each CPG's rate by |z_j|^2 (phasor), or by its drive's power (drive: the low-pass then
+    does not hide a large error, -20 % is reached in 40 s, but the phase is no longer held at -10 %; README)."""
     dead_band: between(0, 1) = 0.004
     """Hz: a detected frequency error below this moves omega by nothing while the weights learn (CPGs
     entrained to the targets show none: omega stays at its start, tuned_period / T)."""
@@ -180,7 +180,7 @@ class AdaptationConfig(_Model):
     def _dump(self, handler):
         """detector_weights only where it is not the default: the dumps (logs, sweep hashes) as before it."""
         data = handler(self)
-        if data.get("detector_weights") == "drive":
+        if data.get("detector_weights") == "phasor":
             del data["detector_weights"]
         return data
 

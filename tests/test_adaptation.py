@@ -91,7 +91,7 @@ def test_the_detector_reads_the_whole_error_beside_cpgs_that_keep_their_own_rhyt
     assert ad.df[0] == pytest.approx(0.1 * 6 / 18, rel=0.05)
     assert 0 < ad.df[1] < 0.1 * 0.05  # detector_weights: phasor, the first rule
     assert (ad.omega == 1.0).all() and len(ad.history) == n  # follow_gain 0: omega frozen, exactly
-    assert "detector_weights" not in json.dumps(nets[0].model_dump()) and "phasor" in json.dumps(nets[1].model_dump())
+    assert "detector_weights" not in json.dumps(nets[1].model_dump()) and "drive" in json.dumps(nets[0].model_dump())
 
 
 def test_a_frozen_scenario_keeps_omega_and_the_default_dump(tmp_path):
@@ -245,8 +245,14 @@ def test_plot_draws_fig12_from_the_committed_table(tmp_path):
     off, on = t[~t["adaptation"]], t[t["adaptation"]]
     assert (off["pre_shift_error"] == 0).all() and (off["omega_final"] == 1).all()  # frozen: the run without adaptation
     assert np.allclose(off["follow_ratio"], 1 / factor[off.index], rtol=0.01)  # the other legs keep their period
-    assert np.allclose(on["follow_ratio"], 1.0, atol=0.02)  # with omega free they walk at the forced legs' period
-    assert np.allclose(on["omega_final"], 1 / factor[on.index], rtol=0.02)
+    assert np.allclose(on["follow_ratio"], 1.0, atol=0.04)  # with omega free they walk at the forced legs' period
+    assert np.allclose(on["omega_final"], 1 / factor[on.index], rtol=0.025)
+    held = on[(on["architecture"] == "proposed") & (on["scenario"] == "period-change-faster10")]
+    assert len(held) == 5 and (held["final_error"] < 5).all() and held["recovery_time"].notna().all()  # the phase too
+    drive = pd.read_csv(ROOT / "results" / "frequency-adaptation-drive.csv")  # detector_weights: drive
+    fast = drive[drive["adaptation"] & (drive["scenario"] == "period-change-faster20")]
+    assert len(fast) == 15 and np.allclose(fast["omega_final"], 1.25, rtol=0.013)
+    assert not (on["omega_final"][factor[on.index] == 0.8] > 1.25 * 0.987).all()  # the default falls short there
     shutil.copy(src, tmp_path / "frequency.csv")
     runner = CliRunner()
     result = runner.invoke(app, ["plot", str(tmp_path / "frequency.csv")])
