@@ -206,7 +206,9 @@ def plot_errors(ax, stats: pd.DataFrame, scenario: str) -> None:
                 ax.plot([x - 0.15, x + 0.15], [r.error_150] * 2, color="k", lw=1.2, ls=":")
             if np.isfinite(r.error_after_150):
                 ax.plot(x, r.error_after_150, marker="D", ms=3, color="k", ls="none")
-            ax.text(x, 0.6, f"{r.follow_ratio:.3f}", ha="center", va="bottom", fontsize=6, rotation=90)
+            low = r.final_error < 6  # a short bar: the ratio above its whisker
+            y = (r.ci_hi if np.isfinite(r.ci_hi) else r.final_error) + 0.5 if low else 0.6
+            ax.text(x, y, f"{r.follow_ratio:.3f}", ha="center", va="bottom", fontsize=6, rotation=90)
     ax.set_xticks(range(len(archs)), archs, fontsize=7)
     ax.set_ylabel("final pose error (deg)")
     ax.set_title(f"{scenario}: off (pale) / on", fontsize=8)
