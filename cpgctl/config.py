@@ -163,6 +163,9 @@ class AdaptationConfig(_Model):
     """K_d when the weights are frozen (evaluation; drive: the inputs of ``layers``), 1/s; 0 freezes omega."""
     detector_tau: between(0.05, 1000) = 4.0
     """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
+    detector_weights: Literal["phasor", "drive"] = "phasor"
+    """(A4) weights each CPG's rate by |z_j|^2 (phasor), or by its drive's power (drive: the low-pass then
+    does not hide a large error, -20 % is reached in 40 s, but the phase is no longer held at -10 %; README)."""
     dead_band: between(0, 1) = 0.004
     """Hz: a detected frequency error below this moves omega by nothing while the weights learn (CPGs
     entrained to the targets show none: omega stays at its start, tuned_period / T)."""
@@ -172,6 +175,14 @@ class AdaptationConfig(_Model):
     """Seconds after a start (training or evaluation) in which the detector's filters settle and omega stays."""
     layers: Literal["motor", "sensory", "all"] = "sensory"
     """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler):
+        """detector_weights only where it is not the default: the dumps (logs, sweep hashes) as before it."""
+        data = handler(self)
+        if data.get("detector_weights") == "phasor":
+            del data["detector_weights"]
+        return data
 
     @model_validator(mode="after")
     def _bounds(self):
@@ -393,14 +404,19 @@ class ScenarioConfig(_Model):
     period_factor: between(0.5, 2.0) = 1.0
     """period-change (beyond the paper): from t_shift the forced legs replay the reference time-scaled to
     this many gait periods a cycle (1.1: 10 % slower); the other kinds leave it at 1."""
+    omega: Literal["free", "frozen"] = "free"
+    """Frequency adaptation (beyond the paper) in this run, for a run trained with it: free, omega follows
+    (A3, A4); frozen, it keeps the trained value (the rhythm of a run without adaptation, from the same training)."""
 
     @model_serializer(mode="wrap")
     def _dump(self, handler):
-        """period_factor only where it is not 1, the robustness blocks only where given: the dumps (log
-        attributes, the sweep's reuse check) of the paper's kinds stay as they were."""
+        """period_factor only where it is not 1, omega only where frozen, the robustness blocks only where
+        given: the dumps (log attributes, the sweep's reuse check) of the paper's kinds stay as they were."""
         data = handler(self)
         if data.get("period_factor") == 1.0:
             del data["period_factor"]
+        if data.get("omega") == "free":
+            del data["omega"]
         for block in _BLOCKS.values():
             if data.get(block, 0) is None:
                 del data[block]

@@ -71,6 +71,50 @@ def test_the_detector_locks_omega_to_the_target_pulses():
     assert np.ptp(tail) < 0.01  # and omega stays put
 
 
+def test_the_detector_reads_the_whole_error_beside_cpgs_that_keep_their_own_rhythm():
+    """(A4) at a 0.1 Hz error: 6 sensory CPGs driven at 1/T0 + 0.1 Hz, 12 by pulses at their own phase (the
+    legs that follow the CPGs). Df is the drive-weighted mean rate, 0.1 x 6 / 18; weighting by |z_j|^2
+    (detector_weights: phasor), which the low-pass shrinks the faster z_j turns, reads 0.001 (omega reached
+    1.10 of 1.25 at -20 %, issue 14)."""
+    nets = [NetworkConfig(adaptation=AdaptationConfig(enabled=True, follow_gain=0.0, warmup=0.0, detector_weights=w))
+            for w in ("drive", "phasor")]
+    ad, net = Adaptation(nets), nets[0]
+    dt = net.dt
+    t0, n = ad.t0[0], int(80 / dt)
+    free = simulate(np.array([0.1, 0.0, 0.0, 0.0]), np.zeros(n + 4000), net.matsuoka, dt)[4000:]
+    own = ad.cycles[0].phase_of(free) < 0.25
+    for step in range(n):
+        inputs = np.full((2, 30), 0.5)
+        inputs[:, :6] += (((1 / t0 + 0.1) * step * dt) % 1.0 < 0.25)
+        inputs[:, 6:18] += own[step]
+        ad.update(np.broadcast_to(free[step], (2, 30, 4)).copy(), inputs, np.zeros((2, 24)), np.zeros(2))
+    assert ad.df[0] == pytest.approx(0.1 * 6 / 18, rel=0.05)
+    assert 0 < ad.df[1] < 0.1 * 0.05  # detector_weights: phasor, the first rule
+    assert (ad.omega == 1.0).all() and len(ad.history) == n  # follow_gain 0: omega frozen, exactly
+    assert "detector_weights" not in json.dumps(nets[1].model_dump()) and "drive" in json.dumps(nets[0].model_dump())
+
+
+def test_a_frozen_scenario_keeps_omega_and_the_default_dump(tmp_path):
+    """Scenario ``omega: frozen``: the evaluation's controller has no follow or Hebbian gain (omega + dt 0,
+    exactly: the run without adaptation, from the same training); ``free`` is left out of the dump."""
+    from cpgctl.controller import initial_state
+    from cpgctl.evaluate import make_controller
+    from cpgctl.modulation import Modulation
+
+    sc = load("scenario", "period-change")
+    assert "omega" not in sc.model_dump() and sc.omega == "free"
+    frozen = sc.model_copy(update={"omega": "frozen"})
+    assert frozen.model_dump()["omega"] == "frozen"
+    with pytest.raises(ConfigError, match=r"omega.*'free' or 'frozen'"):
+        validate("scenario", {**sc.model_dump(), "omega": "fixed"}, "sc.yaml")
+    run = adaptive(load_run(), follow_gain=0.3, hebbian_gain=0.5)
+    state = initial_state(run.network, Modulation.from_robot(run.robot), np.random.default_rng(0))
+    for flag, k_f, eps in ((True, 0.0, 0.0), (False, 0.3, 0.5)):
+        ad = make_controller(run, state, 1.05, frozen=flag).adaptation
+        assert (ad.k_f[0], ad.eps_h[0], ad.omega[0]) == (k_f, eps, 1.05)
+    assert make_controller(load_run(), state, None, frozen=True).adaptation is None  # no adaptation: the paper's
+
+
 def test_omega_is_clipped_and_the_log_says_so(tmp_path):
     cfg = AdaptationConfig(enabled=True, detector_gain=10.0, omega_max=1.05, warmup=0.0)
     ad = run_single(1.6, 20.0, cfg)
@@ -156,7 +200,7 @@ def test_cli_impossible_gain_exits_2_with_one_line(tmp_path):
 def test_fig12_follow_ratio_and_stats(tmp_path):
     from cpgctl.figures.fig12_frequency_adaptation import ENABLED, add_follow, error_stats
 
-    t = np.arange(6000) * 0.01
+    t = np.arange(16000) * 0.01
     rows = []
     for k, (factor, on) in enumerate([(1.0, True), (1.1, False)]):  # the controlled joint at the forced period, or not
         p = np.zeros((len(t), 12))
@@ -165,6 +209,7 @@ def test_fig12_follow_ratio_and_stats(tmp_path):
         (tmp_path / f"runs/r{k}").mkdir(parents=True)
         with h5py.File(tmp_path / f"runs/r{k}/period-change.h5", "w") as f:
             f["control/p"] = p
+            f["evaluation/error"] = np.where(t < 150, 8.0, 4.0) + (not on)  # the error over 130-150 s: 8 (9 off)
             f.attrs["dt"] = 0.01
         for seed, err in enumerate((10.0, 12.0, 14.0)):
             rows.append({"scenario": "period-change", "architecture": "proposed", ENABLED: on, "seed": seed,
@@ -172,7 +217,49 @@ def test_fig12_follow_ratio_and_stats(tmp_path):
                          "run": f"runs/r{k}", "scenario_log": "period-change"})
     import pandas as pd
     stats = error_stats(add_follow(pd.DataFrame(rows), tmp_path)).set_index("adaptation")
+    assert stats.loc[True, "error_150"] == 8.0 and stats.loc[False, "error_150"] == 9.0
+    assert stats.loc[True, "error_after_150"] == 4.0  # from 150 s to the end of these 160 s logs
+    assert stats.loc[True, "omega_final"] == 1.0  # the logs hold no adaptation attribute
     assert stats.loc[True, "follow_ratio"] == pytest.approx(1.0, abs=2e-3)
     assert stats.loc[False, "follow_ratio"] == pytest.approx(1 / 1.1, abs=2e-3)
     assert stats.loc[True, "final_error"] == pytest.approx(12.0) and stats.loc[False, "final_error"] == pytest.approx(17.0)
     assert stats.loc[True, "ci_lo"] < 12.0 < stats.loc[True, "ci_hi"] and stats.loc[True, "recovered"] == 0.0
+
+
+def test_plot_draws_fig12_from_the_committed_table(tmp_path):
+    """The committed frequency study (results/frequency-adaptation.csv, configs/sweep/frequency.yaml): what the
+    README says of it holds, and `cpgctl plot TABLE` tells it from Fig. 10 / 11 tables and draws Fig. 12 beside it."""
+    import shutil
+
+    import pandas as pd
+    from typer.testing import CliRunner
+
+    from cpgctl.cli import app
+
+    src = ROOT / "results" / "frequency-adaptation.csv"
+    t = pd.read_csv(src)
+    factor = t["scenario"].map({"period-change": 1.1, "period-change-faster10": 0.9, "period-change-slower20": 1.2,
+                                "period-change-faster20": 0.8})
+    assert len(t) == 120 and factor.notna().all() and (t["status"] == "complete").all()
+    assert t.groupby(["scenario", "architecture", "adaptation"]).size().eq(5).all()  # seeds 0-4 each
+    off, on = t[~t["adaptation"]], t[t["adaptation"]]
+    assert (off["pre_shift_error"] == 0).all() and (off["omega_final"] == 1).all()  # frozen: the run without adaptation
+    assert np.allclose(off["follow_ratio"], 1 / factor[off.index], rtol=0.01)  # the other legs keep their period
+    assert np.allclose(on["follow_ratio"], 1.0, atol=0.04)  # with omega free they walk at the forced legs' period
+    assert np.allclose(on["omega_final"], 1 / factor[on.index], rtol=0.025)
+    held = on[(on["architecture"] == "proposed") & (on["scenario"] == "period-change-faster10")]
+    assert len(held) == 5 and (held["final_error"] < 5).all() and held["recovery_time"].notna().all()  # the phase too
+    drive = pd.read_csv(ROOT / "results" / "frequency-adaptation-drive.csv")  # detector_weights: drive
+    fast = drive[drive["adaptation"] & (drive["scenario"] == "period-change-faster20")]
+    assert len(fast) == 15 and np.allclose(fast["omega_final"], 1.25, rtol=0.013)
+    assert not (on["omega_final"][factor[on.index] == 0.8] > 1.25 * 0.987).all()  # the default falls short there
+    shutil.copy(src, tmp_path / "frequency.csv")
+    runner = CliRunner()
+    result = runner.invoke(app, ["plot", str(tmp_path / "frequency.csv")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "figures" / "fig12.png").stat().st_size > 10_000
+    assert "follow ratio" in (tmp_path / "figures" / "fig12.txt").read_text()
+    result = runner.invoke(app, ["plot", str(tmp_path / "frequency.csv"), "--figure", "11"])
+    assert result.exit_code == 2 and "frequency study table" in result.output and "Traceback" not in result.output
+    result = runner.invoke(app, ["plot", str(ROOT / "results" / "robustness-study.csv"), "--train", str(tmp_path)])
+    assert result.exit_code == 2 and "only for figure 12" in result.output
