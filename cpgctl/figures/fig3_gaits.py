@@ -116,7 +116,7 @@ def plot_walked(ax, d: dict, letter: str, ylabels: bool = True) -> None:
         label.set_color("0.25" if clean else "tab:red")
     right.spines[:].set_visible(False)
     ax.set_xlabel("t mod T (s)")
-    panel(ax, letter, f"{g.name}, {d['robot']}\n{int(d['clean'].sum())} of 6 legs clean{d['note']}", fontsize=7.5)
+    panel(ax, letter, f"{g.name}\n{d['robot']}, {int(d['clean'].sum())}/6 clean{d['note']}", fontsize=7)
 
 
 def _walked_runs(runs: list[Run]) -> list[dict]:
