@@ -25,6 +25,23 @@ def per_leg(value) -> np.ndarray:
     return np.full(6, float(value))
 
 
+def sweep_scale(coxa_sweep: dict[int, float]) -> np.ndarray:
+    """(12,) factors of sigma_e, sigma_f: ``RobotConfig.coxa_sweep`` on the coxa entries of its legs, 1 elsewhere
+    (all 1, the paper's eq. 4, for {}; a factor 1 leaves sigma bit for bit)."""
+    scale = np.ones(12)
+    for leg, s in coxa_sweep.items():
+        scale[leg - 1] = s
+    return scale
+
+
+def rest_pose(robot: RobotConfig) -> np.ndarray:
+    """(12,) p_rest of eq. (6): ``robot.p_rest`` per joint, the coxa of a leg in ``robot.coxa_rest`` at its own angle."""
+    rest = per_joint(robot.p_rest)
+    for leg, angle in robot.coxa_rest.items():
+        rest[leg - 1] = angle
+    return rest
+
+
 @dataclass(frozen=True)
 class Modulation:
     """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats; theta2 is (12,) with
@@ -76,10 +93,10 @@ class Modulation:
     @classmethod
     def from_robot(cls, robot: RobotConfig) -> "Modulation":
         return cls(
-            sigma_e=per_joint(robot.sigma_e),
-            sigma_f=per_joint(robot.sigma_f),
+            sigma_e=per_joint(robot.sigma_e) * sweep_scale(robot.coxa_sweep),
+            sigma_f=per_joint(robot.sigma_f) * sweep_scale(robot.coxa_sweep),
             gain=per_joint(robot.gain),
-            p_rest=per_joint(robot.p_rest),
+            p_rest=rest_pose(robot),
             theta1=robot.theta1,
             theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
             kappa=per_joint(robot.kappa),

@@ -3,7 +3,9 @@
     python scripts/gait_study.py train VARIANT... --seeds 0,1,2 --duration 200 --out /work/runs/i15/study
     python scripts/gait_study.py table [VARIANT...] --out /work/runs/i15/study [--markdown TABLE.md]
 
-A variant is a gait with overrides of its gait, network and robot configs (``VARIANTS`` below); its
+A variant is a gait with overrides of its gait, network and robot configs (``TOKENS`` below); the gait may
+name a robot config too, GAIT+ROBOT (caterpillar-middle-brake+phantomx-coxa-stance-ends_ms0.5), each a
+shipped name or a YAML file of the folder ``--cfg``; its
 trainings are run folders ``OUT/<variant>-seed<k>`` (log level ``summary``), the variants of one robot
 config batched together. ``table`` reads every run folder's training summary (the stepping metrics of
 issue 15) and the torso's roll and pitch over the last 50 s, and prints one row per variant and seed.
@@ -37,23 +39,38 @@ TOKENS = {
     "lf": ("gait", "lift_fraction"),
     "rs": ("gait", "retract_shift"), "rl": ("gait", "retract_fraction"),
     "es": ("network", "eps_sensory"),
+    "ms": ("robot", "coxa_sweep", (5, 6)),  # the middle legs' coxa sweep scale
+    "mr": ("robot", "coxa_rest", (5, 6)),  # the middle legs' coxa rest
 }
+CFG: Path | None = None
+"""Folder of unshipped gait and robot YAML files that variant names may name (``--cfg``)."""
 
 
 def parse_variant(name: str) -> dict:
     """{'gait': name, 'over': {part: {field: value}}} of a variant name (see TOKENS)."""
-    gait, *tokens = name.split("_")
+    base, *tokens = name.split("_")
+    gait, _, robot = base.partition("+")
     over: dict = {}
     for tok in tokens:
         key = next((k for k in sorted(TOKENS, key=len, reverse=True) if tok.startswith(k)), None)
         if key is None:
             raise SystemExit(f"variant {name}: unknown token {tok!r} (known: {', '.join(TOKENS)})")
         *path, last = TOKENS[key]
+        legs = None
+        if isinstance(last, tuple):  # a per-leg option: the same value for these legs
+            *path, last, legs = TOKENS[key]
         node = over
         for p in path:
             node = node.setdefault(p, {})
-        node[last] = float(tok[len(key):])
-    return {"gait": gait, "over": over}
+        value = float(tok[len(key):])
+        node[last] = value if legs is None else {leg: value for leg in legs}
+    return {"gait": _config("gait", gait), "over": over} | ({"robot_file": _config("robot", robot)} if robot else {})
+
+
+def _config(part: str, name: str) -> str:
+    """A config name, or the YAML file CFG/<name>.yaml where that exists."""
+    path = CFG / f"{name}.yaml" if CFG is not None else None
+    return str(path) if path is not None and path.exists() else name
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -99,7 +116,7 @@ def row(folder: Path, last: float = 50.0) -> dict | None:
     name, seed = folder.name.rsplit("-seed", 1)
     return {
         "variant": name, "seed": int(seed),
-        "net_cm_s": 100 * s.net_speed, "straight": s.straightness,
+        "net_cm_s": 100 * s.net_speed, "fwd_cm_s": 100 * s.forward_speed, "straight": s.straightness,
         "clean_legs": int(sum(s.clean_legs)),
         "steps": "/".join(f"{v:.2f}" for v in s.steps_per_cycle),
         "R_min": float(np.nanmin(s.phase_concentration)) if not np.all(np.isnan(s.phase_concentration)) else float("nan"),
@@ -109,7 +126,7 @@ def row(folder: Path, last: float = 50.0) -> dict | None:
     }
 
 
-COLUMNS = ["variant", "seed", "net_cm_s", "straight", "clean_legs", "steps", "R_min", "phase_err", "roll", "pitch",
+COLUMNS = ["variant", "seed", "net_cm_s", "fwd_cm_s", "straight", "clean_legs", "steps", "R_min", "phase_err", "roll", "pitch",
            "ov_sens", "ov_e", "ov_f"]
 
 
@@ -143,7 +160,10 @@ def main(argv: list[str]) -> None:
     ap.add_argument("--duration", type=float, default=200.0)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--markdown", type=Path)
+    ap.add_argument("--cfg", type=Path, help="folder of unshipped gait/robot YAML files named by variants")
     a = ap.parse_args(argv)
+    global CFG
+    CFG = a.cfg
     if a.what == "train":
         a.out.mkdir(parents=True, exist_ok=True)
         train(a.variants, [int(s) for s in a.seeds.split(",")], a.duration, a.out)

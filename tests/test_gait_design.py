@@ -263,3 +263,26 @@ def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path)
         share[robot] = protraction[contact[keep][:-1] > 0].sum() / protraction.sum()
     assert share["phantomx-femur-peak-search"] > 0.5
     assert share["phantomx-coxa-stance"] < 0.35
+
+
+def test_per_leg_coxa_sweep_and_rest_are_the_papers_by_default_and_only_touch_their_legs(tmp_path):
+    """robot.coxa_sweep scales sigma_e, sigma_f of a leg's coxa, robot.coxa_rest moves its p_rest (beyond the paper,
+    docs/gait-study.md §6); {} leaves every constant bit for bit, the other legs and the femurs keep theirs."""
+    paper = Modulation.from_robot(load("robot", "phantomx"))
+    same = Modulation.from_robot(_robot(tmp_path, coxa_sweep={}, coxa_rest={}))
+    for name in ("sigma_e", "sigma_f", "p_rest"):
+        assert getattr(same, name).tobytes() == getattr(paper, name).tobytes()
+    mod = Modulation.from_robot(_robot(tmp_path, coxa_sweep={5: 0.5, 6: 0.0}, coxa_rest={5: -10.0}))
+    np.testing.assert_array_equal(mod.sigma_e, paper.sigma_e * np.r_[1, 1, 1, 1, 0.5, 0.0, np.ones(6)])
+    np.testing.assert_array_equal(mod.sigma_f, paper.sigma_f * np.r_[1, 1, 1, 1, 0.5, 0.0, np.ones(6)])
+    np.testing.assert_array_equal(mod.p_rest, np.r_[0, 0, 0, 0, -10, 0, np.full(6, 20.0)])
+    a_e, a_f, touch = np.full(12, 0.9), np.full(12, 0.2), np.zeros(6)
+    a = phase_control(a_e, a_f, touch, mod)
+    np.testing.assert_allclose(a[4], 0.5 * 0.7 * paper.sigma_e[4])  # half the paper's drive on coxa 5
+    assert a[5] == 0.0 and a[0] == phase_control(a_e, a_f, touch, paper)[0]
+    for over, field in (({"coxa_sweep": {7: 1.0}}, "coxa_sweep"), ({"coxa_sweep": {5: -1.0}}, "coxa_sweep"),
+                        ({"coxa_rest": {5: 200.0}}, "coxa_rest")):
+        with pytest.raises(ConfigError) as err:
+            _robot(tmp_path, **over)
+        msg = str(err.value)
+        assert f"robot.yaml: {field}" in msg and "\n" not in msg, msg
