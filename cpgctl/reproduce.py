@@ -436,7 +436,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
 #: changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
 GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
                 ("ripple-short-retraction", "phantomx-coxa-stance", "paper"),
-                ("caterpillar-middle-brake", "phantomx-coxa-stance-ends", "paper")]  # the closest: clean, in order, slow
+                ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep", "paper")]
 
 
 def paper_gait(gait: str) -> str:

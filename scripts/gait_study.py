@@ -41,6 +41,8 @@ TOKENS = {
     "es": ("network", "eps_sensory"),
     "ms": ("robot", "coxa_sweep", (5, 6)),  # the middle legs' coxa sweep scale
     "mr": ("robot", "coxa_rest", (5, 6)),  # the middle legs' coxa rest
+    "mes": ("gait", "middle_retraction", "start"), "mee": ("gait", "middle_retraction", "end"),  # the middle
+    # legs' coxa d^e on [mes, mee) (gait events of coxa(5), coxa(6)), as configs/gait/caterpillar-middle-early-retraction
 }
 CFG: Path | None = None
 """Folder of unshipped gait and robot YAML files that variant names may name (``--cfg``)."""
@@ -85,9 +87,15 @@ def variant_run(name: str, seed: int, duration: float) -> RunConfig:
     run = load_run(gait=v["gait"], network=v.get("network_file"), robot=v.get("robot_file"),
                    seed=seed, duration=duration, log_every=10)
     data = run.model_dump(mode="json")
+    over = v.get("over", {})
+    window = over.get("gait", {}).pop("middle_retraction", None)
+    if window is not None:  # replace the middle coxa's d^e events
+        data["gait"]["events"] = [e for e in data["gait"]["events"] if not (e["direction"] == "e" and e["joint"] in
+                                  ("coxa(5)", "coxa(6)"))] + [{"joint": j, "direction": "e", **window}
+                                                              for j in ("coxa(5)", "coxa(6)")]
     for part in ("gait", "network", "robot"):
-        if part in v.get("over", {}):
-            data[part] = _merge(data[part], v["over"][part])
+        if part in over:
+            data[part] = _merge(data[part], over[part])
     return RunConfig.model_validate(data)
 
 

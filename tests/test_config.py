@@ -17,7 +17,7 @@ def test_every_shipped_config_validates(kind):
 
 
 def test_shipped_names():
-    assert shipped("gait") == ["caterpillar", "caterpillar-middle-brake", "ripple", "ripple-short-retraction", "tripod", "tripod-1p6", "tripod-2p0", "tripod-2p8", "tripod-3p2"]
+    assert shipped("gait") == ["caterpillar", "caterpillar-middle-brake", "caterpillar-middle-early-retraction", "ripple", "ripple-short-retraction", "tripod", "tripod-1p6", "tripod-2p0", "tripod-2p8", "tripod-3p2"]
     assert shipped("architecture") == ["circ-sense", "proposed", "self-sense"]
     assert {"phase-shift", "sensory-cut"} <= set(shipped("scenario"))
 

@@ -238,6 +238,12 @@ def test_study_variant_names_say_what_they_change():
     assert run.robot.model_copy(update={"name": robot.name}) == robot
     assert run.gait.model_copy(update={"name": gait.name}) == gait
     assert paper_gait_of(gait.name) == "ripple"
+    # the shipped caterpillar design is caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.3_ms2
+    run = study.variant_run("caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.3_ms2", 0, 50.0)
+    robot = load("robot", "phantomx-coxa-stance-ends-middle-sweep")
+    gait = load("gait", "caterpillar-middle-early-retraction")
+    assert run.robot.model_copy(update={"name": robot.name}) == robot
+    assert run.gait.model_copy(update={"name": gait.name}) == gait
     with pytest.raises(SystemExit, match="unknown token"):
         study.parse_variant("tripod_zz1")
 
@@ -286,3 +292,35 @@ def test_per_leg_coxa_sweep_and_rest_are_the_papers_by_default_and_only_touch_th
             _robot(tmp_path, **over)
         msg = str(err.value)
         assert f"robot.yaml: {field}" in msg and "\n" not in msg, msg
+
+
+def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_forward(tmp_path):
+    """30 s trainings (reduced from the study's 400 s), last 20 s: the earlier closest caterpillar (middle legs
+    retracting in the air, braking on the ground) retracts its middle coxae on the ground for only about half of
+    their retraction (0.54 measured) and drifts backward (-0.27 cm/s over the last 10 s); the design
+    (caterpillar-middle-early-retraction, phantomx-coxa-stance-ends-middle-sweep) retracts them right after
+    touch-down, on the ground (0.94), and walks forward (4.3 cm/s). docs/gait-study.md §7."""
+    import h5py
+
+    from cpgctl.config import load_run
+    from cpgctl.metrics import forward_speed
+    from cpgctl.reproduce import GAIT_DESIGNS
+    from cpgctl.train import train_many
+
+    design = ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep")
+    assert design + ("paper",) in GAIT_DESIGNS
+    share, speed = {}, {}
+    for gait, robot in (("caterpillar-middle-brake", "phantomx-coxa-stance-ends"), design):
+        folder = tmp_path / robot
+        train_many([(load_run(gait=gait, robot=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
+        with h5py.File(folder / "train.h5") as f:
+            time, p, contact = f["time"][:], f["control/p"][:, 4:6], f["robot/contact"][:, 4:6]
+            base, quat = f["robot/base_pos"][:], f["robot/quat"][:]
+        keep = time >= 10.0
+        retraction = np.clip(np.diff(p[keep], axis=0), 0.0, None)  # coxa p rises: retraction (sigma_e > 0)
+        share[gait] = retraction[contact[keep][:-1] > 0].sum() / retraction.sum()
+        w, x, y, z = quat.T
+        yaw = np.degrees(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+        speed[gait] = forward_speed(base, yaw, time, 10.0)
+    assert share["caterpillar-middle-brake"] < 0.7 and share[design[0]] > 0.85
+    assert speed["caterpillar-middle-brake"] < 0.0 < 0.02 < speed[design[0]]

@@ -1,0 +1,44 @@
+# phantomx-coxa-stance-ends.yaml (the coxa stance reflex on the front and hind legs only) with the middle legs'
+# coxa sweep doubled (coxa_sweep: sigma_e, sigma_f of coxa(5), coxa(6) x 2; beyond the paper, issue 15;
+# docs/gait-study.md §7): for the caterpillar-middle-early-retraction gait, whose middle legs touch down at about
+# -33 deg (far ahead of the centre of mass) and push to +33 deg right after. Everything else is
+# phantomx-coxa-stance-ends.yaml.
+name: phantomx-coxa-stance-ends-middle-sweep
+mjcf: phantomx.xml
+timestep: 0.002          # physics step, seconds
+substeps: 5              # physics steps per network step (dt = 0.01)
+integrator: implicitfast
+servo_kp: 15.0           # N m / rad (tracking checked: |q - p| stays within ~3 deg while walking)
+servo_kv: 0.3            # N m s / rad
+servo_force: 1.5         # N m, AX-12 class stall torque
+# Standing pose. tibia 70 deg folds the tibia perpendicular to the femur (vertical at femur 0);
+# with the femur at 0..-10 deg in stance the torso rides at ~10 cm. (At tibia 0 the tibia is only
+# 20 deg bent from the femur line and the femur, which eq. 5 never pushes down in stance, sits
+# lifted: the torso ended on the floor.)
+tibia_stance: 70.0       # degrees
+# Resting position of eq. 6 = the standing pose (protocol §5, 9). Coxa 0 = leg perpendicular-ish to the
+# body line. Femur +20 (down): in stance the extensor is cut by touch (eq. 5), so the femur settles
+# where theta2 * (p_rest - p) balances the flexor tail, about 20 deg above p_rest, i.e. at 0..-10 deg.
+p_rest: {coxa: 0.0, femur: 0.0}      # degrees (phantomx: femur 20; see the head of this file)
+# Joint-unit scale of eq. 6: p[t+1] = p[t] + G * nu[t] degrees per network step (protocol §5). With
+# theta2 = 0.03 the angle is a leaky integrator of sigma (a^e - a^f) with time constant
+# 1 / (G theta2) ~ 0.2-0.4 s, so it follows the learned activation bumps instead of integrating
+# them. Coxa 0.8: sweep +-29 deg (protocol §5: +-20-30), most retracted at ~0.84 of the cycle (late
+# stance), ~8 cm/s; coxa 1.5 gave +-34 deg and ~12 cm/s (the sweep saturates near sigma/theta2).
+# Femur 1.5: lift to -33 deg at ~0.1 of the cycle (a visible foot lift), touch-down near 0.5.
+gain: {coxa: 1.5, femur: 1.5}     # phantomx: coxa 0.8 (see the head of this file)
+sigma_e: {coxa: 1.5, femur: 3.0}     # paper's extensor gains (unchanged)
+sigma_f: {coxa: -1.5, femur: -3.0}   # sigma_f = -sigma_e (protocol §1, unchanged)
+theta1: 0.006666666666666667         # 1/150, paper's value (unchanged)
+# Paper's 0.008 -> 0.03. With 0.008 the pull to rest (time constant ~2.5 s at G 0.5, longer than the
+# 2.23 s cycle) made p a pure integral: femur amplitude 10-25 deg, femur held ~75 deg above rest by
+# the broad flexor activation (eps = 4), early touch-down while the coxa still protracted (the
+# robot pushed itself backward or dragged its feet). 0.03 holds the femur near the standing pose in
+# stance and puts the coxa retraction inside the stance.
+theta2: 0.03
+kappa: {coxa: 0.0, femur: 0.8}       # peak threshold of the phase control: h(a - kappa) / (1 - kappa)
+search: 0.3                          # rho of eq. (5): h(max(a^e, rho) - x_touch)
+stance_retract: {1: 0.5, 2: 0.5, 3: 0.5, 4: 0.5}   # rho_c of the front and hind legs; the middle legs: 0 (eq. 4)
+protract_cut: {1: 1.0, 2: 1.0, 3: 1.0, 4: 1.0}     # c of the front and hind legs; the middle legs: 0 (eq. 4)
+coxa_sweep: {5: 2.0, 6: 2.0}                       # the middle legs' coxa gains x 2 (eq. 4); the others: 1
+flip_tilt: 80.0          # degrees of torso tilt that count as a flipped (diverged) robot
