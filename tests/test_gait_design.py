@@ -238,8 +238,8 @@ def test_study_variant_names_say_what_they_change():
     assert run.robot.model_copy(update={"name": robot.name}) == robot
     assert run.gait.model_copy(update={"name": gait.name}) == gait
     assert paper_gait_of(gait.name) == "ripple"
-    # the shipped caterpillar design is caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.3_ms2
-    run = study.variant_run("caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.3_ms2", 0, 50.0)
+    # the shipped caterpillar design is caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.32_ms2
+    run = study.variant_run("caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.32_ms2", 0, 50.0)
     robot = load("robot", "phantomx-coxa-stance-ends-middle-sweep")
     gait = load("gait", "caterpillar-middle-early-retraction")
     assert run.robot.model_copy(update={"name": robot.name}) == robot
@@ -299,7 +299,7 @@ def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_
     retracting in the air, braking on the ground) retracts its middle coxae on the ground for only about half of
     their retraction (0.54 measured) and drifts backward (-0.27 cm/s over the last 10 s); the design
     (caterpillar-middle-early-retraction, phantomx-coxa-stance-ends-middle-sweep) retracts them right after
-    touch-down, on the ground (0.94), and walks forward (4.3 cm/s). docs/gait-study.md §7."""
+    touch-down, on the ground (0.94), and walks forward (3.8 cm/s). docs/gait-study.md §7."""
     import h5py
 
     from cpgctl.config import load_run

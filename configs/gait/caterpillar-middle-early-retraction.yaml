@@ -2,13 +2,13 @@
 # to right after its touch-down (beyond the paper, issue 15; docs/gait-study.md §7): d^e of coxa(5), coxa(6) on
 # [0, 0.15) instead of protocol §2's middle third of the stance [2/9, 4/9), so that the middle feet, set down far
 # forward, push the body over them before the front pair lifts (at 1/3) and stand ahead of the centre of mass
-# while it is up; the end pairs' retraction d^e 0.15 of the stance earlier (retract_shift); swings of 0.3 of the
-# cycle (protocol §2: 1/3), so that all six feet are down for 1/30 of the cycle between two pairs' swings. With
-# configs/robot/phantomx-coxa-stance-ends-middle-sweep.yaml every leg steps once per cycle in order, 4.4-4.6 cm/s
-# (51-53 % of the tripod design's), seeds 0-4.
+# while it is up; the end pairs' retraction d^e 0.15 of the stance earlier (retract_shift); swings of 0.32 of the
+# cycle (protocol §2: 1/3; over seeds 0-6 the fewest double steps). With
+# configs/robot/phantomx-coxa-stance-ends-middle-sweep.yaml every leg steps once per cycle in order on seeds 0-9,
+# 4.2-4.6 cm/s (50-53 % of the tripod design's).
 name: caterpillar-middle-early-retraction
 period: 2.23
-swing_duration: 0.3
+swing_duration: 0.32
 swing_start: {3: 0.0, 4: 0.0, 1: 0.3333333333333333, 2: 0.3333333333333333, 5: 0.6666666666666666, 6: 0.6666666666666666}
 retract_shift: -0.15
 events:
