@@ -1,6 +1,6 @@
 # phantomx-coxa-stance.yaml with the coxa stance reflex on the front and hind legs only (beyond the paper, issue 15;
 # docs/gait-study.md §6): for the caterpillar-middle-brake gait, whose middle legs protract on the ground. The
-# closest caterpillar, not a solution (0.65 cm/s). Everything else is phantomx-coxa-stance.yaml.
+# earlier closest caterpillar (it walks backward at 0.65 cm/s, §7). Everything else is phantomx-coxa-stance.yaml.
 name: phantomx-coxa-stance-ends
 mjcf: phantomx.xml
 timestep: 0.002          # physics step, seconds
