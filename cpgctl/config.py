@@ -520,12 +520,13 @@ class RobotConfig(_Model):
     One value for every leg, or per leg as ``stance_retract``."""
     coxa_sweep: dict[LegKey, between(0, 10)] = {}
     """Scale of the coxa's gains sigma_e, sigma_f of eq. (4) per leg ({leg: scale}, legs left out 1; beyond the
-    paper): eq. (6) drives the coxa toward p_rest + sigma a / theta2, so a scale s < 1 shrinks that leg's sweep
-    to s times its own without slowing it (the time constant 1 / (G theta2) stays); {} is the paper's eq. (4).
-    For the caterpillar's middle legs, whose braking sweep costs its speed (docs/gait-study.md §6)."""
+    paper): eq. (6) drives the coxa toward p_rest + sigma a / theta2, so a scale s makes that leg's sweep s times
+    its own without changing its speed (the time constant 1 / (G theta2) stays); {} is the paper's eq. (4). The
+    caterpillar design doubles its middle legs' sweep (docs/gait-study.md §7)."""
     coxa_rest: dict[LegKey, between(-180, 180)] = {}
     """The coxa's resting position p_rest of eq. (6) per leg, degrees ({leg: angle}, legs left out ``p_rest.coxa``;
-    beyond the paper): where a leg's coxa relaxes to between its events; {} is the paper's one p_rest per joint."""
+    beyond the paper): where a leg's coxa relaxes to between its events (the standing pose at the start and the
+    coxa's "back" sensor keep ``p_rest.coxa``); {} is the paper's one p_rest per joint."""
     flip_tilt: between(0, 180, above=True) = 80.0
     """A run diverges when the torso tilts more than this many degrees."""
 
