@@ -2,6 +2,7 @@
 
     python scripts/gait_study.py train VARIANT... --seeds 0,1,2 --duration 200 --out /work/runs/i15/study
     python scripts/gait_study.py table [VARIANT...] --out /work/runs/i15/study [--markdown TABLE.md]
+    python scripts/gait_study.py phases FOLDER... --out /work/runs/i15/study   (speed, coxa, pitch per 1/12 cycle)
 
 A variant is a gait with overrides of its gait, network and robot configs (``TOKENS`` below); the gait may
 name a robot config too, GAIT+ROBOT (caterpillar-middle-brake+phantomx-coxa-stance-ends_ms0.5), each a
@@ -160,9 +161,31 @@ def table(out: Path, markdown: Path | None, names: list[str] | None = None) -> N
         markdown.write_text(text)
 
 
+def phases(folders: list[Path], last: float = 50.0, bins: int = 12) -> None:
+    """Where in the cycle a run gains ground: per 1/bins of the gait cycle over the last ``last`` s, the torso's
+    speed along its heading, the coxa commands of legs 1, 3, 5, the pitch and each foot's contact."""
+    for folder in folders:
+        with h5py.File(folder / "train.h5") as f:
+            time, p, quat = f["time"][:], f["control/p"][:], f["robot/quat"][:]
+            contact, base = f["robot/contact"][:], f["robot/base_pos"][:]
+            period = json.loads(f.attrs["config"])["gait"]["period"]
+        sel = time >= time[-1] - last
+        w, x, y, z = quat[sel].T
+        yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        speed = (np.gradient(base[sel, :2], time[sel], axis=0) * np.c_[np.cos(yaw), np.sin(yaw)]).sum(1)
+        _, pitch = roll_pitch_deg(quat[sel])
+        phase = (time[sel] / period) % 1
+        print(f"{folder.name}: {100 * speed.mean():.2f} cm/s along the heading\n"
+              "  phase  cm/s  coxa1  coxa3  coxa5  pitch  contact 1-6")
+        for k in range(bins):
+            m = (phase >= k / bins) & (phase < (k + 1) / bins)
+            print(f"  {k / bins:.2f} {100 * speed[m].mean():+6.2f} " + " ".join(f"{p[sel][m][:, j].mean():+6.1f}" for j in (0, 2, 4))
+                  + f" {pitch[m].mean():+5.1f}  " + " ".join(f"{c:.1f}" for c in contact[sel][m].mean(0)))
+
+
 def main(argv: list[str]) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=["train", "table", "show"])
+    ap.add_argument("what", choices=["train", "table", "show", "phases"])
     ap.add_argument("variants", nargs="*")
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--duration", type=float, default=200.0)
@@ -176,6 +199,8 @@ def main(argv: list[str]) -> None:
         a.out.mkdir(parents=True, exist_ok=True)
         train(a.variants, [int(s) for s in a.seeds.split(",")], a.duration, a.out)
         table(a.out, a.markdown, a.variants)
+    elif a.what == "phases":  # variants here are run folders of OUT
+        phases([a.out / v for v in a.variants])
     elif a.what == "show":
         for n in a.variants:
             print(n, json.dumps(parse_variant(n)))
