@@ -472,7 +472,8 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
                 sm = _train_summary(path)
                 r = [v for v in sm.phase_concentration if not np.isnan(v)]
                 lines.append(
-                    f"- {name}, {what}, seed {seed}: net {100 * sm.net_speed:.2f} cm/s, straightness "
+                    f"- {name}, {what}, seed {seed}: net {100 * sm.net_speed:.2f} cm/s (along its heading "
+                    f"{100 * sm.forward_speed:.2f}: negative walks backward), straightness "
                     f"{sm.straightness:.2f}, {sum(sm.clean_legs)} of 6 legs clean (touch-downs per cycle "
                     f"{' / '.join(f'{v:.2f}' for v in sm.steps_per_cycle)}, least R "
                     f"{min(r, default=float('nan')):.2f}), phase error {sm.gait_phase_error:.1f} deg, torso "
