@@ -116,7 +116,11 @@ def plot_walked(ax, d: dict, letter: str, ylabels: bool = True) -> None:
         label.set_color("0.25" if clean else "tab:red")
     right.spines[:].set_visible(False)
     ax.set_xlabel("t mod T (s)")
-    panel(ax, letter, f"{g.name}\n{d['robot']}, {int(d['clean'].sum())}/6 clean{d['note']}", fontsize=7)
+    robot = d["robot"]
+    if len(robot) > 26 and "-" in robot[:26]:  # a long design name on two lines, broken at a '-'
+        cut = robot[:26].rindex("-") + 1
+        robot = robot[:cut] + "\n" + robot[cut:]
+    panel(ax, letter, f"{g.name}\n{robot}, {int(d['clean'].sum())}/6 clean{d['note']}", fontsize=7)
 
 
 def _walked_runs(runs: list[Run]) -> list[dict]:
