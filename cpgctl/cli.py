@@ -259,7 +259,7 @@ def plot(
     """Draw the paper's figures from the logs in DIR (never simulates) into DIR/figures/; from a sweep
     folder or table, Fig. 10 (a synchronisation study), 11 (a robustness study) or 12 (a frequency study)
     into figures/ beside the table."""
-    from cpgctl.figures import draw
+    from cpgctl.figures import draw, figure_number as number
     from cpgctl.figures.fig10_synchronisation_study import draw_table, table_path
 
     if fmt not in ("png", "pdf", "svg"):
@@ -267,7 +267,6 @@ def plot(
     from cpgctl.figures import fig11_robustness, fig12_frequency_adaptation as fig12
 
     tables = [d for d in dirs if table_path(d) is not None]
-    number = lambda f: str(f).strip().lower().removeprefix("fig").removeprefix("ure").strip()  # noqa: E731
     wants_table = [f for f in figure if number(f) in ("10", "11", "12")]
     for given in [*train, *([scenario_log] if scenario_log else [])]:
         if not given.exists():

@@ -439,6 +439,11 @@ GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
                 ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep", "paper")]
 
 
+def design_folder(out: Path, gait: str, robot: str, network: str, seed: int) -> Path:
+    """The run folder of a gait design's training (``GAIT_DESIGNS``)."""
+    return out / "designs" / f"{gait}-{robot}-{network}-seed{seed}"
+
+
 def paper_gait(gait: str) -> str:
     """The paper's gait that a design's gait file changes: the name before its first '-'."""
     return gait.split("-")[0]
@@ -454,14 +459,13 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
              "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
              "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", ""]
     for gait, robot, network in GAIT_DESIGNS:
-        folders = [out / "designs" / f"{gait}-{robot}-{network}-seed{seed}" for seed in range(seeds)]
+        folders = [design_folder(out, gait, robot, network, seed) for seed in range(seeds)]
         todo = [(load_run(gait=gait, architecture="proposed", robot=robot, network=network, seed=seed,
-                          duration=duration), folder) for seed, folder in enumerate(folders)
+                          duration=duration), folder, seed_log(seed, log)) for seed, folder in enumerate(folders)
                 if _kept_training(gait, "proposed", seed, folder, duration, force)[1] is None]
-        for level in sorted({seed_log(seed, log) for seed, folder in enumerate(folders)}):
-            batch = [(r, f) for r, f in todo if seed_log(int(f.name.rsplit("seed", 1)[1]), log) == level]
-            if batch:
-                train_many(batch, force=True, log=level, batch=len(batch))
+        for level in sorted({lv for _, _, lv in todo}):
+            batch = [(r, f) for r, f, lv in todo if lv == level]
+            train_many(batch, force=True, log=level, batch=len(batch))
         for seed, folder in enumerate(folders):
             for name, what, path in ((gait, f"{robot} / {network}", folder / "train.h5"),
                                      (paper_gait(gait), "phantomx / paper (the paper's)",
@@ -487,34 +491,24 @@ def design_figures(out: Path) -> list[str]:
     """Seed 0's gait designs drawn (issue 15, item 4) into ``OUT/designs/figures/``: Fig. 3 with the gaits walked
     by the designs beside the paper's configs, Fig. 4 of the designs, and each design's ``figures/walk.mp4``;
     the report lines that show them. A figure whose logs are missing or too lean is one line saying so."""
-    from cpgctl.figures.common import find_runs, save
+    from cpgctl.figures import draw
+    from cpgctl.figures.common import find_runs
     from cpgctl.figures.fig2_robot import write_walk_video
-    from cpgctl.figures.fig3_gaits import figure_3
-    from cpgctl.figures.fig4_sensory_binding import figure_4
     from cpgctl.log import LogError
-    from cpgctl.schema import FIGURE_LEVELS, LEVELS
 
-    designs = [out / "designs" / f"{gait}-{robot}-{network}-seed0" for gait, robot, network in GAIT_DESIGNS]
+    designs = [design_folder(out, gait, robot, network, 0) for gait, robot, network in GAIT_DESIGNS]
     designs = [d for d in designs if (d / "train.h5").is_file()]
     paper = [folder_of(out, gait, "proposed", 0) for gait in dict.fromkeys(g for g, _ in TRAININGS)]
     paper = [d for d in paper if (d / "train.h5").is_file()]
     lines = ["", "### The gaits walked (seed 0)", ""]
     if not designs:
         return lines + ["- no complete seed-0 training of a design: no figures"]
-    fig_dir = out / "designs" / "figures"
     drawn = []
-    for name, build, dirs in (("fig3", figure_3, designs + paper), ("fig4", figure_4, designs)):
-        lean = [d for d in dirs if runfolder.read_attrs(d / "train.h5").get("log_level", "full")
-                not in FIGURE_LEVELS.get(name[3:], LEVELS)]
-        if lean:
-            lines.append(f"- {name}: not drawn ({lean[0] / 'train.h5'} is logged at "
-                         f"'{runfolder.read_attrs(lean[0] / 'train.h5')['log_level']}'; it needs "
-                         f"{' or '.join(FIGURE_LEVELS[name[3:]])})")
-            continue
+    for n, dirs in (("3", designs + paper), ("4", designs)):  # beside the paper's figures, not over them
         try:
-            drawn.append(save(build(find_runs(dirs)), fig_dir, name, "png"))
-        except LogError as err:
-            lines.append(f"- {name}: not drawn ({err})")
+            drawn += draw(dirs, figures=[n], into=out / "designs" / "figures")
+        except LogError as err:  # e.g. a design kept from a call at --log summary: Fig. 4 needs full or compact
+            lines.append(f"- fig{n}: not drawn ({err})")
     for fig in drawn:
         caption = fig.with_suffix(".txt").read_text().strip()
         lines += [f"![designs {fig.stem}]({fig.resolve().relative_to(out.resolve())})", "", f"*{caption}*", ""]

@@ -48,12 +48,17 @@ def _builder(n: str):
     return getattr(import_module(f"cpgctl.figures.{module}"), f"figure_{n}")
 
 
+def figure_number(f) -> str:
+    """A figure as the user named it ('4', 'fig4', 'Figure 4') as its number ('4')."""
+    return str(f).strip().lower().removeprefix("fig").removeprefix("ure").strip()
+
+
 def _normalise(figures) -> list[str]:
     if figures is None:
         return list(FIGURES)
     out = []
     for f in figures:
-        name = str(f).strip().lower().removeprefix("fig").removeprefix("ure").strip()
+        name = figure_number(f)
         if name not in FIGURES:
             raise ConfigError(f"--figure: unknown figure '{f}' (one of {', '.join(FIGURES)})")
         if name not in out:
@@ -74,12 +79,13 @@ def available(runs: list[Run], n: str) -> bool:
     return True
 
 
-def draw(dirs, figures=None, fmt: str = "png", video: bool = False) -> list[Path]:
+def draw(dirs, figures=None, fmt: str = "png", video: bool = False, into: Path | None = None) -> list[Path]:
     """Draw the figures (all whose logs are present, or those named in ``figures``) from run folders.
 
     Returns the paths written (figure files and the video). A figure named in ``figures`` whose logs
     are missing raises LogError; a run folder that does not exist raises LogError; an unknown figure
-    name or format raises ConfigError.
+    name or format raises ConfigError. ``into``: the folder of the figures of several runs (default
+    :func:`output_folder`); the figures of one training go to its folder all the same.
     """
     if fmt not in ("png", "pdf", "svg"):
         raise ConfigError(f"--format: must be png, pdf or svg, got '{fmt}'")
@@ -88,7 +94,7 @@ def draw(dirs, figures=None, fmt: str = "png", video: bool = False) -> list[Path
         raise LogError("no run folders given")
     wanted = _normalise(figures)
     explicit = figures is not None
-    common = output_folder(runs)
+    common = output_folder(runs) if into is None else Path(into)
     trained = with_log(runs, "train")
     written: list[Path] = []
     with ExitStack() as locks:  # one writer per output folder, locked before its first figure
