@@ -305,10 +305,10 @@ class PhaseController:
         """A copy of member b's state (no batch axis)."""
         return self.state.member(b).copy()
 
-    def _rows(self, a, n: int) -> np.ndarray:
-        """a as a (B, n) float array for the kernel (broadcast as the numpy path would)."""
+    def _rows(self, a, *n: int) -> np.ndarray:
+        """a as a (B, *n) float array for the kernel (broadcast as the numpy path would)."""
         a = np.asarray(a, float)
-        return a if a.shape == (self.batch, n) else np.broadcast_to(a, (self.batch, n))
+        return a if a.shape == (self.batch, *n) else np.broadcast_to(a, (self.batch, *n))
 
     def activate(self, x: np.ndarray) -> StepRecord:
         """protocol §4 steps 2-3 from sensors x (B, 18): every activation, the phase control and the velocity
@@ -343,8 +343,7 @@ class PhaseController:
         eta = np.asarray(eta, float)
         if self._kernel is not None:
             self._kernel.euler_step(self.y, self.m, self.p, self._diff, self._rows(d_e, N_MOT), self._rows(d_f, N_MOT),
-                                    eta if eta.shape == (self.batch,) else np.broadcast_to(eta, (self.batch,)),
-                                    *self._k_euler)
+                                    self._rows(eta), *self._k_euler)
             return
         if eta.any():  # a member with eta = 0 adds exactly 0 to its weights
             self._d[:, :12], self._d[:, 12:] = d_e, d_f

@@ -125,20 +125,16 @@ def plot_walked(ax, d: dict, letter: str, ylabels: bool = True) -> None:
 
 def _walked_runs(runs: list[Run]) -> list[dict]:
     """One training per (gait, robot), proposed first, in the paper's gait order, at most MAX_WALKED."""
+    configs = [(run, run_config(run.attrs("train"))) for run in with_log(runs, "train")]
     chosen: dict[tuple[str, str], Run] = {}
-    def not_proposed(run: Run) -> bool:
-        arch = run_config(run.attrs("train"))["architecture"]
-        return (arch.get("name") if isinstance(arch, dict) else arch) != "proposed"
-
-    for run in sorted(with_log(runs, "train"), key=not_proposed):
-        cfg = run_config(run.attrs("train"))
+    for run, cfg in sorted(configs, key=lambda rc: rc[1]["architecture"]["name"] != "proposed"):
         chosen.setdefault((cfg["gait"]["name"], cfg["robot"].get("name", "")), run)
+
     def rank(key: tuple[str, str]) -> tuple:  # a design's gait ('ripple-short-retraction') beside its paper gait
         base = key[0].split("-")[0]
         return (GAITS.index(base) if base in GAITS else len(GAITS), key[0] != base, key)
 
-    order = sorted(chosen, key=rank)
-    return [walked_data(chosen[key]) for key in order[:MAX_WALKED]]
+    return [walked_data(chosen[key]) for key in sorted(chosen, key=rank)[:MAX_WALKED]]
 
 
 @styled
