@@ -19,7 +19,6 @@ from concurrent.futures import ProcessPoolExecutor
 import time
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from cpgctl.config import load_run
@@ -84,29 +83,27 @@ def read_us(robot, batch: int = 1, n: int = 2000) -> float:
     return (time.perf_counter() - start) / n * 1e6
 
 
-def _train_group(duration: float, seeds: list[int], tmp: Path, log: str, nthread: int | None) -> list[Path]:
+def _train_group(duration: float, seeds: list[int], tmp: Path, log: str, nthread: int | None) -> list[np.ndarray]:
+    """The commanded angles (T, 12) of each training, kept by the loop (a log at compact or summary has not
+    every step's)."""
     items = [(load_run(duration=duration, seed=s), tmp / f"seed{s}") for s in seeds]
-    return [r.path for r in train_many(items, force=True, log=log, batch=len(items), nthread=nthread)]
+    return [r.p for r in train_many(items, force=True, log=log, batch=len(items), nthread=nthread, keep_p=True)]
 
 
 def _trainings(duration: float, n: int, tmp: Path, log: str, processes: int = 1) -> tuple[float, np.ndarray]:
     """Wall seconds of n trainings (seeds 0..n-1) as ``processes`` batches run side by side (each on one
-    thread when there are several), and their commanded angles (T, n, 12)."""
+    thread when there are several), and their commanded angles (T, n, 12), every step's at any log level."""
     groups = [list(range(n))[i::processes] for i in range(processes)]
     start = time.perf_counter()
     if processes == 1:
-        paths = _train_group(duration, groups[0], tmp, log, None)
+        p = _train_group(duration, groups[0], tmp, log, None)
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(processes, mp_context=ctx) as pool:
             parts = list(pool.map(_train_group, [duration] * processes, groups, [tmp] * processes, [log] * processes,
                                   [1] * processes))
-        paths = [parts[s % processes][s // processes] for s in range(n)]
+        p = [parts[s % processes][s // processes] for s in range(n)]
     wall = time.perf_counter() - start
-    p = []
-    for path in paths:
-        with h5py.File(path) as f:
-            p.append(f["control/p"][()].astype(np.float64))
     return wall, np.stack(p, axis=1)
 
 

@@ -307,6 +307,9 @@ def reproduce(
     jobs: int = typer.Option(2, help="Parallel processes."),
     force: bool = typer.Option(False, "--force", help="Redo work whose result is already there."),
     log: str = typer.Option("summary", "--log", help="Log level of seeds 1.. (seed 0, whose figures are drawn: full)."),
+    extra_seeds: Optional[int] = typer.Option(
+        None, "--extra-seeds", help="Seeds (0..N-1) of the sections beyond the paper: 600 s and robustness scenarios, "
+                                    "gait designs, recommended controller (default: --seeds, at most 5)."),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
     from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
@@ -317,12 +320,14 @@ def reproduce(
         fail(f"--seeds: must be between 1 and 1000, got {seeds}")
     if jobs < 1:
         fail(f"--jobs: must be >= 1, got {jobs}")
+    if extra_seeds is not None and not 1 <= extra_seeds <= seeds:
+        fail(f"--extra-seeds: must be between 1 and --seeds ({seeds}), got {extra_seeds}")
     _check_log(log)
     run = load_run(duration=duration)  # every option is checked before any work starts
     for kind in PAPER_SCENARIOS:
         check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
     report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
-                           log=log)
+                           log=log, extra=extra_seeds)
     typer.echo(f"wrote {report}")
 
 

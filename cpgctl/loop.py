@@ -111,6 +111,7 @@ class Recorder:
         self.n = 0  # rows in the buffers
         self.t0 = 0  # step of the buffers' first row
         self.written = [m.log_from for m in members]  # rows of member b written (or skipped)
+        self.kept = [0] * b  # rows of member b whose p is kept (keep_p)
         self.end = [m.n_steps for m in members]  # rows member b logs
         self.p: list[list[np.ndarray]] = [[] for _ in members]
 
@@ -134,13 +135,15 @@ class Recorder:
 
     def flush_member(self, b: int) -> None:
         m = self.members[b]
-        rows = slice(max(self.written[b] - self.t0, 0), min(self.end[b] - self.t0, self.n))
+        stop = min(self.end[b] - self.t0, self.n)
+        if m.keep_p and stop > (start := max(self.kept[b] - self.t0, 0)):  # every step's p, from step 0
+            self.p[b].append(self.column("control/p", b, slice(start, stop)).copy())
+            self.kept[b] = self.t0 + stop
+        rows = slice(max(self.written[b] - self.t0, 0), stop)
         if rows.stop <= rows.start:
             return
         if m.writer is not None:
             m.writer.extend({name: self.column(name, b, rows).astype(dtype) for name, (_, dtype) in m.series.items()})
-        if m.keep_p:
-            self.p[b].append(self.column("control/p", b, rows).copy())
         self.written[b] = self.t0 + rows.stop
 
     def flush(self) -> None:

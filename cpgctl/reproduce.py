@@ -153,15 +153,16 @@ def short_t_shift(duration: float | None) -> float | None:
 
 
 @worker_job
-def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full") -> tuple[str, str]:
-    """Every scenario of one trained run as one batch (its reference first), each unless its complete log
-    is there; (message, status)."""
+def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full",
+             extras: bool = True) -> tuple[str, str]:
+    """The scenarios of one trained run as one batch (its reference first), each unless its complete log
+    is there: the paper's, and with ``extras`` those beyond it (600 s, robustness); (message, status)."""
     from cpgctl.evaluate import evaluate_many, resolve_scenario
 
     done, todo = [], []
     train_attrs = runfolder.read_attrs(runfolder.log_path(folder, runfolder.TRAIN), kind="train")
-    robust = ROBUSTNESS if runfolder.run_of(train_attrs)["gait"]["name"] == "tripod" else []
-    for name in ALL_SCENARIOS + robust:
+    robust = ROBUSTNESS if extras and runfolder.run_of(train_attrs)["gait"]["name"] == "tripod" else []
+    for name in (ALL_SCENARIOS if extras else SCENARIOS) + robust:
         if name in robust:
             scenario = robustness_scenario(name, duration)
             wanted, default = scenario.duration, scenario.duration
@@ -383,15 +384,22 @@ def extended_claims(out: Path, seed: int) -> list[Claim]:
     return [row for names in EXTENDED.values() for row in sync_claims(out, seed, names, pre_shift=False)]
 
 
-def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Path:
+def seeds_text(n: int) -> str:
+    return f"{n} (0..{n - 1})" if n > 1 else "1 (0)"
+
+
+def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra: int | None = None) -> Path:
+    """The report of seeds 0..seeds-1, the sections beyond the paper over seeds 0..extra-1 (default all)."""
     from cpgctl.evaluate import compare_table
 
+    extra = seeds if extra is None else extra
     per_seed = [all_claims(out, s) for s in range(seeds)]
-    extended = [extended_claims(out, s) for s in range(seeds)]
+    extended = [extended_claims(out, s) for s in range(extra)]
     lines = ["# cpgctl reproduction report", "",
              "Neurodynamic Sensory-Motor Phase Binding for Multi-Legged Walking Robots, reproduced on the MuJoCo "
              "hexapod. Every number below is read from the logs in this folder.", "",
-             f"Seeds: {seeds} (0..{seeds - 1}). Wall time of this reproduction: {wall / 60:.1f} min.", "",
+             f"Seeds: {seeds_text(seeds)}; the sections beyond the paper: {seeds_text(extra)}. "
+             f"Wall time of this reproduction: {wall / 60:.1f} min.", "",
              "## The paper's claims (the protocol of docs/protocol.md §7: 150 s scenarios, Delta = T/4)", ""]
     lines += claims_table(aggregate(per_seed), seeds)
     lines += ["", "## Beyond the paper: synchronisation over 600 s", "",
@@ -400,14 +408,18 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float) -> Pat
               "sensory CPGs take about a minute to re-lock to a shifted sensor, and the motor CPGs, whose free "
               "period (2.217 s) is shorter than the gait's (2.23 s), re-synchronise over minutes, faster towards "
               "a lead than a lag.", ""]
-    lines += claims_table(aggregate(extended), seeds)
+    lines += claims_table(aggregate(extended), extra)
     table = compare_table([folder_of(out, "tripod", a, s) for s in range(seeds) for a in ARCHITECTURES])
+    # the scenarios beyond the paper over seeds 0..extra-1 only (a folder may keep more from an earlier call)
+    table = table[(table["seed"] < extra) | table["scenario_name"].isin(SCENARIOS)].reset_index(drop=True)
     runfolder.write_text(out / "compare.csv", table.to_csv(index=False))
     pivot = table.pivot_table(index="scenario_name", columns="architecture", values="final_error",
                               aggfunc=["mean", "std"] if seeds > 1 else "mean")
     title = "## Final pose error, degrees (mean over the last 20 s" + (
         "; mean and std over seeds)" if seeds > 1 else ")")
-    lines += ["", title, "", "```", pivot.round(2).to_string(), "```", "", "Every run: `compare.csv`."]
+    over = [] if extra == seeds else [f"The paper's scenarios over seeds {seeds_text(seeds)}, the others over "
+                                      f"{seeds_text(extra)}.", ""]
+    lines += ["", title, "", *over, "```", pivot.round(2).to_string(), "```", "", "Every run: `compare.csv`."]
     lines += robustness_report(table)  # beyond the paper (issue 13): the robustness logs found in these folders
     lines += ["", "## Training summaries", ""]
     for s in range(seeds):
@@ -522,19 +534,34 @@ def design_figures(out: Path) -> list[str]:
 
 
 # --------------------------------------------------------------------------- orchestration
+EXTRA_SEEDS = 5
+"""Seeds of the sections beyond the paper by default (at most --seeds): the 600 s synchronisation and the
+robustness scenarios, the gait designs and the recommended controller cost about four times the paper's own
+runs per seed, so that 20 seeds of the paper fit in 20 minutes on 2 cores (README, Performance)."""
+
+
+def extra_seeds(seeds: int, extra: int | None) -> int:
+    """The seeds of the sections beyond the paper: ``extra``, by default ``min(seeds, EXTRA_SEEDS)``."""
+    return min(seeds, EXTRA_SEEDS) if extra is None else extra
+
+
 def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
-              jobs: int = 2, force: bool = False, log: str = "summary") -> Path:
+              jobs: int = 2, force: bool = False, log: str = "summary", extra: int | None = None) -> Path:
     """Runs in ``jobs`` worker processes, each a batch of runs (trainings; one run's scenarios); seed 0's
-    logs at ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB)."""
+    logs at ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB). The paper's claims
+    over seeds 0..seeds-1, the sections beyond the paper over 0..extra-1 (``extra_seeds``)."""
     import time
 
     start = time.perf_counter()
+    extra = extra_seeds(seeds, extra)
+    if not 1 <= extra <= seeds:
+        raise ValueError(f"extra seeds: must be between 1 and seeds ({seeds}), got {extra}")
     with runfolder.FolderLock(out):
-        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start, log)
+        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start, log, extra)
 
 
 def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: float | None, jobs: int, force: bool,
-               start: float, log: str) -> Path:
+               start: float, log: str, extra: int) -> Path:
     import time
 
     from tqdm import tqdm
@@ -561,7 +588,8 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
                     if gait == "tripod":  # its scenarios follow its training
                         if status == "complete":
                             seed = int(folder.name.rsplit("seed", 1)[1])
-                            pending[pool.submit(eval_job, folder, eval_duration, force, seed_log(seed, log))] = "scenarios"
+                            pending[pool.submit(eval_job, folder, eval_duration, force, seed_log(seed, log),
+                                                seed < extra)] = "scenarios"
                         else:
                             bar.update(1)
                             bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
@@ -595,13 +623,15 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
         if "-" not in target.stem or target.stem.endswith("tripod-proposed-seed0"):
             figures.append(target)
     paper_wall = time.perf_counter() - start
-    report = write_report(out, seeds, sorted(figures), paper_wall)
-    add_gait_designs(report, out, seeds, duration, force, log)
-    add_recommended_section(out, report, seeds, duration, eval_duration, jobs, force, log)
+    report = write_report(out, seeds, sorted(figures), paper_wall, extra)
+    add_gait_designs(report, out, extra, duration, force, log)
+    add_recommended_section(out, report, extra, duration, eval_duration, jobs, force, log)
     wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(
-        head, f"Wall time of this reproduction: {wall / 60:.1f} min ({paper_wall / 60:.1f} min for the paper's part).", 1))
+        head, f"Wall time of this reproduction: {wall / 60:.1f} min ({paper_wall / 60:.1f} min for the paper's part: "
+              f"its runs, with the 600 s and robustness scenarios of the first {extra} seeds, its figures and its "
+              f"claims).", 1))
     return report
 
 

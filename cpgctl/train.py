@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Callable
 
 import mujoco
+import numpy as np
 import yaml
 
 from cpgctl import adaptation, runfolder
@@ -63,6 +64,7 @@ class TrainResult:
     status: str
     steps: int
     summary: TrainSummary | None
+    p: np.ndarray | None = None  # (steps, 12) commanded angles, degrees, float64, when asked for (keep_p)
 
 
 def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None,
@@ -76,10 +78,10 @@ def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[
 
 def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
                progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH,
-               nthread: int | None = None) -> list[TrainResult]:
+               nthread: int | None = None, keep_p: bool = False) -> list[TrainResult]:
     """Train several controllers (one run folder each), ``batch`` at a time on one physics batch (same robot
     config each) of ``nthread`` threads (default: one per core); every folder's lock is held while its
-    batch runs."""
+    batch runs. ``keep_p``: each result holds the run's commanded angles at every step (at any log level)."""
     results: dict[int, TrainResult] = {}
     for group in chunks(list(enumerate(items)), batch):
         with ExitStack() as locks:
@@ -87,7 +89,7 @@ def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
             try:
                 for key, (run, folder) in group:  # a refusal here (folder busy, result there) is raised as it is
                     locks.enter_context(runfolder.FolderLock(Path(folder)))
-                    job, closer = _train_job(run, Path(folder), force, log, results, key, faults)
+                    job, closer = _train_job(run, Path(folder), force, log, results, key, faults, keep_p)
                     jobs.append(job)
                     closers.append(closer)
                 try:
@@ -112,7 +114,8 @@ def _failed(faults: list, path: Path) -> None:
     faults.append([None, path])
 
 
-def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dict, key: int, faults: list):
+def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dict, key: int, faults: list,
+               keep_p: bool = False):
     """One training as a batch job, and a function that closes its log if the member did not stop."""
     check_free(folder / TRAIN_LOG, force)
     hexapod = make_hexapod(run.robot)
@@ -150,7 +153,7 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
             runfolder.write_text(folder / runfolder.ROBOT_FILE, hexapod.mjcf_xml)
         elif status == "failed":
             _failed(faults, path)
-        results[key] = TrainResult(path, status, outcome.steps, summary if status == "complete" else None)
+        results[key] = TrainResult(path, status, outcome.steps, summary if status == "complete" else None, outcome.p)
 
     def close(status: str) -> None:
         if open_[0]:
@@ -159,5 +162,6 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
             if status == "failed":
                 _failed(faults, path)
 
-    member = Member(writer, series, n_steps, every, finish=finish, log_from=first_logged_step(log, "train", n_steps, run.network.dt))
+    member = Member(writer, series, n_steps, every, finish=finish, keep_p=keep_p,
+                    log_from=first_logged_step(log, "train", n_steps, run.network.dt))
     return Job(run, controller, member, eta=run.network.eta), close

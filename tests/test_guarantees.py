@@ -76,6 +76,8 @@ BAD_INPUTS = [
      ["evaluate", "phase-shift", "--run", "r", "--scenario", "s.yaml"], ["s.yaml", "recovery_threshold"]),
     ("csv-folder", {"r/x.txt": "x"}, ["evaluate", "compare", "r", "--csv", "r"], ["--csv", "folder"]),
     ("reproduce-inf", {}, ["reproduce", "--eval-duration", "inf", "--out", "rp"], ["duration", "finite"]),
+    ("reproduce-extra-seeds", {}, ["reproduce", "--seeds", "3", "--extra-seeds", "4", "--out", "rp"],
+     ["--extra-seeds", "between 1 and --seeds (3)", "4"]),
     ("seed-not-an-int", {}, ["train", "--seed", "1.5"], ["'--seed'", "cpgctl train --help"]),
     ("unknown-option", {}, ["train", "--bogus"], ["--bogus"]),
 ]

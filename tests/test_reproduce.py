@@ -173,7 +173,7 @@ def test_report_wall_time_counts_the_sections_beyond_the_paper(finished):
     import re
 
     _, report = finished
-    m = re.search(r"Wall time of this reproduction: ([0-9.]+) min \(([0-9.]+) min for the paper's part\)\.",
+    m = re.search(r"Wall time of this reproduction: ([0-9.]+) min \(([0-9.]+) min for the paper's part: ",
                   report.read_text())
     assert m, "the report's wall-time line"
     assert float(m.group(1)) >= float(m.group(2))
@@ -194,3 +194,36 @@ def test_report_has_a_robustness_table(finished):
         for arch in ("proposed", "self-sense", "circ-sense"):
             assert (out / f"tripod-{arch}-seed0" / f"{name}.h5").is_file() or \
                 (out / f"tripod-{arch}-seed0" / f"{name}.diverged.h5").is_file()
+
+
+def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
+    """Issue 10: --seeds N runs the paper's claims over N seeds, the sections beyond the paper (600 s and robustness
+    scenarios, gait designs, recommended controller) over the first --extra-seeds; the report says which, and its
+    tables count the seeds that ran them."""
+    import pandas as pd
+
+    from cpgctl.reproduce import ALL_SCENARIOS, GAIT_DESIGNS, SCENARIOS, design_folder, folder_of
+
+    out = tmp_path / "out"
+    report = reproduce(out, seeds=2, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, extra=1)
+    text = report.read_text()
+    assert "Seeds: 2 (0..1); the sections beyond the paper: 1 (0)." in text
+    assert "first 1 seeds" in text
+    for seed, names in ((0, ALL_SCENARIOS + ROBUSTNESS), (1, SCENARIOS)):
+        for arch in ("proposed", "self-sense", "circ-sense"):
+            logs = {p.stem for p in folder_of(out, "tripod", arch, seed).glob("*.h5")} - {"train", "reference"}
+            assert logs == set(names), (seed, arch, logs)
+    assert (out / "recommended" / "tripod-proposed-seed0" / "phase-shift.h5").is_file()
+    assert not (out / "recommended" / "tripod-proposed-seed1").exists()
+    for gait, robot, network in GAIT_DESIGNS:
+        assert (design_folder(out, gait, robot, network, 0) / "train.h5").is_file()
+        assert not design_folder(out, gait, robot, network, 1).exists()
+    table = pd.read_csv(out / "compare.csv")
+    paper = table["scenario_name"].isin(SCENARIOS)
+    assert set(table[paper]["seed"]) == {0, 1} and set(table[~paper]["seed"]) == {0}
+    assert "The paper's scenarios over seeds 2 (0..1), the others over 1 (0)." in text
+    # the paper's claims over both seeds (a rate out of 2); the 600 s claims of one seed (holds: yes / no)
+    paper_part, beyond = text.split("## Beyond the paper: synchronisation over 600 s", 1)
+    assert any(f"| {k}/2 |" in paper_part for k in range(3))
+    extended = beyond.split("\n## ", 1)[0]
+    assert "/2 |" not in extended and ("| yes |" in extended or "| **no** |" in extended)

@@ -1,0 +1,20 @@
+"""`cpgctl bench`: the bare physics replays every step of the timed trainings, at every log level."""
+
+import h5py
+import numpy as np
+
+
+def test_bench_replays_every_step_at_a_lean_log_level(tmp_path):
+    """A summary log keeps only the last 60 s of a training; the bench's replay must still get all of its
+    commanded angles (it once replayed the tail only and compared 60 s of physics with the whole run)."""
+    from cpgctl.bench import _trainings
+
+    duration = 61.0  # just past the summary log's tail
+    _, p = _trainings(duration, 1, tmp_path / "summary", "summary")
+    assert p.shape == (6100, 1, 12)
+    with h5py.File(tmp_path / "summary" / "seed0" / "train.h5") as f:
+        tail = f["control/p"][()]
+    assert len(tail) < len(p)
+    np.testing.assert_array_equal(p[-len(tail):, 0].astype(np.float32), tail)  # the log's rows are the last ones
+    _, full = _trainings(duration, 1, tmp_path / "full", "full")
+    np.testing.assert_array_equal(p, full)
