@@ -9,6 +9,8 @@ parameters, scenario and length; each member's log is the one it would have alon
 from __future__ import annotations
 
 import math
+import os
+import threading
 from dataclasses import dataclass
 from typing import Callable
 
@@ -31,13 +33,81 @@ class Job:
     offset: int = 0  # the member's clock starts at offset * dt (an evaluation continues the training clock)
 
 
+def lanes(n_jobs: int, nthread: int | None) -> int:
+    """Lanes a batch of ``n_jobs`` runs on ``nthread`` cores (default: every core) splits into: one per core,
+    at most one per job."""
+    threads = (os.cpu_count() or 1) if nthread is None else nthread
+    return max(1, min(threads, n_jobs))
+
+
+def split(jobs: list[Job], k: int) -> list[list[int]]:
+    """The job indices of k lanes, balanced by steps: longest job first onto the lane with the fewest steps so far
+    (indices in job order within a lane)."""
+    load, out = [0] * k, [[] for _ in range(k)]
+    for i in sorted(range(len(jobs)), key=lambda i: -jobs[i].member.n_steps):
+        lane = load.index(min(load))
+        out[lane].append(i)
+        load[lane] += jobs[i].member.n_steps
+    return [sorted(lane) for lane in out if lane]
+
+
+class Cancelled(Exception):
+    """A lane stopped because another lane stopped with an error or an interrupt (raised in its thread)."""
+
+
 def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
              nthread: int | None = None, physics: Callable | None = None) -> list[Outcome]:
     """Run the jobs together (they must share the robot config); returns their outcomes in order.
-    ``physics(robot, n, nthread)`` makes the loop's physics (default ``HexapodBatch``: the plain robot)."""
+    ``physics(robot, n, nthread)`` makes the loop's physics (default ``HexapodBatch``: the plain robot).
+
+    On several cores (``nthread``, default every core) the batch runs as lanes, one per core, each a batch of
+    its own (its members' physics on one thread, ``mujoco.batch``) in a thread of its own: the physics
+    calls release the GIL, so one lane's controller and logs run while the others' physics does, instead of
+    every core waiting for one controller. A member's log is the same in any lane (tests/test_batch.py)."""
     robot = jobs[0].run.robot
     if any(j.run.robot != robot for j in jobs):
         raise ValueError("the jobs of one batch must share the robot config")
+    physics = HexapodBatch if physics is None else physics
+    groups = split(jobs, lanes(len(jobs), nthread))
+    if len(groups) == 1:
+        return run_loop(**_lane(jobs, physics(robot, len(jobs), nthread)), progress=progress)
+    # every lane built here, in order, before any thread starts (models, controllers, drives)
+    lanes_ = [_lane([jobs[i] for i in g], physics(robot, len(g), 1)) for g in groups]
+    longest = max(range(len(groups)), key=lambda k: max(jobs[i].member.n_steps for i in groups[k]))
+    cancel, errors, done = threading.Event(), [], [None] * len(groups)
+
+    def lane(k: int) -> None:
+        try:
+            done[k] = run_loop(**lanes_[k], progress=progress if k == longest else None, cancel=cancel)
+        except BaseException as err:  # noqa: BLE001 (re-raised in the caller's thread)
+            errors.append(err)
+            cancel.set()
+
+    threads = [threading.Thread(target=lane, args=(k,), name=f"cpgctl-lane-{k}", daemon=True)
+               for k in range(1, len(groups))]
+    for th in threads:
+        th.start()
+    try:
+        lane(0)
+        for th in threads:
+            th.join()
+    except BaseException:  # Ctrl-C in the caller's thread: every lane stops and writes its rows first
+        cancel.set()
+        for th in threads:
+            th.join()
+        raise
+    first = next((e for e in errors if not isinstance(e, Cancelled)), errors[0] if errors else None)
+    if first is not None:
+        raise first
+    outcomes: list[Outcome | None] = [None] * len(jobs)
+    for g, out in zip(groups, done):
+        for i, o in zip(g, out):
+            outcomes[i] = o
+    return outcomes
+
+
+def _lane(jobs: list[Job], physics) -> dict:
+    """run_loop's physics, drive, controller and members for the jobs of one lane."""
     drive = Drive(
         [gait_events(j.run.gait) for j in jobs],
         dt=[j.run.network.dt for j in jobs],
@@ -46,10 +116,8 @@ def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
         tau=[math.inf if j.eta is None or j.eta.kind == "constant" else j.eta.tau for j in jobs],
         n_steps=max(j.member.n_steps for j in jobs),
     )
-    physics = HexapodBatch if physics is None else physics
-    return run_loop(physics=physics(robot, len(jobs), nthread), drive=drive,
-                    controller=PhaseController.stack([j.controller for j in jobs]),
-                    members=[j.member for j in jobs], progress=progress)
+    return dict(physics=physics, drive=drive, controller=PhaseController.stack([j.controller for j in jobs]),
+                members=[j.member for j in jobs])
 
 
 def chunks(items: list, size: int = BATCH) -> list[list]:

@@ -3,9 +3,9 @@
 Ratios, not absolute times, because shared machines drift. The bare physics replays the
 commanded angles of the timed trainings through the same model (command + step only), so both
 simulate the same motion and the same contacts: one run on one MjData (``mj_step``), and a batch of
-runs on ``mujoco.batch`` over every core. The batch of trainings runs once as one batch (physics on
-every core, the controller on one) and once as one batch per core in as many processes (one thread
-each; what ``cpgctl reproduce`` does).
+runs on ``mujoco.batch`` over every core. The batch of trainings runs once as one batch in one process
+(``batch.run_jobs``: one lane per core, each lane's physics on its own thread) and once as one batch per
+core in as many processes (one thread each; what ``cpgctl reproduce`` does).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import tempfile
 from concurrent.futures import ProcessPoolExecutor
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -107,14 +108,33 @@ def _trainings(duration: float, n: int, tmp: Path, log: str, processes: int = 1)
     return wall, np.stack(p, axis=1)
 
 
-def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> list[str]:
+REPEATS = 3
+"""Times the single run and its bare physics are measured, alternately; the bench reports the least of each
+(the single-run ratio moved by 15 % between calls on this shared machine, as the bare physics did)."""
+
+
+def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full", repeats: int = REPEATS,
+              note: Callable[[str], None] = lambda _: None) -> list[str]:
+    """The bench's lines; ``note`` hears what is being timed (progress)."""
+    from cpgctl.controller import compiled_kernel
+
     run = load_run(duration=duration)
     cores = os.cpu_count() or 1
+    kernel_s = kernel_load_seconds()  # in a fresh process, as each new process pays it once
+    compiled_kernel()  # this process's load, before anything is timed (the line above states its cost)
+    ones, bares = [], []
     with tempfile.TemporaryDirectory() as tmp:
-        one_wall, p1 = _trainings(duration, 1, Path(tmp) / "one", log)
+        for i in range(repeats):
+            note(f"timing 1 training and its bare physics ({i + 1}/{repeats})")
+            wall, p1 = _trainings(duration, 1, Path(tmp) / f"one{i}", log)
+            ones.append(wall)
+            bares.append(bare_replay_seconds(run.robot, p1[:, 0]))
+        note(f"timing {batch} trainings in 1 process")
         many_wall, pn = _trainings(duration, batch, Path(tmp) / "many", log)
+        note(f"timing {batch} trainings in {cores} processes" if cores > 1 else "")
         procs_wall, _ = _trainings(duration, batch, Path(tmp) / "procs", log, processes=cores) if cores > 1 else (None, None)
-    bare_one = bare_replay_seconds(run.robot, p1[:, 0])
+    one_wall, bare_one = min(ones), min(bares)
+    note(f"timing the bare physics of the {batch} trainings")
     bare_many = bare_batch_seconds(run.robot, pn)
     steps = len(p1)
     load = os.getloadavg()[0]
@@ -124,18 +144,22 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full") -> lis
         ratio = f"{wall / bare:5.2f}x bare physics" + (f" (goal <= {goal})" if goal else "") if bare else ""
         return f"{what:32s} {wall:7.2f} s wall {sim / wall:6.0f}x real time   {ratio}"
 
+    kernel_note = (f"; with the kernel's load in a new process ({kernel_s:.2f} s, as `cpgctl train` pays it): "
+                   f"{(one_wall + kernel_s) / bare_one:.2f}x" if path == "compiled kernel" and np.isfinite(kernel_s) else "")
     return [
         f"simulated {duration:g} s per run = {steps} network steps of {run.robot.substeps} x "
         f"{run.robot.timestep * 1e3:g} ms physics; log level {log}; {os.cpu_count()} cores, load average {load:.1f}",
         row("bare physics, 1 run", bare_one, duration),
         row("training, 1 run", one_wall, duration, bare_one, 1.3),
+        f"  (1 run: least of {repeats}, alternating with its bare physics: trainings {', '.join(f'{w:.2f}' for w in ones)} s, "
+        f"bare {', '.join(f'{b:.2f}' for b in bares)} s{kernel_note})",
         row(f"bare physics, {batch} runs (batch)", bare_many, batch * duration),
-        row(f"training, {batch} runs (batch)", many_wall, batch * duration, bare_many, 1.15),
+        row(f"training, {batch} runs (1 process)", many_wall, batch * duration, bare_many, 1.15),
         *([row(f"training, {batch} runs ({cores} procs)", procs_wall, batch * duration, bare_many, 1.15)]
           if procs_wall else []),
         f"controller step ({path}): {controller_step_us(1):.1f} us (1 run), {controller_step_us(batch) / batch:.1f} us "
         f"per run ({batch} runs); numpy path: {controller_step_us(1, kernel=False):.1f} us (1 run), "
         f"{controller_step_us(batch, kernel=False) / batch:.1f} us per run; sensor and pose read: {read_us(run.robot):.1f} us (1 run), "
         f"{read_us(run.robot, batch) / batch:.2f} us per run ({batch} runs); physics per network step: "
-        f"{bare_one / steps * 1e6:.1f} us; making the kernel ready in a new process: {kernel_load_seconds():.2f} s",
+        f"{bare_one / steps * 1e6:.1f} us; making the kernel ready in a new process: {kernel_s:.2f} s",
     ]

@@ -344,7 +344,7 @@ def bench(
     _check_log(log)
     if batch < 1:
         fail(f"--batch: must be >= 1, got {batch}")
-    for line in run_bench(duration, batch=batch, log=log):
+    for line in run_bench(duration, batch=batch, log=log, note=lambda m: typer.echo(m, err=True)):
         typer.echo(line)
 
 

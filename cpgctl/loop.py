@@ -154,13 +154,14 @@ class Recorder:
 
 
 def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, members: list[Member],
-             progress: Callable[[int], None] | None = None) -> list[Outcome]:
+             progress: Callable[[int], None] | None = None, cancel=None) -> list[Outcome]:
     """Run every member for its n_steps network steps (or until it diverges); returns their outcomes.
 
     A member stops 'diverged' when, at a check (every CHECK_EVERY steps and at its last step), its state
     is non-finite or its robot flipped; its log then ends with the row of that step. A member's
     ``finish`` is called as soon as it stops. KeyboardInterrupt propagates after the rows recorded so
-    far are written (the caller closes the logs of the members still running as interrupted).
+    far are written (the caller closes the logs of the members still running as interrupted); so does
+    ``batch.Cancelled`` when ``cancel`` (a threading.Event: another lane stopped) is set at a check.
     """
     n = len(members)
     ends = np.array([m.n_steps for m in members])
@@ -215,6 +216,10 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                 physics.step(stepping)
                 if t % CHECK_EVERY and t + 1 not in last_steps:
                     continue
+                if cancel is not None and cancel.is_set():
+                    from cpgctl.batch import Cancelled
+
+                    raise Cancelled
                 due = active & ((t % CHECK_EVERY == 0) | (ends == t + 1))
                 if due.any():
                     if progress is not None:
