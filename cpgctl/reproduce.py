@@ -630,8 +630,8 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(
         head, f"Wall time of this reproduction: {wall / 60:.1f} min ({paper_wall / 60:.1f} min for the paper's part: "
-              f"its runs, with the 600 s and robustness scenarios of the first {extra} seeds, its figures and its "
-              f"claims).", 1))
+              f"its runs, with the 600 s and robustness scenarios of {'seed 0' if extra == 1 else f'seeds 0..{extra - 1}'}, "
+              f"its figures and its claims).", 1))
     return report
 
 

@@ -208,7 +208,7 @@ def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
     report = reproduce(out, seeds=2, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, extra=1)
     text = report.read_text()
     assert "Seeds: 2 (0..1); the sections beyond the paper: 1 (0)." in text
-    assert "first 1 seeds" in text
+    assert "robustness scenarios of seed 0, its figures" in text
     for seed, names in ((0, ALL_SCENARIOS + ROBUSTNESS), (1, SCENARIOS)):
         for arch in ("proposed", "self-sense", "circ-sense"):
             logs = {p.stem for p in folder_of(out, "tripod", arch, seed).glob("*.h5")} - {"train", "reference"}
