@@ -122,14 +122,15 @@ def _kept_training(gait: str, arch: str, seed: int, folder: Path, duration: floa
 
 
 @worker_job
-def train_batch_job(items: list[tuple[str, str, int, Path]], duration: float | None, force: bool,
+def train_batch_job(items: list[tuple], duration: float | None, force: bool,
                     log: str) -> list[tuple[str, str, str, Path]]:
-    """Train the runs of ``items`` (gait, architecture, seed, folder) as one batch (per log level), each
-    unless its complete (or deterministically diverged) log is there; [(message, status, gait, folder)]."""
+    """Train the runs of ``items`` (gait, architecture, seed, folder[, robot, network]; one robot) as one
+    batch (per log level), each unless its complete (or deterministically diverged) log is there;
+    [(message, status, gait, folder)]."""
     from cpgctl.train import train_many
 
     done, todo = {}, []
-    for key, (gait, arch, seed, folder) in enumerate(items):
+    for key, (gait, arch, seed, folder, *_) in enumerate(items):
         message, status = _kept_training(gait, arch, seed, folder, duration, force)
         if status is None:
             todo.append((key, message))
@@ -137,11 +138,17 @@ def train_batch_job(items: list[tuple[str, str, int, Path]], duration: float | N
             done[key] = (message, status)
     for level in sorted({seed_log(items[k][2], log) for k, _ in todo}):
         keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
-        runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration), items[k][3])
+        runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration,
+                          robot=_robot_network(items[k])[0], network=_robot_network(items[k])[1]), items[k][3])
                 for k, _ in keys]
         for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
             done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
     return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
+
+
+def _robot_network(item: tuple) -> tuple[str | None, str | None]:
+    """The robot and network configs of a training item (None: the defaults)."""
+    return (item[4], item[5]) if len(item) > 4 else (None, None)
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -566,30 +573,41 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
 
     from tqdm import tqdm
 
-    total = seeds * (len(TRAININGS) + len(ARCHITECTURES))
+    # the paper's trainings, then (beyond the paper, seeds 0..extra-1) the recommended controller's and the gait
+    # designs', all in the same worker processes; each tripod training's scenarios follow it there
+    paper = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
+    recommended = [("tripod", arch, seed, folder_of(out / "recommended", "tripod", arch, seed), None, RECOMMENDED)
+                   for seed in range(extra) for arch in ARCHITECTURES]
+    check_recommended(recommended, duration, force)
+    designs = [[(gait, "proposed", seed, design_folder(out, gait, robot, network, seed), robot, network)
+                for seed in range(extra)] for gait, robot, network in GAIT_DESIGNS]
+    total = seeds * (len(TRAININGS) + len(ARCHITECTURES)) + 2 * len(recommended) + sum(map(len, designs))
     bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
     try:
         pending = {}
-        items = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
-        n_groups = max(jobs, -(-len(items) // BATCH))
-        for group in (items[i::n_groups] for i in range(n_groups)):
-            if group:
-                pending[pool.submit(train_batch_job, group, duration, force, log)] = "trainings"
+        for kind, items in (("paper", paper), ("recommended", recommended)):
+            n_groups = max(jobs, -(-len(items) // BATCH)) if kind == "paper" else min(jobs, len(items))
+            for group in (items[i::n_groups] for i in range(n_groups)):
+                if group:
+                    pending[pool.submit(train_batch_job, group, duration, force, log)] = kind
+        for group in designs:  # one batch per design: its runs share its robot
+            pending[pool.submit(train_batch_job, group, duration, force, log)] = "design"
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                what = pending.pop(fut)
-                results = fut.result() if what == "trainings" else [(*fut.result(), "scenarios", None)]
+                kind = pending.pop(fut)
+                results = fut.result() if kind != "scenarios" else [(*fut.result(), "scenarios", None)]
                 for message, status, gait, folder in results:
                     bar.update(1)
                     bar.write(message, file=sys.stderr)
-                    if gait == "tripod":  # its scenarios follow its training
+                    if kind in ("paper", "recommended") and gait == "tripod":  # its scenarios follow its training
                         if status == "complete":
                             seed = int(folder.name.rsplit("seed", 1)[1])
+                            extras = kind == "paper" and seed < extra  # the recommended controller: the paper's two
                             pending[pool.submit(eval_job, folder, eval_duration, force, seed_log(seed, log),
-                                                seed < extra)] = "scenarios"
+                                                extras)] = "scenarios"
                         else:
                             bar.update(1)
                             bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
@@ -605,6 +623,7 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
         raise
     pool.shutdown(wait=True)
     bar.close()
+    runs_wall = time.perf_counter() - start
     from cpgctl.figures import draw
 
     fig_dir = out / "figures"
@@ -629,10 +648,20 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(
-        head, f"Wall time of this reproduction: {wall / 60:.1f} min ({paper_wall / 60:.1f} min for the paper's part: "
-              f"its runs, with the 600 s and robustness scenarios of {'seed 0' if extra == 1 else f'seeds 0..{extra - 1}'}, "
-              f"its figures and its claims).", 1))
+        head, f"Wall time of this reproduction: {wall / 60:.1f} min ({runs_wall / 60:.1f} min for the runs of every "
+              f"section in {jobs} processes, {(paper_wall - runs_wall) / 60:.1f} min for the paper's figures and "
+              f"claims, the rest for the other sections' reports, figures and videos).", 1))
     return report
+
+
+def check_recommended(items: list[tuple], duration: float | None, force: bool) -> None:
+    """RunExists for a kept training of the recommended controller's folders made with another network."""
+    for gait, arch, seed, folder, _, network in items:
+        run = load_run(gait=gait, architecture=arch, network=network, seed=seed, duration=duration)
+        _, status = _kept_training(gait, arch, seed, folder, duration, force)
+        if status is not None and (folder / "train.h5").is_file() and runfolder.run_of(
+                runfolder.read_attrs(folder / "train.h5"))["network"] != json.loads(run.to_json())["network"]:
+            raise RunExists(f"{folder / 'train.h5'} was not made with the network {network}; use --force or another --out")
 
 
 # --------------------------------------------------------------------------- beyond the paper: issue 12
@@ -694,10 +723,11 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
              "own training. The search measured all three Fig. 8 claims on 9/15 (seed, shift) pairs at 150 s and "
              "14/15 at 300 s; at the paper's parameters on 0/15.", "",
              f"Runs: `recommended/tripod-<architecture>-seed<N>/`; extra cost: {len(folders)} trainings and "
-             f"{len(folders) * len(SCENARIOS)} scenarios, {(time.perf_counter() - start) / 60:.1f} min of wall time "
-             f"in this call (logs already there are kept, not redone); at the default durations about a fifth more "
-             f"simulated time than the paper's part above (per seed 3 x 400 s of training and 3 x 450 s of "
-             f"reference and scenarios, against 5 x 400 s and 3 x 3300 s).", ""]
+             f"{len(folders) * len(SCENARIOS)} scenarios (`cpgctl reproduce` runs them in its worker processes beside "
+             f"the paper's; logs already there are kept, not redone; {(time.perf_counter() - start) / 60:.1f} min of "
+             f"wall time in this section); at the default durations per seed 3 x 400 s of training and 3 x 450 s of "
+             f"reference and scenarios, against the paper's 5 x 400 s and 3 x 450 s (3 x 3300 s with the 600 s "
+             f"scenarios).", ""]
     lines += [f"- {line}" for line in failed] + ([""] if failed else [])
     if per_seed:
         lines += claims_table(aggregate(per_seed), len(done))

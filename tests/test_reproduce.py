@@ -169,14 +169,14 @@ def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
 
 def test_report_wall_time_counts_the_sections_beyond_the_paper(finished):
     """The report's wall time is the whole call's (issue 10: reproduce --seeds 20 is timed by it), with the
-    paper's part beside it; the two are read back and ordered."""
+    runs' part (every section's, in the worker processes) and the paper's figures beside it; read back and ordered."""
     import re
 
     _, report = finished
-    m = re.search(r"Wall time of this reproduction: ([0-9.]+) min \(([0-9.]+) min for the paper's part: ",
-                  report.read_text())
+    m = re.search(r"Wall time of this reproduction: ([0-9.]+) min \(([0-9.]+) min for the runs of every section "
+                  r"in 2 processes, ([0-9.]+) min for the paper's figures and claims", report.read_text())
     assert m, "the report's wall-time line"
-    assert float(m.group(1)) >= float(m.group(2))
+    assert float(m.group(1)) >= float(m.group(2)) + float(m.group(3)) - 0.2
 
 
 def test_report_has_a_robustness_table(finished):
@@ -208,7 +208,7 @@ def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
     report = reproduce(out, seeds=2, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, extra=1)
     text = report.read_text()
     assert "Seeds: 2 (0..1); the sections beyond the paper: 1 (0)." in text
-    assert "robustness scenarios of seed 0, its figures" in text
+    assert "min for the runs of every section in 2 processes" in text
     for seed, names in ((0, ALL_SCENARIOS + ROBUSTNESS), (1, SCENARIOS)):
         for arch in ("proposed", "self-sense", "circ-sense"):
             logs = {p.stem for p in folder_of(out, "tripod", arch, seed).glob("*.h5")} - {"train", "reference"}
