@@ -643,8 +643,9 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
             figures.append(target)
     paper_wall = time.perf_counter() - start
     report = write_report(out, seeds, sorted(figures), paper_wall, extra)
-    add_gait_designs(report, out, extra, duration, force, log)
-    add_recommended_section(out, report, extra, duration, eval_duration, jobs, force, log)
+    # their runs were made (or redone, with force) in the pool above: here the sections keep every log they find
+    add_gait_designs(report, out, extra, duration, False, log)
+    add_recommended_section(out, report, extra, duration, eval_duration, jobs, False, log)
     wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(

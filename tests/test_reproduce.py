@@ -227,3 +227,18 @@ def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
     assert any(f"| {k}/2 |" in paper_part for k in range(3))
     extended = beyond.split("\n## ", 1)[0]
     assert "/2 |" not in extended and ("| yes |" in extended or "| **no** |" in extended)
+
+
+def test_forced_reproduce_simulates_each_run_once(tmp_path, monkeypatch):
+    """With --force the worker pool redoes every run; the sections drawn after it (gait designs, recommended
+    controller) then only read their logs: no training or scenario is simulated again in the main process."""
+    import cpgctl.evaluate
+    import cpgctl.train
+
+    calls = []
+    for module, name in ((cpgctl.train, "train_many"), (cpgctl.evaluate, "evaluate_many")):
+        original = getattr(module, name)
+        monkeypatch.setattr(module, name, lambda *a, _f=original, _n=name, **k: (calls.append(_n), _f(*a, **k))[1])
+    reproduce(tmp_path / "out", duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, force=True)
+    assert calls == []
+    assert (tmp_path / "out" / "recommended" / "tripod-proposed-seed0" / "phase-shift.h5").is_file()
