@@ -17,7 +17,7 @@ from typing import Callable
 from cpgctl.config import EtaConfig, RunConfig
 from cpgctl.controller import PhaseController
 from cpgctl.hexapod import HexapodBatch
-from cpgctl.loop import Member, Outcome, run_loop
+from cpgctl.loop import Cancelled, Member, Outcome, run_loop
 from cpgctl.targets import Drive, gait_events
 
 BATCH = 16
@@ -49,10 +49,6 @@ def split(jobs: list[Job], k: int) -> list[list[int]]:
         out[lane].append(i)
         load[lane] += jobs[i].member.n_steps
     return [sorted(lane) for lane in out if lane]
-
-
-class Cancelled(Exception):
-    """A lane stopped because another lane stopped with an error or an interrupt (raised in its thread)."""
 
 
 def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,

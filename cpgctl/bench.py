@@ -131,7 +131,8 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full", repeat
             bares.append(bare_replay_seconds(run.robot, p1[:, 0]))
         note(f"timing {batch} trainings in 1 process")
         many_wall, pn = _trainings(duration, batch, Path(tmp) / "many", log)
-        note(f"timing {batch} trainings in {cores} processes" if cores > 1 else "")
+        if cores > 1:
+            note(f"timing {batch} trainings in {cores} processes")
         procs_wall, _ = _trainings(duration, batch, Path(tmp) / "procs", log, processes=cores) if cores > 1 else (None, None)
     one_wall, bare_one = min(ones), min(bares)
     note(f"timing the bare physics of the {batch} trainings")

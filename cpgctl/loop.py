@@ -55,6 +55,10 @@ class Disturbance(Protocol):
         """Overwrite, in place, the commanded angles p[t+1] (12,) of forced joints (replay)."""
 
 
+class Cancelled(Exception):
+    """A lane stopped because another lane of its batch stopped with an error or an interrupt (``batch.run_jobs``)."""
+
+
 @dataclass
 class Member:
     """One run of a batch: where and what it logs, how long it runs."""
@@ -161,7 +165,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     is non-finite or its robot flipped; its log then ends with the row of that step. A member's
     ``finish`` is called as soon as it stops. KeyboardInterrupt propagates after the rows recorded so
     far are written (the caller closes the logs of the members still running as interrupted); so does
-    ``batch.Cancelled`` when ``cancel`` (a threading.Event: another lane stopped) is set at a check.
+    ``Cancelled`` when ``cancel`` (a threading.Event: another lane stopped) is set at a check.
     """
     n = len(members)
     ends = np.array([m.n_steps for m in members])
@@ -217,8 +221,6 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                 if t % CHECK_EVERY and t + 1 not in last_steps:
                     continue
                 if cancel is not None and cancel.is_set():
-                    from cpgctl.batch import Cancelled
-
                     raise Cancelled
                 due = active & ((t % CHECK_EVERY == 0) | (ends == t + 1))
                 if due.any():

@@ -139,16 +139,15 @@ def train_batch_job(items: list[tuple], duration: float | None, force: bool,
     for level in sorted({seed_log(items[k][2], log) for k, _ in todo}):
         keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
         runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration,
-                          robot=_robot_network(items[k])[0], network=_robot_network(items[k])[1]), items[k][3])
-                for k, _ in keys]
+                          **_robot_network(items[k])), items[k][3]) for k, _ in keys]
         for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
             done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
     return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
 
 
-def _robot_network(item: tuple) -> tuple[str | None, str | None]:
-    """The robot and network configs of a training item (None: the defaults)."""
-    return (item[4], item[5]) if len(item) > 4 else (None, None)
+def _robot_network(item: tuple) -> dict:
+    """``load_run``'s robot and network of a training item (None: the defaults)."""
+    return dict(robot=item[4], network=item[5]) if len(item) > 4 else dict(robot=None, network=None)
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -576,8 +575,7 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     # the paper's trainings, then (beyond the paper, seeds 0..extra-1) the recommended controller's and the gait
     # designs', all in the same worker processes; each tripod training's scenarios follow it there
     paper = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
-    recommended = [("tripod", arch, seed, folder_of(out / "recommended", "tripod", arch, seed), None, RECOMMENDED)
-                   for seed in range(extra) for arch in ARCHITECTURES]
+    recommended = recommended_items(out, extra)
     check_recommended(recommended, duration, force)
     designs = [[(gait, "proposed", seed, design_folder(out, gait, robot, network, seed), robot, network)
                 for seed in range(extra)] for gait, robot, network in GAIT_DESIGNS]
@@ -655,6 +653,13 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     return report
 
 
+def recommended_items(out: Path, seeds: int) -> list[tuple]:
+    """The recommended controller's trainings (gait, architecture, seed, folder, robot, network), as
+    ``train_batch_job`` takes them."""
+    return [("tripod", arch, seed, folder_of(out / "recommended", "tripod", arch, seed), None, RECOMMENDED)
+            for seed in range(seeds) for arch in ARCHITECTURES]
+
+
 def check_recommended(items: list[tuple], duration: float | None, force: bool) -> None:
     """RunExists for a kept training of the recommended controller's folders made with another network."""
     for gait, arch, seed, folder, _, network in items:
@@ -685,16 +690,12 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
 
     start = time.perf_counter()
     base = out / "recommended"
-    folders = {(arch, seed): folder_of(base, "tripod", arch, seed) for seed in range(seeds) for arch in ARCHITECTURES}
-    todo = []
-    for (arch, seed), folder in folders.items():
-        run = load_run(gait="tripod", architecture=arch, network=RECOMMENDED, seed=seed, duration=duration)
-        _, status = _kept_training("tripod", arch, seed, folder, duration, force)
-        if status is None:
-            todo.append((run, folder, seed_log(seed, log)))
-        elif (folder / "train.h5").is_file() and runfolder.run_of(runfolder.read_attrs(folder / "train.h5"))[
-                "network"] != json.loads(run.to_json())["network"]:
-            raise RunExists(f"{folder / 'train.h5'} was not made with the network {RECOMMENDED}; use --force or another --out")
+    items = recommended_items(out, seeds)
+    check_recommended(items, duration, force)
+    folders = {(arch, seed): folder for _, arch, seed, folder, _, _ in items}
+    todo = [(load_run(gait=gait, architecture=arch, network=network, seed=seed, duration=duration), folder,
+             seed_log(seed, log)) for gait, arch, seed, folder, _, network in items
+            if _kept_training(gait, arch, seed, folder, duration, force)[1] is None]
     for level in sorted({lv for _, _, lv in todo}):
         train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs)
     scenarios = [resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)) for kind in SCENARIOS]
