@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import signal
+import sys
 from typing import Callable
 
 import typer
@@ -19,6 +20,20 @@ def _sigterm(signum, frame):
     raise KeyboardInterrupt
 
 
+def redeliver_interrupt(unraisable) -> None:
+    """``sys.unraisablehook`` of the commands: a Ctrl-C (or SIGTERM) that lands in code whose exceptions Python
+    ignores (a weakref callback, a __del__) is raised again in the main thread, as an interruption, instead of
+    being printed as an ignored traceback and lost; anything else goes to Python's own hook."""
+    if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
+        import _thread
+        import threading
+
+        # from another thread, 10 ms on: raised here, inside the hook, it would be ignored again
+        threading.Timer(0.01, _thread.interrupt_main).start()
+        return
+    sys.__unraisablehook__(unraisable)
+
+
 def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseException], ...]] = tuple):
     """A decorator for a command: the project's user errors (and those ``extra()`` names, imported
     when the command runs) become one line and exit 2; an interruption the line ``interrupted``, exit 130."""
@@ -31,6 +46,7 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
             from cpgctl.runfolder import RunExists
 
             signal.signal(signal.SIGTERM, _sigterm)
+            sys.unraisablehook = redeliver_interrupt
             try:
                 return func(*args, **kwargs)
             except (ConfigError, LogError, RunExists, *extra()) as err:

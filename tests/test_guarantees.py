@@ -437,3 +437,28 @@ def test_plot_refuses_an_output_folder_in_use(tmp_path):
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_an_interrupt_python_would_ignore_is_raised_again(capsys, monkeypatch):
+    """A Ctrl-C landing in a __del__ or a weakref callback reaches sys.unraisablehook: the commands' hook raises
+    it again in the main thread (an interruption, exit 130) instead of printing an ignored traceback and going
+    on (a rare failure of test_interrupted_reproduce_marks_logs_and_stops_workers)."""
+    import sys
+    import time
+
+    from cpgctl.cli_errors import redeliver_interrupt
+
+    class Raises:
+        def __init__(self, error):
+            self.error = error
+
+        def __del__(self):
+            raise self.error
+
+    monkeypatch.setattr(sys, "unraisablehook", redeliver_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        Raises(KeyboardInterrupt())  # dropped at once: its __del__ raises where Python ignores exceptions
+        time.sleep(1.0)  # the interrupt arrives at the main thread's next check
+    assert "Traceback" not in capsys.readouterr().err
+    Raises(ValueError("not an interrupt"))
+    assert "ValueError: not an interrupt" in capsys.readouterr().err  # anything else: Python's own hook, as before
