@@ -149,7 +149,7 @@ def compiled_kernel():
     """The module cpgctl.kernel once it reproduced the numpy path bit for bit on this machine (a short
     closed check, once per process), else None (numba missing, or a CPU, numpy or BLAS whose rounding it
     does not repeat): then every controller takes the numpy path. ``CPGCTL_KERNEL=off`` in the environment
-    turns it off (to compare the paths)."""
+    turns it off (to compare the paths), and the loop's compiled copies with it (``cpgctl.compiled``)."""
     return None if os.environ.get("CPGCTL_KERNEL", "on") == "off" else _checked_kernel()
 
 
@@ -260,9 +260,10 @@ class PhaseController:
         kb = np.concatenate([coef.k, coef.bias], axis=1)  # (B, 9, 4)
         coupling = np.stack([np.broadcast_to(coef.lambda1, (b, 30)), np.broadcast_to(coef.gain, (b, 30))], axis=1)
         self._kernel = kernel
+        self._shape_x, self._shape_d, self._shape_eta = (b, N_SENS), (b, N_MOT), (b,)
         self._neg_eps = np.ascontiguousarray(self.neg_eps)
         self._k_phase = (np.ascontiguousarray(self.w), theta, consts, options)
-        self._k_euler = (self.rec, kb, coupling, np.array(self.dt, float), consts)
+        self._k_euler = (kb, coupling, np.array(self.dt, float))
 
     @property
     def batch(self) -> int:
@@ -305,19 +306,17 @@ class PhaseController:
         """A copy of member b's state (no batch axis)."""
         return self.state.member(b).copy()
 
-    def _rows(self, a, *n: int) -> np.ndarray:
-        """a as a (B, *n) float array for the kernel (broadcast as the numpy path would)."""
+    def _rows(self, a, shape: tuple[int, ...]) -> np.ndarray:
+        """a as a float array of ``shape`` (B, ...) for the kernel (broadcast as the numpy path would)."""
+        if type(a) is np.ndarray and a.shape == shape and a.dtype == np.float64:  # the loop's arrays: as they are
+            return a
         a = np.asarray(a, float)
-        return a if a.shape == (self.batch, *n) else np.broadcast_to(a, (self.batch, *n))
+        return a if a.shape == shape else np.broadcast_to(a, shape)
 
     def activate(self, x: np.ndarray) -> StepRecord:
         """protocol §4 steps 2-3 from sensors x (B, 18): every activation, the phase control and the velocity
-        at the current state, into ``record`` (the state is not changed)."""
-        if self._kernel is not None:
-            self._kernel.rbf_exponent(self._rows(x, N_SENS), self.y, self.m, self.p, self.rec, self._neg_eps, self._diff)
-            np.exp(self._a, out=self._a)  # numpy's exp, as below (see cpgctl.kernel)
-            self._kernel.phase_velocity(self.rec, self.p, *self._k_phase)
-            return self.record
+        at the current state, into ``record`` (the state is not changed). numpy always (the reference: ``step``
+        runs the compiled kernel where it covers the controller)."""
         rec, mod = self.record, self.modulation
         self._x[...] = x
         self._y[...] = self.y  # y_sens and y_mot: one block of the record
@@ -338,13 +337,10 @@ class PhaseController:
     def advance(self, d_e: np.ndarray, d_f: np.ndarray, eta: np.ndarray) -> None:
         """protocol §4 step 4: one explicit Euler step dt of every state with the values of :meth:`activate`.
 
-        d_e, d_f: (B, 12) targets; eta: (B,) learning rates (0 freezes a member's weights).
+        d_e, d_f: (B, 12) targets; eta: (B,) learning rates (0 freezes a member's weights). numpy always, as
+        :meth:`activate`.
         """
         eta = np.asarray(eta, float)
-        if self._kernel is not None:
-            self._kernel.euler_step(self.y, self.m, self.p, self._diff, self._rows(d_e, N_MOT), self._rows(d_f, N_MOT),
-                                    self._rows(eta), *self._k_euler)
-            return
         if eta.any():  # a member with eta = 0 adds exactly 0 to its weights
             self._d[:, :12], self._d[:, 12:] = d_e, d_f
             grossberg_update(self.m, self._diff, np.take(self._d, RBF_TARGET, axis=1, out=self._d_rbf), self.dt * eta)
@@ -361,11 +357,40 @@ class PhaseController:
     def step(self, x: np.ndarray, d_e: np.ndarray, d_f: np.ndarray, eta) -> StepRecord:
         """protocol §4 steps 2-4 from sensors x (B, 18) and targets d^e, d^f (B, 12); eta (B,) or a float.
 
-        Returns the values of this step (before the update), views valid until the next step.
+        Returns the values of this step (before the update), views valid until the next step. Compiled
+        (``cpgctl.kernel``, bit for bit :meth:`activate` then :meth:`advance`) where the kernel covers the controller.
         """
+        if self._kernel is not None:
+            k = self._kernel
+            k.rbf_exponent(self._rows(x, self._shape_x), self.y, self.m, self.p, self.rec, self._neg_eps, self._diff)
+            np.exp(self._a, out=self._a)  # numpy's exp, as activate's (see cpgctl.kernel)
+            k.phase_euler(self.rec, self.p, *self._k_phase, self.y, self.m, self._diff, self._rows(d_e, self._shape_d),
+                          self._rows(d_f, self._shape_d), self._rows(eta, self._shape_eta), *self._k_euler)
+            return self.record
         rec = self.activate(x)
         self.advance(d_e, d_f, np.broadcast_to(np.asarray(eta, float), (self.batch,)))
         return rec
+
+    def stepper(self, x: np.ndarray, d_e: np.ndarray, d_f: np.ndarray, eta: np.ndarray):
+        """A call without arguments that makes :meth:`step` from these arrays as they are at each call (the
+        loop's sensors, targets and rates, which their owners update in place); the inputs are checked once
+        instead of at every step. Inputs the kernel could not read in place (another dtype or shape) make it
+        call :meth:`step` itself."""
+        k = self._kernel
+        rows = [self._rows(a, shape) for a, shape in
+                ((x, self._shape_x), (d_e, self._shape_d), (d_f, self._shape_d), (eta, self._shape_eta))] if k else []
+        if k is None or any(r is not a for r, a in zip(rows, (x, d_e, d_f, eta))):
+            return lambda: self.step(x, d_e, d_f, eta)
+        first = (x, self.y, self.m, self.p, self.rec, self._neg_eps, self._diff)
+        second = (self.rec, self.p, *self._k_phase, self.y, self.m, self._diff, d_e, d_f, eta, *self._k_euler)
+        rbf_exponent, exp, a, phase_euler = k.rbf_exponent, np.exp, self._a, k.phase_euler
+
+        def step() -> None:  # as step()'s compiled branch
+            rbf_exponent(*first)
+            exp(a, out=a)
+            phase_euler(*second)
+
+        return step
 
     def is_finite(self) -> np.ndarray:
         """(B,) every state of member b is finite."""

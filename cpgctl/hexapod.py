@@ -24,6 +24,7 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
+from cpgctl import compiled
 from cpgctl.config import LEGS, RobotConfig
 
 ROBOTS_DIR = Path(__file__).resolve().parent / "robots"
@@ -242,6 +243,13 @@ class HexapodBatch:
         self._act = slice(act[0], act[0] + 12) if np.array_equal(act, act[0] + np.arange(12)) else act
         self._ctrl_act = self._ctrl[:, self._act] if isinstance(self._act, slice) else None  # a view of the rows
         self._rad = np.empty((n, 12))
+        copies = compiled.copies()  # None: numpy below
+        self._copies = copies
+        if copies is not None:  # the compiled calls' arguments, bound once (all updated in place)
+            self._read_args = (self.sims.state, self._sensordata, self._gather, np.array(touch, dtype=np.intp),
+                               self._motion_threshold, self._raw, self.x)
+            self._ctrl_cols = np.asarray(offset("ctrl") + act, dtype=np.intp)  # the actuators' columns of the rows
+            self._p_shape = (n, 12)
         self.reset()
 
     def reset(self) -> None:
@@ -255,7 +263,10 @@ class HexapodBatch:
 
     def read(self) -> None:
         """Fill ``x`` and ``pose`` from the current state (the sensors of the last physics step): one gather
-        from the state rows and two comparisons, the values of :func:`sense`."""
+        from the state rows and two comparisons, the values of :func:`sense` (compiled: ``cpgctl.copies``)."""
+        if self._copies is not None:
+            self._copies.read(*self._read_args)
+            return
         self.sims.state.take(self._gather, axis=1, out=self._raw)
         np.greater(self._sensordata[:, self._touch], 0, out=self.x[:, 0:6])
         np.greater(self._motion, self._motion_threshold, out=self.x[:, 6:18])
@@ -263,7 +274,10 @@ class HexapodBatch:
 
     def command(self, p_deg: np.ndarray) -> None:
         """Servo targets from commanded angles p (B, 12), degrees, coxa(1..6), femur(1..6)."""
-        if self._ctrl_act is not None:  # the actuators' controls are adjacent: convert into the state rows
+        if self._copies is not None and type(p_deg) is np.ndarray and p_deg.shape == self._p_shape \
+                and p_deg.dtype == np.float64:  # the loop's p (else numpy converts and broadcasts)
+            self._copies.command(p_deg, self.sims.state, self._ctrl_cols)
+        elif self._ctrl_act is not None:  # the actuators' controls are adjacent: convert into the state rows
             np.radians(p_deg, out=self._ctrl_act)
         else:
             self._ctrl[:, self._act] = np.radians(p_deg, out=self._rad)

@@ -10,7 +10,8 @@ Bit identity holds because every loop repeats the numpy path's floating-point op
   from 0 over the 8 rows of K (``fma`` below, llvm.fma); everything else elementwise in numpy's order,
   without contraction (numba's default: no fastmath);
 - the RBF activation exp(-eps |y - m|^2) stays one numpy call (numpy's own SIMD exp on this CPU differs
-  from libm's in the last bit), between the first two loops.
+  from libm's in the last bit), between the first two loops: a step is two calls, ``rbf_exponent`` and then,
+  after the exp, ``phase_euler`` (the other two loops).
 
 ``controller.kernel_agrees`` checks this once per process before the kernel is used (a CPU or BLAS that
 rounds otherwise sends every controller to numpy); tests/test_kernel.py compares both paths' logs of
@@ -171,3 +172,10 @@ def euler_step(y, m, p, diff, d_e, d_f, eta, rec, kb, coupling, dt, mod):
                 y[b, n, q] += s * dt[b]
         for j in range(N_MOT):
             p[b, j] += mod[b, GAIN, j] * rec[b, NU0 + j]
+
+
+@njit(types.void(C2, C2, C3, C1, C3, types.int64, C3, C3, C3, A2, A2, A, C3, C3, C1), cache=True)
+def phase_euler(rec, p, w, theta, mod, options, y, m, diff, d_e, d_f, eta, kb, coupling, dt):
+    """``phase_velocity`` then ``euler_step``: the rest of a step after the activations' exp, in one call."""
+    phase_velocity(rec, p, w, theta, mod, options)
+    euler_step(y, m, p, diff, d_e, d_f, eta, rec, kb, coupling, dt, mod)

@@ -1,7 +1,7 @@
 """The closed loop over time (protocol §4) of B runs at once, shared by training and the synchronisation scenarios.
 
 A thin sequencer, the same for B = 1 (a single run) and a batch: read sensors -> (disturb) ->
-controller activations -> record -> controller update -> (force) -> command -> physics. No maths
+controller step (activations at t, then the update) -> record (step t's values) -> (force) -> command -> physics. No maths
 here; the controller, the physics, the drive (targets, eta) and the disturbances own theirs.
 
 Members of a batch are independent: each has its own log, length, disturbance and weight logging,
@@ -15,6 +15,7 @@ from typing import Callable, Protocol
 
 import numpy as np
 
+from cpgctl import compiled
 from cpgctl.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
 from cpgctl.log import LogWriter
 from cpgctl.targets import Drive
@@ -118,11 +119,22 @@ class Recorder:
         self.kept = [0] * b  # rows of member b whose p is kept (keep_p)
         self.end = [m.n_steps for m in members]  # rows member b logs
         self.p: list[list[np.ndarray]] = [[] for _ in members]
+        # the rows before this step are kept by no member (a log at compact or summary keeps only its end)
+        self.skip = min([0 if m.keep_p else m.log_from if m.writer is not None else m.n_steps for m in members],
+                        default=0)
+        copies = compiled.copies()  # None: numpy below
+        self._copy = copies.record if copies is not None else None
 
     def record(self) -> None:
-        self.rec[self.n] = self.controller.rec
-        self.pose[self.n] = self.physics.pose
-        self.d[self.n] = self.drive.d
+        if self.t0 < self.skip:  # no member keeps this row: it is not copied (the buffers stay empty)
+            self.t0 += 1
+            return
+        if self._copy is not None:
+            self._copy(self.n, self.controller.rec, self.physics.pose, self.drive.d, self.rec, self.pose, self.d)
+        else:
+            self.rec[self.n] = self.controller.rec
+            self.pose[self.n] = self.physics.pose
+            self.d[self.n] = self.drive.d
         self.n += 1
         if self.n == len(self.rec):
             self.flush()
@@ -195,29 +207,32 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
         if members[b].finish is not None:
             members[b].finish(outcomes[b])
 
+    # the calls and arrays of every step, looked up once (the arrays are updated in place)
+    read, drive_at, record = physics.read, drive.at, recorder.record
+    control = controller.stepper(x, drive.d_e, drive.d_f, drive.eta)  # controller.step(x, d_e, d_f, eta)
+    command, advance, p = physics.command, physics.step, controller.p
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging member must not stop the others
             for t in range(int(ends.max(initial=0))):
-                physics.read()
+                read()
                 if disturbed:
                     x[...] = physics.x
                     for b, dist in disturbed:
                         if active[b]:
                             x[b] = dist.sense(t, x[b])
-                drive.at(t)
-                controller.activate(x)
-                for every, group in weights.items():
+                drive_at(t)
+                for every, group in weights.items():  # m[t]: the weights before this step's update
                     if t % every == 0:
                         for b, writer in group:
                             if active[b]:
                                 writer.append(weight_row(t, controller.state.member(b)))
-                recorder.record()
-                controller.advance(drive.d_e, drive.d_f, drive.eta)
+                control()
+                record()  # the values of step t (the record is not changed by the update)
                 for b, dist in disturbed:
                     if active[b]:
-                        dist.force(t, controller.p[b])
-                physics.command(controller.p)
-                physics.step(stepping)
+                        dist.force(t, p[b])
+                command(p)
+                advance(stepping)
                 if t % CHECK_EVERY and t + 1 not in last_steps:
                     continue
                 if cancel is not None and cancel.is_set():

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cpgctl import compiled
 from cpgctl.config import LEGS, GaitConfig, joint_names
 
 
@@ -101,8 +102,13 @@ class Drive:
         self.d = np.empty((b, 24))
         self.d_e, self.d_f = self.d[:, :12], self.d[:, 12:]
         self.eta = np.empty(b)
+        copies = compiled.copies()  # None: numpy below
+        self._copy = copies.drive if copies is not None else None
 
     def at(self, t: int) -> None:
-        """Fill ``d_e``, ``d_f`` and ``eta`` for step t."""
+        """Fill ``d_e``, ``d_f`` and ``eta`` for step t (compiled: ``cpgctl.copies``)."""
+        if self._copy is not None:
+            self._copy(t, self.table, self.eta_table, self.d, self.eta)
+            return
         np.copyto(self.d, self.table[t])
         self.eta[...] = self.eta_table[t]

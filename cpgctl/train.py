@@ -27,7 +27,7 @@ from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import Member, Outcome
 from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
-from cpgctl.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
+from cpgctl.schema import TRAIN_TAIL, UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
 
 TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX
@@ -140,7 +140,10 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
             if status == "complete":
                 write_state(writer, "final_state", outcome.final_state)
                 writer.flush()
-                arrays = {n: read_dataset(writer.file, n) for n in TRAIN_NAMES}
+                # the rows a summary log keeps (its last TRAIN_TAIL s): the summary is the same at every level
+                n = writer.file["time"].shape[0]
+                rows = slice(max(n - int(round(TRAIN_TAIL / run.network.dt)), 0), n)
+                arrays = {name: read_dataset(writer.file, name, rows) for name in TRAIN_NAMES}
                 summary = train_summary(arrays, json.loads(run.to_json()))
         except LogError as err:
             status = "failed"

@@ -65,8 +65,9 @@ def test_a_changed_step_is_caught():
             return getattr(k, name)
 
         @staticmethod
-        def euler_step(y, *args):
-            k.euler_step(y, *args)
+        def phase_euler(*args):  # rec, p, w, theta, mod, options, y, ...
+            k.phase_euler(*args)
+            y = args[6]
             y[0, 0, 0] = np.nextafter(y[0, 0, 0], np.inf)
 
     assert not kernel_agrees(Off(), steps=5)
@@ -115,7 +116,7 @@ def test_kernel_off_by_environment(monkeypatch):
     assert compiled_kernel() is not None
 
 
-@pytest.mark.parametrize("name", ["rbf_exponent", "phase_velocity", "euler_step"])
+@pytest.mark.parametrize("name", ["rbf_exponent", "phase_velocity", "euler_step", "phase_euler"])
 def test_kernel_is_cached(name):
     """cache=True: the compiled loops are written beside the module (and loaded by the next process)."""
     fn = getattr(compiled_kernel(), name)
@@ -131,8 +132,7 @@ def test_inputs_broadcast_as_on_the_numpy_path():
     x, d = np.r_[np.ones(6), np.zeros(12)], np.r_[np.ones(3), np.zeros(9)]
     for c in pair:
         for _ in range(20):
-            c.activate(x)
-            c.advance(d, d[::-1], 1.0)
+            c.step(x, d, d[::-1], 1.0)
     for name in ("rec", "y", "m", "p"):
         assert np.array_equal(getattr(pair[0], name), getattr(pair[1], name)), name
 

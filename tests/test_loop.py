@@ -66,6 +66,13 @@ class RecordingController:
         for a in (self.state.y_sens, self.state.m_sens, self.state.m_mot):
             a += 1.0
 
+    def step(self, x, d_e, d_f, eta):  # as PhaseController.step: the activations at t, then the update
+        self.activate(x)
+        self.advance(d_e, d_f, eta)
+
+    def stepper(self, x, d_e, d_f, eta):
+        return lambda: self.step(x, d_e, d_f, eta)
+
     def member_state(self, b):
         return self.state.member(b).copy()
 

@@ -16,9 +16,10 @@ from typer.testing import CliRunner
 
 from cpgctl.cli import app
 from cpgctl.config import load_run
-from cpgctl.log import read_status
-from cpgctl.schema import STEP_SERIES, WEIGHT_SERIES
-from cpgctl.train import RunExists, train
+from cpgctl.log import load_arrays, read_status
+from cpgctl.schema import STEP_SERIES, TRAIN_TAIL, WEIGHT_SERIES
+from cpgctl.summary import TRAIN_NAMES, train_summary
+from cpgctl.train import RunExists, train, train_many
 
 DURATION = 3.0
 
@@ -183,3 +184,15 @@ def test_killed_run_keeps_a_readable_log(tmp_path):
         assert list(f["weights/step"][()]) == list(range(0, n, 10))  # the weights of those rows, flushed with them
     train(load_run(duration=3.0), out)  # the next run keeps the dead one's log as interrupted
     assert read_status(out / "train.interrupted.h5") == "interrupted" and not log.exists()
+
+
+def test_the_summary_is_the_same_at_every_log_level(tmp_path):
+    """A training's summary reads the last TRAIN_TAIL s (what a summary log keeps) at any level, and equals the
+    summary of the whole full log (every metric looks at the last 50 s)."""
+    run = load_run(duration=TRAIN_TAIL + 15.0, seed=1)
+    levels = ("full", "compact", "summary")
+    texts = [train_many([(run, tmp_path / level)], log=level)[0].summary.to_json() for level in levels]
+    assert texts[0] == texts[1] == texts[2]
+    arrays, attrs = load_arrays(tmp_path / "full" / "train.h5", TRAIN_NAMES)
+    assert len(arrays["time"]) == int(round(run.training.duration / run.network.dt))  # every row, from step 0
+    assert train_summary(arrays, json.loads(attrs["config"])).to_json() == texts[0]

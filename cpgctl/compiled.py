@@ -1,0 +1,19 @@
+"""Whether this process runs the loop's compiled copies (``cpgctl.copies``): yes, unless numba cannot be
+imported or ``CPGCTL_KERNEL=off`` is set (numpy everywhere, the switch that also turns the compiled controller
+step off, to compare the paths). Imported on first use, so that numba's import is paid only by processes that
+run a loop."""
+
+from __future__ import annotations
+
+import os
+
+
+def copies():
+    """The module ``cpgctl.copies``, or None (the callers then take their numpy code)."""
+    if os.environ.get("CPGCTL_KERNEL", "on") == "off":
+        return None
+    try:
+        from cpgctl import copies as module
+    except ImportError:
+        return None
+    return module
