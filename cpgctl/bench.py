@@ -2,8 +2,9 @@
 
 Ratios, not absolute times, because shared machines drift. The bare physics replays the
 commanded angles of the timed trainings through the same model (command + step only), so both
-simulate the same motion and the same contacts: one run on one MjData (``mj_step``), and a batch of
-runs on ``mujoco.batch`` over every core. The batch of trainings runs once as one batch in one process
+simulate the same motion and the same contacts: one run on one MjData (``mj_step``), replayed block by
+block between the blocks of the timed training itself (``interleaved_single``: this host's speed moves by
+tens of percent within seconds), and a batch of runs on ``mujoco.batch`` over every core. The batch of trainings runs once as one batch in one process
 (``batch.run_jobs``: one lane per core, each lane's physics on its own thread) and once as one batch per
 core in as many processes (one thread each; what ``cpgctl reproduce`` does).
 """
@@ -15,8 +16,9 @@ import os
 import subprocess
 import sys
 import tempfile
-from concurrent.futures import ProcessPoolExecutor
 import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -25,19 +27,8 @@ import numpy as np
 from cpgctl.config import load_run
 from cpgctl.controller import PhaseController
 from cpgctl.hexapod import Hexapod, HexapodBatch
+from cpgctl.loop import CHECK_EVERY
 from cpgctl.train import train_many
-
-
-def bare_replay_seconds(robot, p_deg: np.ndarray) -> float:
-    """Wall seconds to command ``p_deg`` (T, 12) and step the physics of one robot, nothing else."""
-    hexapod = Hexapod(robot)
-    hexapod.reset()
-    p = np.radians(p_deg)
-    start = time.perf_counter()
-    for t in range(len(p)):
-        hexapod.command(p[t])
-        hexapod.step()
-    return time.perf_counter() - start
 
 
 def bare_batch_seconds(robot, p_deg: np.ndarray) -> float:
@@ -108,9 +99,60 @@ def _trainings(duration: float, n: int, tmp: Path, log: str, processes: int = 1)
     return wall, np.stack(p, axis=1)
 
 
-REPEATS = 3
-"""Times the single run and its bare physics are measured, alternately; the bench reports the least of each
-(the single-run ratio moved by 15 % between calls on this shared machine, as the bare physics did)."""
+BLOCK = CHECK_EVERY
+"""Network steps per block of the interleaved single-run measurement (the loop's progress interval)."""
+REPEATS = 2
+"""Interleaved single-run measurements; the bench reports the one with the least ratio and lists all."""
+
+
+@dataclass
+class Interleaved:
+    """One training timed block by block against the bare physics of the same motion, run in between."""
+
+    train: float  # wall seconds of the training (its set-up, loop and end), the replays taken out
+    bare: float  # wall seconds of the bare physics of all its steps
+    blocks: np.ndarray  # (K,) per block of BLOCK steps: training seconds / bare seconds
+    fixed: float  # training seconds outside the timed blocks (set-up, first block, end-of-run summary)
+    replayed: int  # steps of bare physics replayed (all of the training's)
+
+    @property
+    def ratio(self) -> float:
+        return self.train / self.bare
+
+
+def interleaved_single(run, p_deg: np.ndarray, folder: Path, log: str) -> Interleaved:
+    """Train ``run`` once more while its bare physics (``p_deg`` (T, 12): the same training's commanded
+    angles, known from an earlier run of it) replays, on its own MjData, the block of steps the training
+    has just made, at each of the loop's progress reports (every BLOCK steps). Both then run on the same
+    machine within milliseconds of each other: on a shared host whose speed drifts by tens of percent
+    within seconds this compares them where whole runs timed one after the other do not."""
+    hexapod = Hexapod(run.robot)
+    hexapod.reset()
+    p = np.radians(p_deg)
+    done, marks = [0], []  # replayed steps; (start, end) of each replay
+
+    def replay(upto: int) -> None:
+        for t in range(done[0], min(upto, len(p))):
+            hexapod.command(p[t])
+            hexapod.step()
+        done[0] = min(upto, len(p))
+
+    def progress(t: int) -> None:
+        start = time.perf_counter()
+        replay(t)
+        marks.append((start, time.perf_counter()))
+
+    start = time.perf_counter()
+    train_many([(run, folder)], force=True, log=log, batch=1, progress=progress)
+    wall = time.perf_counter() - start
+    tail = time.perf_counter()
+    replay(len(p))
+    tail = time.perf_counter() - tail
+    m = np.array(marks)
+    replays = m[:, 1] - m[:, 0]
+    train_blocks = m[1:, 0] - m[:-1, 1]  # the training between two replays: BLOCK steps each
+    return Interleaved(train=wall - replays.sum(), bare=replays.sum() + tail, blocks=train_blocks / replays[1:],
+                       fixed=wall - replays.sum() - train_blocks.sum(), replayed=done[0])
 
 
 def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full", repeats: int = REPEATS,
@@ -122,19 +164,20 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full", repeat
     cores = os.cpu_count() or 1
     kernel_s = kernel_load_seconds()  # in a fresh process, as each new process pays it once
     compiled_kernel()  # this process's load, before anything is timed (the line above states its cost)
-    ones, bares = [], []
     with tempfile.TemporaryDirectory() as tmp:
+        note("timing 1 training: its commanded angles first")
+        _, p1 = _trainings(duration, 1, Path(tmp) / "motion", log)
+        runs = []
         for i in range(repeats):
-            note(f"timing 1 training and its bare physics ({i + 1}/{repeats})")
-            wall, p1 = _trainings(duration, 1, Path(tmp) / f"one{i}", log)
-            ones.append(wall)
-            bares.append(bare_replay_seconds(run.robot, p1[:, 0]))
+            note(f"timing 1 training interleaved with its bare physics ({i + 1}/{repeats})")
+            runs.append(interleaved_single(run, p1[:, 0], Path(tmp) / f"one{i}", log))
         note(f"timing {batch} trainings in 1 process")
         many_wall, pn = _trainings(duration, batch, Path(tmp) / "many", log)
         if cores > 1:
             note(f"timing {batch} trainings in {cores} processes")
         procs_wall, _ = _trainings(duration, batch, Path(tmp) / "procs", log, processes=cores) if cores > 1 else (None, None)
-    one_wall, bare_one = min(ones), min(bares)
+    one = min(runs, key=lambda r: r.ratio)
+    one_wall, bare_one = one.train, one.bare
     note(f"timing the bare physics of the {batch} trainings")
     bare_many = bare_batch_seconds(run.robot, pn)
     steps = len(p1)
@@ -152,8 +195,10 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full", repeat
         f"{run.robot.timestep * 1e3:g} ms physics; log level {log}; {os.cpu_count()} cores, load average {load:.1f}",
         row("bare physics, 1 run", bare_one, duration),
         row("training, 1 run", one_wall, duration, bare_one, 1.3),
-        f"  (1 run: least of {repeats}, alternating with its bare physics: trainings {', '.join(f'{w:.2f}' for w in ones)} s, "
-        f"bare {', '.join(f'{b:.2f}' for b in bares)} s{kernel_note})",
+        f"  (1 run: its bare physics replayed between its blocks of {BLOCK} steps, on its own MjData; least of "
+        f"{repeats}: {', '.join(f'{r.ratio:.2f}x' for r in runs)}; blocks alone {np.median(one.blocks):.2f}x (median; "
+        f"10-90 % {np.percentile(one.blocks, 10):.2f}-{np.percentile(one.blocks, 90):.2f}x), set-up, first block and "
+        f"end {one.fixed:.2f} s{kernel_note})",
         row(f"bare physics, {batch} runs (batch)", bare_many, batch * duration),
         row(f"training, {batch} runs (1 process)", many_wall, batch * duration, bare_many, 1.15),
         *([row(f"training, {batch} runs ({cores} procs)", procs_wall, batch * duration, bare_many, 1.15)]
