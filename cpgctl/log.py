@@ -252,9 +252,14 @@ class LogWriter:
         return self._file
 
     def _wait(self) -> None:
-        if self._job is not None:
-            job, self._job = self._job, None
+        job = self._job
+        if job is None:
+            return
+        try:
             job.result()
+        finally:  # a Ctrl-C or SIGTERM while waiting leaves the write in flight: the next call waits for it again
+            if job.done():
+                self._job = None
 
     def _check_room(self, needed: int) -> None:
         if room(self.path) < needed + _CLOSE_RESERVE:

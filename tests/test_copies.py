@@ -28,15 +28,17 @@ def test_read_and_command_equal_numpy():
     rng = np.random.default_rng(0)
     for t in range(60):
         p = rng.normal(0.0, 25.0, (3, 12))
-        if t == 59:
-            p[0, :3] = [np.nan, np.inf, -1e300]  # what numpy's radians does with them
         for b in (fast, ref):
             b.command(p)
-        assert np.array_equal(fast.sims.state, ref.sims.state, equal_nan=True)
+        assert np.array_equal(fast.sims.state, ref.sims.state)
         for b in (fast, ref):
             b.step()
             b.read()
         assert np.array_equal(fast.x, ref.x) and np.array_equal(fast.pose, ref.pose) and fast.x.any()
+    p[0, :3] = [np.nan, np.inf, -1e300]  # what numpy's radians does with them (not stepped: MuJoCo would warn)
+    for b in (fast, ref):
+        b.command(p)
+    assert np.array_equal(fast.sims.state, ref.sims.state, equal_nan=True)
     fast.sims.state[1, :] = np.nan  # a diverged member: comparisons with NaN are False on both paths
     ref.sims.state[1, :] = np.nan
     fast.read(), ref.read()

@@ -107,3 +107,33 @@ def test_the_room_check_counts_the_reopened_chunk(tmp_path, monkeypatch):
     writer.close("complete")
     with h5py.File(tmp_path / "log.h5") as f:
         assert f["time"].shape == (40,)
+
+
+def test_an_interrupt_while_waiting_for_a_write_leaves_a_closable_log(tmp_path):
+    """A Ctrl-C (or SIGTERM) that lands while the loop waits for the background write keeps that write pending:
+    closing the log waits for it instead of closing the file under it (which made HDF5 fail and the run
+    exit 1 instead of 130, seen once in CI-like runs of test_cli_sigterm_marks_log_interrupted)."""
+    import subprocess
+    import sys
+
+    script = f"""
+import os, signal, threading, time
+import numpy as np
+import cpgctl.log as log
+from cpgctl.log import LogWriter, read_status
+slow = log.filtered_chunk
+log.filtered_chunk = lambda rows: (time.sleep(0.05), slow(rows))[1]
+w = LogWriter({str(tmp_path / 'x.h5')!r}, "test", {{}}, {{"v": ((3,), np.float32)}}, chunk=10)
+w.extend({{"v": np.ones((100, 3), np.float32)}})  # 10 chunks: about 0.5 s on the writer thread
+threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT)).start()  # a real signal: it wakes the wait
+try:
+    w.flush()
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+print(w.close("interrupted"), read_status({str(tmp_path / 'x.h5')!r}))
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["interrupted", "interrupted", "interrupted"]
+    with h5py.File(tmp_path / "x.h5") as f:
+        assert f["v"].shape == (100, 3) and (f["v"][()] == 1).all()
