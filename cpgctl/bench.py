@@ -4,9 +4,10 @@ Ratios, not absolute times, because shared machines drift. The bare physics repl
 commanded angles of the timed trainings through the same model (command + step only), so both
 simulate the same motion and the same contacts: one run on one MjData (``mj_step``), replayed block by
 block between the blocks of the timed training itself (``interleaved_single``: this host's speed moves by
-tens of percent within seconds), and a batch of runs on ``mujoco.batch`` over every core. The batch of trainings runs once as one batch in one process
-(``batch.run_jobs``: one lane per core, each lane's physics on its own thread) and once as one batch per
-core in as many processes (one thread each; what ``cpgctl reproduce`` does).
+tens of percent within seconds), and a batch of runs on ``mujoco.batch`` over every core. The batch of
+trainings runs once as one batch in one process (``batch.run_jobs``: one lane per core, each lane's physics
+on its own thread) and once as one batch per core in as many processes (one thread each; what ``cpgctl
+reproduce`` does).
 """
 
 from __future__ import annotations

@@ -8,9 +8,14 @@ from __future__ import annotations
 import os
 
 
+def off() -> bool:
+    """``CPGCTL_KERNEL=off`` is set: numpy everywhere (``controller.compiled_kernel`` reads it too)."""
+    return os.environ.get("CPGCTL_KERNEL", "on") == "off"
+
+
 def copies():
     """The module ``cpgctl.copies``, or None (the callers then take their numpy code)."""
-    if os.environ.get("CPGCTL_KERNEL", "on") == "off":
+    if off():
         return None
     try:
         from cpgctl import copies as module

@@ -14,12 +14,12 @@ The numpy code below is the reference; where it covers a controller, the same st
 
 from __future__ import annotations
 
-import os
 from dataclasses import MISSING, dataclass, fields
 from functools import lru_cache
 
 import numpy as np
 
+from cpgctl import compiled
 from cpgctl.adaptation import Adaptation
 from cpgctl.config import NetworkConfig, RunConfig
 from cpgctl.grossberg import grossberg_update
@@ -150,7 +150,7 @@ def compiled_kernel():
     closed check, once per process), else None (numba missing, or a CPU, numpy or BLAS whose rounding it
     does not repeat): then every controller takes the numpy path. ``CPGCTL_KERNEL=off`` in the environment
     turns it off (to compare the paths), and the loop's compiled copies with it (``cpgctl.compiled``)."""
-    return None if os.environ.get("CPGCTL_KERNEL", "on") == "off" else _checked_kernel()
+    return None if compiled.off() else _checked_kernel()
 
 
 @lru_cache(maxsize=1)

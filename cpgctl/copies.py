@@ -1,11 +1,11 @@
 """The loop's per-step copies compiled (numba): the physics' read of sensors and pose from the simulations'
-rows (``hexapod.HexapodBatch.read``) and the servo targets into them (``command``), the drive's targets and learning rates of a step (``targets.Drive.at``)
-and the recorder's row (``loop.Recorder.record``).
+rows (``hexapod.HexapodBatch.read``) and the servo targets into them (``command``), the drive's targets and
+learning rates of a step (``targets.Drive.at``) and the recorder's row (``loop.Recorder.record``).
 
 Each replaces a few numpy calls by one call that only copies and compares, or converts degrees to radians as
 ``np.radians`` does (x * (pi / 180), one rounding), so the values are numpy's exactly (tests/test_copies.py)
-and need no check like ``cpgctl.kernel``'s. The callers take it from ``compiled.copies()``
-when they are made and keep their numpy code where that is None. ``cache=True``: compiled once per installation, then loaded.
+and need no check like ``cpgctl.kernel``'s. The callers take it from ``compiled.copies()`` when they are made
+and keep their numpy code where that is None. ``cache=True``: compiled once per installation, then loaded.
 """
 
 from __future__ import annotations
@@ -66,4 +66,3 @@ def record(n, rec, pose, d, rec_rows, pose_rows, d_rows):
             pose_rows[n, b, k] = pose[b, k]
         for k in range(d.shape[1]):
             d_rows[n, b, k] = d[b, k]
-

@@ -27,7 +27,7 @@ from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import Member, Outcome
 from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
-from cpgctl.schema import TRAIN_TAIL, UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
+from cpgctl.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
 
 TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX
@@ -142,7 +142,7 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
                 writer.flush()
                 # the rows a summary log keeps (its last TRAIN_TAIL s): the summary is the same at every level
                 n = writer.file["time"].shape[0]
-                rows = slice(max(n - int(round(TRAIN_TAIL / run.network.dt)), 0), n)
+                rows = slice(first_logged_step("summary", "train", n, run.network.dt), n)
                 arrays = {name: read_dataset(writer.file, name, rows) for name in TRAIN_NAMES}
                 summary = train_summary(arrays, json.loads(run.to_json()))
         except LogError as err:
