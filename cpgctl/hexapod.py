@@ -263,7 +263,7 @@ class HexapodBatch:
 
     def read(self) -> None:
         """Fill ``x`` and ``pose`` from the current state (the sensors of the last physics step): one gather
-        from the state rows and two comparisons, the values of :func:`sense` (compiled: ``cpgctl.copies``)."""
+        from the state rows and two comparisons, the values of :func:`sense` (compiled: ``cpgctl.compiled.rows``)."""
         if self._copies is not None:
             self._copies.read(*self._read_args)
             return

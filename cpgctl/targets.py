@@ -106,7 +106,7 @@ class Drive:
         self._copy = copies.drive if copies is not None else None
 
     def at(self, t: int) -> None:
-        """Fill ``d_e``, ``d_f`` and ``eta`` for step t (compiled: ``cpgctl.copies``)."""
+        """Fill ``d_e``, ``d_f`` and ``eta`` for step t (compiled: ``cpgctl.compiled.rows``)."""
         if self._copy is not None:
             self._copy(t, self.table, self.eta_table, self.d, self.eta)
             return

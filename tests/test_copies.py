@@ -1,4 +1,4 @@
-"""The loop's compiled copies (cpgctl.copies) give numpy's values exactly: the physics' read and command, the
+"""The loop's compiled copies (cpgctl.compiled.rows) give numpy's values exactly: the physics' read and command, the
 drive's row, and whole logs against CPGCTL_KERNEL=off (numpy everywhere)."""
 
 from pathlib import Path
@@ -65,7 +65,7 @@ def test_drive_row_equals_numpy():
 def test_copies_are_cached(name):
     fn = getattr(compiled.copies(), name)
     assert len(fn.signatures) == 1
-    assert list(Path(fn.stats.cache_path).glob(f"copies.{name}-*.nbi"))
+    assert list(Path(fn.stats.cache_path).glob(f"rows.{name}-*.nbi"))
 
 
 def test_logs_equal_numpy_everywhere(tmp_path, monkeypatch):

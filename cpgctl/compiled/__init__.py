@@ -1,4 +1,4 @@
-"""Whether this process runs the loop's compiled copies (``cpgctl.copies``): yes, unless numba cannot be
+"""Whether this process runs the loop's compiled copies (``cpgctl.compiled.rows``): yes, unless numba cannot be
 imported or ``CPGCTL_KERNEL=off`` is set (numpy everywhere, the switch that also turns the compiled controller
 step off, to compare the paths). Imported on first use, so that numba's import is paid only by processes that
 run a loop."""
@@ -14,11 +14,11 @@ def off() -> bool:
 
 
 def copies():
-    """The module ``cpgctl.copies``, or None (the callers then take their numpy code)."""
+    """The module ``cpgctl.compiled.rows``, or None (the callers then take their numpy code)."""
     if off():
         return None
     try:
-        from cpgctl import copies as module
+        from cpgctl.compiled import rows as module
     except ImportError:
         return None
     return module
