@@ -15,10 +15,10 @@ from dataclasses import dataclass
 from typing import Callable
 
 from cpgctl.config import EtaConfig, RunConfig
-from cpgctl.controller import PhaseController
+from cpgctl.neuro.controller import PhaseController
 from cpgctl.hexapod import HexapodBatch
 from cpgctl.loop import Cancelled, Member, Outcome, run_loop
-from cpgctl.targets import Drive, gait_events
+from cpgctl.neuro.targets import Drive, gait_events
 
 BATCH = 16
 """Members per batch by default: enough to keep every core busy, few enough to keep logs flowing."""

@@ -26,7 +26,7 @@ from typing import Callable
 import numpy as np
 
 from cpgctl.config import load_run
-from cpgctl.controller import PhaseController
+from cpgctl.neuro.controller import PhaseController
 from cpgctl.hexapod import Hexapod, HexapodBatch
 from cpgctl.loop import CHECK_EVERY
 from cpgctl.train import train_many
@@ -60,7 +60,7 @@ def kernel_load_seconds() -> float:
     """Wall seconds a fresh process spends making the compiled kernel ready (numba's import, the cached
     code's load, or its compile on a cold cache, and the self-check): paid once per process, inside the
     timed trainings' first. NaN when the kernel is unavailable or off."""
-    code = ("import time; from cpgctl.controller import compiled_kernel; t = time.perf_counter(); "
+    code = ("import time; from cpgctl.neuro.controller import compiled_kernel; t = time.perf_counter(); "
             "k = compiled_kernel(); print(time.perf_counter() - t if k is not None else 'nan')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     return float(out.stdout.strip() or "nan")
@@ -159,7 +159,7 @@ def interleaved_single(run, p_deg: np.ndarray, folder: Path, log: str) -> Interl
 def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full", repeats: int = REPEATS,
               note: Callable[[str], None] = lambda _: None) -> list[str]:
     """The bench's lines; ``note`` hears what is being timed (progress)."""
-    from cpgctl.controller import compiled_kernel
+    from cpgctl.neuro.controller import compiled_kernel
 
     run = load_run(duration=duration)
     cores = os.cpu_count() or 1

@@ -127,7 +127,7 @@ def train(
 
 def _adaptation_line(path: Path) -> None:
     """The frequency adaptation's line (omega, its period, a clipping warning) of a log that has one."""
-    from cpgctl.adaptation import summary_line
+    from cpgctl.neuro.adaptation import summary_line
     from cpgctl.runfolder import read_attrs
 
     line = summary_line(read_attrs(path))

@@ -29,7 +29,7 @@ from pydantic import (
 LEGS = (1, 2, 3, 4, 5, 6)
 SENSOR_KINDS = ("touch", "desc", "back")
 PAPER_SCENARIOS = ("phase-shift", "sensory-cut")  # protocol §7: reproduce and Fig. 8 run these
-SCENARIO_KINDS = (*PAPER_SCENARIOS, "period-change")  # the front legs replay the reference (period-change: cpgctl.adaptation)
+SCENARIO_KINDS = (*PAPER_SCENARIOS, "period-change")  # the front legs replay the reference (period-change: cpgctl.neuro.adaptation)
 ROBUSTNESS_KINDS = ("rough-terrain", "slope", "leg-damage", "sensor-noise", "payload")
 """Scenario kinds beyond the paper (README, Robustness scenarios): a changed world, body or sensing."""
 ALL_SCENARIO_KINDS = SCENARIO_KINDS + ROBUSTNESS_KINDS
@@ -143,7 +143,7 @@ class LayerCouplingConfig(_Model):
 
 
 class AdaptationConfig(_Model):
-    """Frequency adaptation (beyond the paper; cpgctl.adaptation, eq. A1-A4): one omega per run shared by
+    """Frequency adaptation (beyond the paper; cpgctl.neuro.adaptation, eq. A1-A4): one omega per run shared by
     its 30 CPGs, dy/dt = omega f(y, c). Off by default: the paper's fixed CPGs."""
 
     enabled: bool = False

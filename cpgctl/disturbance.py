@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cpgctl.routing import leg_sensors
+from cpgctl.neuro.routing import leg_sensors
 
 _TIME_EPS = 1e-9  # as metrics.shifted_reference: a step whose time is t_shift within rounding is shifted
 

@@ -60,19 +60,20 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl import adaptation, metrics, robustness, runfolder
+from cpgctl import metrics, robustness, runfolder
+from cpgctl.neuro import adaptation
 from cpgctl.config import (
     ALL_SCENARIO_KINDS, ARCHITECTURES, ROBUSTNESS_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
 )
-from cpgctl.controller import ControllerState, PhaseController
+from cpgctl.neuro.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
 from cpgctl.batch import Job, run_jobs
 from cpgctl.loop import Member
-from cpgctl.modulation import Modulation
+from cpgctl.neuro.modulation import Modulation
 from cpgctl.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
-from cpgctl.routing import routing_matrix, unbound_joints
+from cpgctl.neuro.routing import routing_matrix, unbound_joints
 from cpgctl.runfolder import check_free, read_state
 from cpgctl.schema import EVALUATION_SERIES, step_series
 from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
@@ -420,7 +421,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
 
     setup, given = None, sc
-    if sc.kind == "period-change":  # the reference time-scaled from t_shift (cpgctl.adaptation)
+    if sc.kind == "period-change":  # the reference time-scaled from t_shift (cpgctl.neuro.adaptation)
         n_ref = adaptation.reference_steps(n_steps, dt, sc.t_shift, sc.period_factor)
         p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log)
         p_target = adaptation.scaled_reference(p_ref, time, sc.t_shift, sc.period_factor, dt)

@@ -16,9 +16,9 @@ from typing import Callable, Protocol
 import numpy as np
 
 from cpgctl import compiled
-from cpgctl.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
+from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
 from cpgctl.log import LogWriter
-from cpgctl.targets import Drive
+from cpgctl.neuro.targets import Drive
 
 CHUNK = 500
 """Rows buffered per member before they are written (and the file flushed)."""
@@ -201,7 +201,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
         if status == "complete" and members[b].writer is not None and members[b].log_every:
             members[b].writer.append(weight_row(steps, state))
         p = np.concatenate(recorder.p[b]) if members[b].keep_p and recorder.p[b] else None
-        adapt = getattr(controller, "adaptation", None)  # frequency adaptation (cpgctl.adaptation), if any
+        adapt = getattr(controller, "adaptation", None)  # frequency adaptation (cpgctl.neuro.adaptation), if any
         omega = adapt.omega_of(b, steps) if adapt is not None and adapt.on[b] else None
         outcomes[b] = Outcome(status, steps, state, p, omega)
         if members[b].finish is not None:

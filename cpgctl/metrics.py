@@ -368,7 +368,7 @@ def group_similarity(sim: np.ndarray, groups: list[list[int]]) -> tuple[float, f
 
 def cpg_periods(y: np.ndarray, dt: float) -> np.ndarray:
     """Mean period (s) of each CPG in y (T, n, 4) from upward crossings of U = u2 - u1."""
-    from cpgctl.matsuoka import period, uv
+    from cpgctl.neuro.matsuoka import period, uv
 
     u, _ = uv(np.asarray(y, float))
     return np.array([period(u[:, i], dt) for i in range(u.shape[1])])

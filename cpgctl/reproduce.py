@@ -32,8 +32,8 @@ from cpgctl.batch import BATCH
 from cpgctl.config import PAPER_SCENARIOS, load, load_run
 from cpgctl.robustness import report_lines as robustness_report
 from cpgctl.log import LogError, load_arrays, read_status
-from cpgctl.matsuoka import period, simulate, uv
-from cpgctl.routing import BACK1
+from cpgctl.neuro.matsuoka import period, simulate, uv
+from cpgctl.neuro.routing import BACK1
 from cpgctl.runfolder import RunExists
 from cpgctl.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
 

@@ -28,7 +28,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from cpgctl.config import RESERVED_NAMES
-from cpgctl.controller import ControllerState
+from cpgctl.neuro.controller import ControllerState
 from cpgctl.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 
 TRAIN, REFERENCE = RESERVED_NAMES

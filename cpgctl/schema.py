@@ -60,7 +60,7 @@ WEIGHT_SERIES: dict[str, tuple[tuple[int, ...], type]] = {
     "weights/motor_m_f": ((12, 4), F32),
 }
 
-#: Frequency adaptation (cpgctl.adaptation, beyond the paper): omega at the start of each step, written whole
+#: Frequency adaptation (cpgctl.neuro.adaptation, beyond the paper): omega at the start of each step, written whole
 #: when the run stops, at every level, in the logs of runs with ``network.adaptation.enabled`` only.
 ADAPTATION_SERIES: dict[str, tuple[tuple[int, ...], type]] = {"adaptation/omega": ((), F64)}
 

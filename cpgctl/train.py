@@ -19,10 +19,11 @@ import mujoco
 import numpy as np
 import yaml
 
-from cpgctl import adaptation, runfolder
+from cpgctl import runfolder
+from cpgctl.neuro import adaptation
 from cpgctl.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RobotConfig, RunConfig
-from cpgctl.controller import PhaseController
+from cpgctl.neuro.controller import PhaseController
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import Member, Outcome

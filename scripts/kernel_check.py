@@ -15,10 +15,10 @@ import sys
 import numpy as np
 
 from cpgctl.config import load_run
-from cpgctl.controller import PhaseController
+from cpgctl.neuro.controller import PhaseController
 from cpgctl.hexapod import HexapodBatch
 from cpgctl.loop import Member, run_loop
-from cpgctl.targets import Drive, gait_events
+from cpgctl.neuro.targets import Drive, gait_events
 
 
 class Lockstep:

@@ -16,12 +16,12 @@ import time
 from pathlib import Path
 
 import cpgctl.batch as batch_mod
-import cpgctl.controller as controller_mod
+import cpgctl.neuro.controller as controller_mod
 import cpgctl.hexapod as hexapod_mod
 import cpgctl.log as log_mod
 import cpgctl.loop as loop_mod
 import cpgctl.runfolder as runfolder_mod
-import cpgctl.targets as targets_mod
+import cpgctl.neuro.targets as targets_mod
 import cpgctl.train as train_mod
 from cpgctl.config import load_run
 from cpgctl.train import train_many

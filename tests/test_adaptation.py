@@ -9,12 +9,12 @@ import h5py
 import numpy as np
 import pytest
 
-from cpgctl.adaptation import Adaptation, free_cycle, reference_steps, scaled_reference, source_time
+from cpgctl.neuro.adaptation import Adaptation, free_cycle, reference_steps, scaled_reference, source_time
 from cpgctl.config import (
     AdaptationConfig, ConfigError, MatsuokaConfig, NetworkConfig, RunConfig, ScenarioConfig, load, load_run, validate,
 )
-from cpgctl.controller import PhaseController
-from cpgctl.matsuoka import Coefficients, derivative, period, simulate, uv
+from cpgctl.neuro.controller import PhaseController
+from cpgctl.neuro.matsuoka import Coefficients, derivative, period, simulate, uv
 from cpgctl.train import train_many
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -97,9 +97,9 @@ def test_the_detector_reads_the_whole_error_beside_cpgs_that_keep_their_own_rhyt
 def test_a_frozen_scenario_keeps_omega_and_the_default_dump(tmp_path):
     """Scenario ``omega: frozen``: the evaluation's controller has no follow or Hebbian gain (omega + dt 0,
     exactly: the run without adaptation, from the same training); ``free`` is left out of the dump."""
-    from cpgctl.controller import initial_state
+    from cpgctl.neuro.controller import initial_state
     from cpgctl.evaluate import make_controller
-    from cpgctl.modulation import Modulation
+    from cpgctl.neuro.modulation import Modulation
 
     sc = load("scenario", "period-change")
     assert "omega" not in sc.model_dump() and sc.omega == "free"

@@ -7,7 +7,7 @@ import pytest
 from cpgctl.config import load_run
 from cpgctl.evaluate import ScenarioDisturbance
 from cpgctl.batch import Job, run_jobs
-from cpgctl.controller import PhaseController
+from cpgctl.neuro.controller import PhaseController
 from cpgctl.log import LogWriter
 from cpgctl.loop import Member
 from cpgctl.schema import step_series

@@ -24,8 +24,8 @@ from cpgctl.figures.fig8_synchronisation import plot_error, plot_pose, running_r
 from cpgctl.hexapod import Hexapod
 from cpgctl.log import LogError
 from cpgctl.schema import STEP_SERIES, WEIGHT_SERIES
-from cpgctl.routing import routing_matrix
-from cpgctl.targets import gait_events, targets
+from cpgctl.neuro.routing import routing_matrix
+from cpgctl.neuro.targets import gait_events, targets
 
 DT = 0.01
 ROWS = 450  # 4.5 s: two gait cycles

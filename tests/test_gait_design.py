@@ -6,9 +6,9 @@ import pytest
 import yaml
 
 from cpgctl.config import ConfigError, load
-from cpgctl.modulation import Modulation, peak, phase_control
+from cpgctl.neuro.modulation import Modulation, peak, phase_control
 from cpgctl.summary import roll_pitch_deg
-from cpgctl.targets import gait_events
+from cpgctl.neuro.targets import gait_events
 
 
 def _robot(tmp_path, **over):
@@ -86,7 +86,7 @@ def test_roll_and_pitch_of_known_rotations():
 
 
 def test_theta2_coxa_pulls_only_the_coxa_with_its_own_rate(tmp_path):
-    from cpgctl.modulation import velocity
+    from cpgctl.neuro.modulation import velocity
 
     paper = Modulation.from_robot(load("robot", "phantomx"))
     assert np.ndim(paper.theta2) == 0  # one theta2 for all joints: the paper's form

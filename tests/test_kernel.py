@@ -1,4 +1,4 @@
-"""The compiled controller step (cpgctl.kernel) is the numpy path bit for bit, and the numpy path is taken
+"""The compiled controller step (cpgctl.neuro.kernel) is the numpy path bit for bit, and the numpy path is taken
 wherever the kernel does not cover a member (issue 10)."""
 
 from dataclasses import dataclass
@@ -8,10 +8,10 @@ import h5py
 import numpy as np
 import pytest
 
-from cpgctl import controller
+from cpgctl.neuro import controller
 from cpgctl.config import load_run
-from cpgctl.controller import PhaseController, compiled_kernel, kernel_agrees, kernel_covers
-from cpgctl.modulation import Modulation
+from cpgctl.neuro.controller import PhaseController, compiled_kernel, kernel_agrees, kernel_covers
+from cpgctl.neuro.modulation import Modulation
 from cpgctl.train import train_many
 
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from cpgctl.config import ConfigError, MatsuokaConfig, NetworkConfig, load, load_run, validate
-from cpgctl.controller import PhaseController, layer_coupling
-from cpgctl.matsuoka import euler_step
+from cpgctl.neuro.controller import PhaseController, layer_coupling
+from cpgctl.neuro.matsuoka import euler_step
 
 
 def _steps(run, n=300, seed=3):

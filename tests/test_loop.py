@@ -5,7 +5,7 @@ step t, the disturbance hooks, divergence, and members that stop on their own.""
 import numpy as np
 import pytest
 
-from cpgctl.controller import RECORD_SIZE, ControllerState, record_field
+from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, record_field
 from cpgctl.loop import CHECK_EVERY, Member, run_loop
 from cpgctl.schema import STEP_SERIES
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from cpgctl import metrics
-from cpgctl.matsuoka import period, rising_crossings
+from cpgctl.neuro.matsuoka import period, rising_crossings
 from cpgctl.summary import sensory_targets
 
 DT = 0.01

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from cpgctl.config import ARCHITECTURES, load, load_run
-from cpgctl.controller import PhaseController
-from cpgctl.matsuoka import matsuoka_derivative
-from cpgctl.modulation import Modulation
-from cpgctl.routing import joint_index, leg_sensors, routing_matrix, sensor_index, unbound_joints
-from cpgctl.targets import gait_events, targets
+from cpgctl.neuro.controller import PhaseController
+from cpgctl.neuro.matsuoka import matsuoka_derivative
+from cpgctl.neuro.modulation import Modulation
+from cpgctl.neuro.routing import joint_index, leg_sensors, routing_matrix, sensor_index, unbound_joints
+from cpgctl.neuro.targets import gait_events, targets
 
 # ----------------------------------------------------------------------------- routing
 
@@ -212,7 +212,7 @@ def test_weights_move_only_while_learning(eta):
 
 def test_touch_inhibits_femur_extension_only():
     mod = Modulation.from_robot(load("robot", "phantomx"))
-    from cpgctl.modulation import phase_control
+    from cpgctl.neuro.modulation import phase_control
 
     a_e, a_f = np.full(12, 0.8), np.zeros(12)
     free = phase_control(a_e, a_f, np.zeros(6), mod)

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from cpgctl.config import EtaConfig, MatsuokaConfig
-from cpgctl.grossberg import eta_at, grossberg_step
-from cpgctl.matsuoka import euler_step, matsuoka_derivative, period, rising_crossings, simulate, uv
-from cpgctl.rbf import phi
+from cpgctl.neuro.grossberg import eta_at, grossberg_step
+from cpgctl.neuro.matsuoka import euler_step, matsuoka_derivative, period, rising_crossings, simulate, uv
+from cpgctl.neuro.rbf import phi
 
 P = MatsuokaConfig()
 DT = 0.01

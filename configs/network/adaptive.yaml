@@ -1,5 +1,5 @@
 # The paper's network (Sec. V-A) with frequency adaptation (beyond the paper; README "Frequency adaptation",
-# cpgctl/adaptation.py eq. A1-A4): one omega per run shared by its 30 CPGs, dy/dt = omega f(y, c).
+# cpgctl/neuro/adaptation.py eq. A1-A4): one omega per run shared by its 30 CPGs, dy/dt = omega f(y, c).
 matsuoka: {tau: 0.5, gamma: 0.25, alpha: 2.5, beta: 2.5, lambda1: 0.5, lambda2: 0.05}
 eps_sensory: 12.0
 eps_motor: 4.0

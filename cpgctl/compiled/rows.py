@@ -4,7 +4,7 @@ learning rates of a step (``targets.Drive.at``) and the recorder's row (``loop.R
 
 Each replaces a few numpy calls by one call that only copies and compares, or converts degrees to radians as
 ``np.radians`` does (x * (pi / 180), one rounding), so the values are numpy's exactly (tests/test_copies.py)
-and need no check like ``cpgctl.kernel``'s. The callers take it from ``compiled.copies()`` when they are made
+and need no check like ``cpgctl.neuro.kernel``'s. The callers take it from ``compiled.copies()`` when they are made
 and keep their numpy code where that is None. ``cache=True``: compiled once per installation, then loaded.
 """
 

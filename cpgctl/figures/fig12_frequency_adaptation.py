@@ -28,7 +28,7 @@ import pandas as pd
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled
 from cpgctl.log import open_log, read_dataset
-from cpgctl.matsuoka import period
+from cpgctl.neuro.matsuoka import period
 from cpgctl.sweep_report import bootstrap_ci
 
 ENABLED = "network.adaptation.enabled"

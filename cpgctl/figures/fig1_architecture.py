@@ -13,9 +13,9 @@ from matplotlib.patches import Circle, FancyArrowPatch, FancyBboxPatch
 
 from cpgctl.config import load, sensor_names
 from cpgctl.figures.common import EXT, FLEX, new_figure, panel, set_caption, styled
-from cpgctl.matsuoka import U1, U2, V1, V2
-from cpgctl.routing import joint_index, routing_matrix, sensor_index
-from cpgctl.targets import gait_events, targets
+from cpgctl.neuro.matsuoka import U1, U2, V1, V2
+from cpgctl.neuro.routing import joint_index, routing_matrix, sensor_index
+from cpgctl.neuro.targets import gait_events, targets
 
 D = len((U1, U2, V1, V2))  # Matsuoka state (u1, u2, v1, v2)
 EXAMPLE_SENSORS = [("touch", 1), ("desc", 1), ("back", 1)]

@@ -22,7 +22,7 @@ from cpgctl.figures.common import (
     EXT, FLEX, GAITS, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled,
     with_log,
 )
-from cpgctl.targets import Events, cycle_phase, gait_events
+from cpgctl.neuro.targets import Events, cycle_phase, gait_events
 
 LAST = 50.0
 """Seconds at the end of a training whose foot contacts the walked-gait panels fold (the summary's)."""

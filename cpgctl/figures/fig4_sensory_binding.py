@@ -20,9 +20,9 @@ from cpgctl.figures.common import (
     GAITS, LEG_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
 )
 from cpgctl.log import LogError, open_log
-from cpgctl.matsuoka import uv
-from cpgctl.routing import BACK1
-from cpgctl.targets import gait_events
+from cpgctl.neuro.matsuoka import uv
+from cpgctl.neuro.routing import BACK1
+from cpgctl.neuro.targets import gait_events
 
 BINDING_SENSOR = BACK1
 """Sensory CPG of the UV panels: back(1) (the paper's Fig. 4 caption)."""

@@ -17,7 +17,7 @@ from cpgctl.figures.common import (
 )
 from cpgctl.figures.fig4_sensory_binding import plot_uv_binding
 from cpgctl.log import LogError, open_log
-from cpgctl.routing import joint_index
+from cpgctl.neuro.routing import joint_index
 
 JOINTS = [joint_index("coxa", 1), joint_index("femur", 1)]
 """Joints shown: coxa(1) and femur(1), the front-left leg."""

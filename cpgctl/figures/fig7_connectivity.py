@@ -16,7 +16,7 @@ from matplotlib.patches import Circle, FancyArrowPatch
 from cpgctl.config import LEGS, joint_names, load
 from cpgctl.config import ARCHITECTURES
 from cpgctl.figures.common import new_figure, panel, set_caption, styled
-from cpgctl.routing import joint_index, leg_sensors, routing_matrix, unbound_joints
+from cpgctl.neuro.routing import joint_index, leg_sensors, routing_matrix, unbound_joints
 
 #: Node positions, page coordinates, front up (protocol §1: 1 FL, 2 FR, 3 HL, 4 HR, 5 ML, 6 MR).
 NODE_XY = {1: (-1.0, 1.1), 2: (1.0, 1.1), 5: (-1.3, 0.0), 6: (1.3, 0.0), 3: (-1.0, -1.1), 4: (1.0, -1.1)}

@@ -23,7 +23,7 @@ from cpgctl.figures.common import (
     status_note, styled,
 )
 from cpgctl.log import LogError
-from cpgctl.routing import joint_index
+from cpgctl.neuro.routing import joint_index
 
 SCENARIOS = PAPER_SCENARIOS
 FORCED_JOINT = joint_index("coxa", 1)

@@ -1,5 +1,5 @@
 """The controller step compiled (numba): protocol §4 steps 2-4, eq. (1)-(10), as three loops over the
-members of a batch, bit for bit the numpy path of ``cpgctl.controller`` (which uses it by default where it
+members of a batch, bit for bit the numpy path of ``cpgctl.neuro.controller`` (which uses it by default where it
 covers a controller's options: ``controller.compiled_kernel``, ``kernel_covers``).
 
 Bit identity holds because every loop repeats the numpy path's floating-point operations in its order:
@@ -27,10 +27,10 @@ from numba import njit
 from numba.core import types
 from numba.extending import intrinsic
 
-from cpgctl import controller
+from cpgctl.neuro import controller
 
 # The layout the loops are compiled with, written out here (numba's cache is keyed on this file alone, so
-# it must not read another module's constants) and checked against cpgctl.controller's on import: a
+# it must not read another module's constants) and checked against cpgctl.neuro.controller's on import: a
 # layout changed there makes the import fail and every controller take the numpy path (test_kernel fails).
 N_SENS, N_MOT = 18, 12
 N_CPG, N_RBF = N_SENS + N_MOT, N_SENS * N_MOT + 2 * N_MOT
@@ -41,7 +41,7 @@ TARGET_OF = np.concatenate([np.tile(np.arange(N_MOT), N_SENS), np.arange(2 * N_M
 if ((N_SENS, N_MOT, N_RBF) != (controller.N_SENS, controller.N_MOT, controller.N_RBF)
         or [X0, C0, Y0, A0, PHASE0, NU0, P0] != [controller.RECORD[k][0] for k in ("x", "c", "y", "a_rbf", "a", "nu", "p")]
         or not np.array_equal(CPG_OF, controller.RBF_CPG) or not np.array_equal(TARGET_OF, controller.RBF_TARGET)):
-    raise ImportError("cpgctl.kernel: the controller's record layout or RBF routing changed; update the kernel")
+    raise ImportError("cpgctl.neuro.kernel: the controller's record layout or RBF routing changed; update the kernel")
 MODULATION = ("sigma_e", "sigma_f", "kappa", "search", "theta1", "theta2", "p_rest", "gain", "stance", "cut")
 """Rows of the (B, 10, 12) modulation constants ``phase_velocity`` and ``euler_step`` read."""
 SIGMA_E, SIGMA_F, KAPPA, SEARCH, THETA1, THETA2, P_REST, GAIN, STANCE, CUT = range(10)

@@ -47,7 +47,7 @@ import numpy as np
 
 from cpgctl.config import AdaptationConfig, MatsuokaConfig, NetworkConfig
 from cpgctl.metrics import cpg_periods
-from cpgctl.matsuoka import U1, U2, V1, V2, euler_step, rising_crossings, simulate
+from cpgctl.neuro.matsuoka import U1, U2, V1, V2, euler_step, rising_crossings, simulate
 
 SETTLE = 40.0
 """Seconds the free oscillator runs before its cycle is tabulated."""

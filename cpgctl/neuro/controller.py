@@ -9,7 +9,7 @@ in every parameter (network, routing, calibration); each member's arithmetic is 
 every operation is elementwise or a reduction inside one member, never across the batch.
 
 The numpy code below is the reference; where it covers a controller, the same step runs compiled
-(``cpgctl.kernel``, bit for bit this arithmetic; ``compiled_kernel`` and ``kernel_covers`` decide).
+(``cpgctl.neuro.kernel``, bit for bit this arithmetic; ``compiled_kernel`` and ``kernel_covers`` decide).
 """
 
 from __future__ import annotations
@@ -20,13 +20,13 @@ from functools import lru_cache
 import numpy as np
 
 from cpgctl import compiled
-from cpgctl.adaptation import Adaptation
+from cpgctl.neuro.adaptation import Adaptation
 from cpgctl.config import NetworkConfig, RunConfig
-from cpgctl.grossberg import grossberg_update
-from cpgctl.matsuoka import Coefficients, derivative
-from cpgctl.modulation import Modulation, phase_control, velocity
-from cpgctl.rbf import sq_norm
-from cpgctl.routing import routing_matrix
+from cpgctl.neuro.grossberg import grossberg_update
+from cpgctl.neuro.matsuoka import Coefficients, derivative
+from cpgctl.neuro.modulation import Modulation, phase_control, velocity
+from cpgctl.neuro.rbf import sq_norm
+from cpgctl.neuro.routing import routing_matrix
 
 N_SENS, N_MOT = 18, 12
 N_RBF = N_SENS * N_MOT + 2 * N_MOT
@@ -130,7 +130,7 @@ def layer_coupling(net: NetworkConfig) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 KERNEL_MODULATION = ("sigma_e", "sigma_f", "gain", "p_rest", "theta1", "theta2", "kappa", "search", "stance", "cut")
-"""The Modulation fields the compiled kernel (cpgctl.kernel) computes with; any other must be at its default."""
+"""The Modulation fields the compiled kernel (cpgctl.neuro.kernel) computes with; any other must be at its default."""
 
 
 def kernel_covers(mod: Modulation) -> bool:
@@ -146,7 +146,7 @@ def kernel_covers(mod: Modulation) -> bool:
 
 
 def compiled_kernel():
-    """The module cpgctl.kernel once it reproduced the numpy path bit for bit on this machine (a short
+    """The module cpgctl.neuro.kernel once it reproduced the numpy path bit for bit on this machine (a short
     closed check, once per process), else None (numba missing, or a CPU, numpy or BLAS whose rounding it
     does not repeat): then every controller takes the numpy path. ``CPGCTL_KERNEL=off`` in the environment
     turns it off (to compare the paths), and the loop's compiled copies with it (``cpgctl.compiled``)."""
@@ -156,7 +156,7 @@ def compiled_kernel():
 @lru_cache(maxsize=1)
 def _checked_kernel():
     try:
-        from cpgctl import kernel
+        from cpgctl.neuro import kernel
     except ImportError:
         return None
     return kernel if kernel_agrees(kernel) else None
@@ -200,7 +200,7 @@ class PhaseController:
         """``omega`` (B,): the start frequency factors of members with frequency adaptation (default their
         ``adaptation.start`` at the tuned period; ``from_run`` gives the gait's); ``adaptation`` is None when no member adapts (the paper's path).
 
-        ``kernel``: None (default) steps with the compiled kernel (cpgctl.kernel, bit for bit the numpy
+        ``kernel``: None (default) steps with the compiled kernel (cpgctl.neuro.kernel, bit for bit the numpy
         path) when it covers every member's options and passed its check on this machine, else numpy;
         False: numpy always. ``compiled`` says which path this controller takes.
         """
@@ -348,7 +348,7 @@ class PhaseController:
         dy = derivative(self.y, self._inputs, self.coef, out=self._dy, scratch=self._yh)
         if self.adaptation is None:
             dy *= self.dt[:, None, None]
-        else:  # eq. (A1): dy/dt = omega f(y, c); omega then moves by (A2)-(A4) (cpgctl.adaptation)
+        else:  # eq. (A1): dy/dt = omega f(y, c); omega then moves by (A2)-(A4) (cpgctl.neuro.adaptation)
             dy *= (self.dt * self.adaptation.omega)[:, None, None]
             self.adaptation.update(self.y, self._inputs, np.concatenate([d_e, d_f], axis=1), eta)
         self.y += dy
@@ -358,12 +358,12 @@ class PhaseController:
         """protocol §4 steps 2-4 from sensors x (B, 18) and targets d^e, d^f (B, 12); eta (B,) or a float.
 
         Returns the values of this step (before the update), views valid until the next step. Compiled
-        (``cpgctl.kernel``, bit for bit :meth:`activate` then :meth:`advance`) where the kernel covers the controller.
+        (``cpgctl.neuro.kernel``, bit for bit :meth:`activate` then :meth:`advance`) where the kernel covers the controller.
         """
         if self._kernel is not None:
             k = self._kernel
             k.rbf_exponent(self._rows(x, self._shape_x), self.y, self.m, self.p, self.rec, self._neg_eps, self._diff)
-            np.exp(self._a, out=self._a)  # numpy's exp, as activate's (see cpgctl.kernel)
+            np.exp(self._a, out=self._a)  # numpy's exp, as activate's (see cpgctl.neuro.kernel)
             k.phase_euler(self.rec, self.p, *self._k_phase, self.y, self.m, self._diff, self._rows(d_e, self._shape_d),
                           self._rows(d_f, self._shape_d), self._rows(eta, self._shape_eta), *self._k_euler)
             return self.record
