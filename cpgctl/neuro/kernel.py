@@ -27,10 +27,10 @@ from numba import njit
 from numba.core import types
 from numba.extending import intrinsic
 
-from cpgctl.neuro import controller
+from cpgctl.neuro import layout
 
 # The layout the loops are compiled with, written out here (numba's cache is keyed on this file alone, so
-# it must not read another module's constants) and checked against cpgctl.neuro.controller's on import: a
+# it must not read another module's constants) and checked against cpgctl.neuro.layout's on import: a
 # layout changed there makes the import fail and every controller take the numpy path (test_kernel fails).
 N_SENS, N_MOT = 18, 12
 N_CPG, N_RBF = N_SENS + N_MOT, N_SENS * N_MOT + 2 * N_MOT
@@ -38,9 +38,9 @@ X0, C0, Y0, A0, PHASE0, NU0, P0 = 0, 18, 30, 150, 390, 402, 414  # record row: x
 MOTOR0 = A0 + N_SENS * N_MOT  # the motor RBF activations a_e, a_f (interleaved) in a record row
 CPG_OF = np.concatenate([np.repeat(np.arange(N_SENS), N_MOT), N_SENS + np.repeat(np.arange(N_MOT), 2)])
 TARGET_OF = np.concatenate([np.tile(np.arange(N_MOT), N_SENS), np.arange(2 * N_MOT).reshape(2, N_MOT).T.ravel()])
-if ((N_SENS, N_MOT, N_RBF) != (controller.N_SENS, controller.N_MOT, controller.N_RBF)
-        or [X0, C0, Y0, A0, PHASE0, NU0, P0] != [controller.RECORD[k][0] for k in ("x", "c", "y", "a_rbf", "a", "nu", "p")]
-        or not np.array_equal(CPG_OF, controller.RBF_CPG) or not np.array_equal(TARGET_OF, controller.RBF_TARGET)):
+if ((N_SENS, N_MOT, N_RBF) != (layout.N_SENS, layout.N_MOT, layout.N_RBF)
+        or [X0, C0, Y0, A0, PHASE0, NU0, P0] != [layout.RECORD[k][0] for k in ("x", "c", "y", "a_rbf", "a", "nu", "p")]
+        or not np.array_equal(CPG_OF, layout.RBF_CPG) or not np.array_equal(TARGET_OF, layout.RBF_TARGET)):
     raise ImportError("cpgctl.neuro.kernel: the controller's record layout or RBF routing changed; update the kernel")
 MODULATION = ("sigma_e", "sigma_f", "kappa", "search", "theta1", "theta2", "p_rest", "gain", "stance", "cut")
 """Rows of the (B, 10, 12) modulation constants ``phase_velocity`` and ``euler_step`` read."""
