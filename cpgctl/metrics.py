@@ -364,11 +364,3 @@ def group_similarity(sim: np.ndarray, groups: list[list[int]]) -> tuple[float, f
     within = [sim[a, b] for a in idx for b in idx if a < b and label[a] == label[b]]
     between = [sim[a, b] for a in idx for b in idx if a < b and label[a] != label[b]]
     return float(np.mean(within)), float(np.mean(between))
-
-
-def cpg_periods(y: np.ndarray, dt: float) -> np.ndarray:
-    """Mean period (s) of each CPG in y (T, n, 4) from upward crossings of U = u2 - u1."""
-    from cpgctl.neuro.matsuoka import period, uv
-
-    u, _ = uv(np.asarray(y, float))
-    return np.array([period(u[:, i], dt) for i in range(u.shape[1])])

@@ -32,6 +32,7 @@ from cpgctl.batch import BATCH
 from cpgctl.config import PAPER_SCENARIOS, load, load_run
 from cpgctl.robustness import report_lines as robustness_report
 from cpgctl.log import LogError, load_arrays, read_status
+from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, simulate, uv
 from cpgctl.neuro.routing import BACK1
 from cpgctl.runfolder import RunExists
@@ -261,7 +262,7 @@ def training_claims(folder: Path, gait: str) -> list[Claim]:
     arrays, attrs = load_arrays(folder / "train.h5", ["time", "motor_cpg/y", "sensory_cpg/y", "weights/sensory_m"])
     dt, period_s = float(attrs["dt"]), json.loads(attrs["config"])["gait"]["period"]
     tail = metrics.tail(arrays["time"], 50.0)
-    periods = metrics.cpg_periods(arrays["motor_cpg/y"][tail], dt)
+    periods = matsuoka.cpg_periods(arrays["motor_cpg/y"][tail], dt)
     if gait == "tripod":
         rows.append(Claim(claim="tripod: motor CPGs lock to the gait period T = 2.23 s (max |T_j - T|)",
                          paper="T0 ~ T = 2.23 s", measured=float(np.nanmax(np.abs(periods - period_s))), unit="s",

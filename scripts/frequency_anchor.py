@@ -25,7 +25,7 @@ for (run, folder), r in zip(items, res):
     with h5py.File(r.path) as f:
         ad = json.loads(f.attrs["adaptation"]) if "adaptation" in f.attrs else None
         y = f["motor_cpg/y"][-5000:].astype(float)
-    from cpgctl.metrics import cpg_periods
+    from cpgctl.neuro.matsuoka import cpg_periods
     per = float(np.mean(cpg_periods(y, 0.01)))
     rows.append({"gait": run.gait.name, "period": run.gait.period, "adaptation": run.network.adaptation.enabled,
                  "seed": run.training.seed, "status": r.status,

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from cpgctl import metrics
+from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, rising_crossings
 from cpgctl.summary import sensory_targets
 
@@ -448,7 +449,7 @@ def test_cpg_periods_from_u2_minus_u1():
     y = np.zeros((1000, 2, 4))
     y[:, 0, 1] = np.sin(2 * np.pi * t / 2.0)  # U = u2 - u1 of period 2 s
     y[:, 1, 0] = -np.sin(2 * np.pi * t / 2.5)  # period 2.5 s, through u1
-    np.testing.assert_allclose(metrics.cpg_periods(y, DT), [2.0, 2.5], rtol=1e-3)
+    np.testing.assert_allclose(matsuoka.cpg_periods(y, DT), [2.0, 2.5], rtol=1e-3)
 
 
 # --------------------------------------------------------------------------- the training summary

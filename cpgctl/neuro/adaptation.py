@@ -46,7 +46,7 @@ from functools import lru_cache
 import numpy as np
 
 from cpgctl.config import AdaptationConfig, MatsuokaConfig, NetworkConfig
-from cpgctl.metrics import cpg_periods
+from cpgctl.neuro.matsuoka import cpg_periods
 from cpgctl.neuro.matsuoka import U1, U2, V1, V2, euler_step, rising_crossings, simulate
 
 SETTLE = 40.0

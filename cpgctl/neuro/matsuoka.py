@@ -136,3 +136,9 @@ def period(signal: np.ndarray, dt: float) -> float:
     if len(times) < 2:
         return float("nan")
     return float(np.mean(np.diff(times)))
+
+
+def cpg_periods(y: np.ndarray, dt: float) -> np.ndarray:
+    """Mean period (s) of each CPG in y (T, n, 4) from upward crossings of U = u2 - u1."""
+    u, _ = uv(np.asarray(y, float))
+    return np.array([period(u[:, i], dt) for i in range(u.shape[1])])
