@@ -16,7 +16,7 @@ from typing import Callable
 
 from cpgctl.config import EtaConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
-from cpgctl.hexapod import HexapodBatch
+from cpgctl.robot.hexapod import HexapodBatch
 from cpgctl.loop import Cancelled, Member, Outcome, run_loop
 from cpgctl.neuro.targets import Drive, gait_events
 

@@ -27,7 +27,7 @@ import numpy as np
 
 from cpgctl.config import load_run
 from cpgctl.neuro.controller import PhaseController
-from cpgctl.hexapod import Hexapod, HexapodBatch
+from cpgctl.robot.hexapod import Hexapod, HexapodBatch
 from cpgctl.loop import CHECK_EVERY
 from cpgctl.train import train_many
 

@@ -313,7 +313,7 @@ class ArchitectureConfig(_Model):
 
 # --------------------------------------------------------------------------- robustness blocks (beyond the paper)
 class TerrainConfig(_Model):
-    """rough-terrain: a height field of seeded random bumps (cpgctl/world.py), flat within ``flat_radius`` of the start."""
+    """rough-terrain: a height field of seeded random bumps (cpgctl/robot/world.py), flat within ``flat_radius`` of the start."""
 
     amplitude: between(0, 0.2) = 0.005
     """RMS bump height, metres."""

@@ -67,7 +67,7 @@ from cpgctl.config import (
 )
 from cpgctl.neuro.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
-from cpgctl.hexapod import Hexapod
+from cpgctl.robot.hexapod import Hexapod
 from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
 from cpgctl.batch import Job, run_jobs
 from cpgctl.loop import Member
@@ -182,7 +182,7 @@ class _Logged:
                  frozen: bool = False):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
-        self.world = None  # a robustness scenario's changed world (cpgctl.world.World)
+        self.world = None  # a robustness scenario's changed world (cpgctl.robot.world.World)
         controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)),
                                      adaptation.trained_omega(trained.attrs), frozen)
         self.net = run.network

@@ -197,7 +197,7 @@ class Setup:
 
     def __init__(self, sc, run, time: np.ndarray):
         from cpgctl.disturbance import RobustnessDisturbance, cut_sensor_indices, leg_joints, shift_start
-        from cpgctl.world import World, changes_model
+        from cpgctl.robot.world import World, changes_model
 
         self.sc, self.run = sc, run
         self.onset = onset_of(sc)
@@ -226,7 +226,7 @@ class Setup:
 
     def finish(self, writer, status: str, reference: dict) -> dict:
         """The measures of the finished run (read back from its log) against ``reference``; writes C(t)."""
-        from cpgctl.world import TERRAIN_DATASET
+        from cpgctl.robot.world import TERRAIN_DATASET
 
         run = {name: writer.file[name][()] for name in SERIES if name in writer.file}
         gait = self.run.gait

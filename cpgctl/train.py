@@ -24,7 +24,7 @@ from cpgctl.neuro import adaptation
 from cpgctl.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RobotConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
-from cpgctl.hexapod import Hexapod
+from cpgctl.robot.hexapod import Hexapod
 from cpgctl.log import LogError, read_dataset
 from cpgctl.loop import Member, Outcome
 from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)

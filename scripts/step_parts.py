@@ -17,7 +17,7 @@ from pathlib import Path
 
 import cpgctl.batch as batch_mod
 import cpgctl.neuro.controller as controller_mod
-import cpgctl.hexapod as hexapod_mod
+import cpgctl.robot.hexapod as hexapod_mod
 import cpgctl.log as log_mod
 import cpgctl.loop as loop_mod
 import cpgctl.runfolder as runfolder_mod

@@ -9,7 +9,7 @@ import pytest
 
 from cpgctl import compiled
 from cpgctl.config import load_run
-from cpgctl.hexapod import HexapodBatch
+from cpgctl.robot.hexapod import HexapodBatch
 from cpgctl.neuro.targets import Drive, gait_events
 from cpgctl.train import train_many
 

@@ -21,7 +21,7 @@ from cpgctl.figures.fig5_motor_binding import plot_activations
 from cpgctl.figures.fig6_overlap import plot_overlap
 from cpgctl.figures.fig7_connectivity import leg_edges, plot_connectivity
 from cpgctl.figures.fig8_synchronisation import plot_error, plot_pose, running_rms
-from cpgctl.hexapod import Hexapod
+from cpgctl.robot.hexapod import Hexapod
 from cpgctl.log import LogError
 from cpgctl.schema import STEP_SERIES, WEIGHT_SERIES
 from cpgctl.neuro.routing import routing_matrix

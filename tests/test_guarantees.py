@@ -161,7 +161,7 @@ def test_wheel_installs_and_runs_from_any_folder(tmp_path):
     names = set(zipfile.ZipFile(wheel).namelist())
     shipped = {f"cpgctl/configs/{p.relative_to(ROOT / 'configs')}" for p in (ROOT / "configs").rglob("*.yaml")}
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "cpgctl").rglob("*.py")}
-    assert shipped | modules | {"cpgctl/robots/phantomx.xml"} <= names
+    assert shipped | modules | {"cpgctl/robot/models/phantomx.xml"} <= names
 
     env = tmp_path / "env"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", env], check=True)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from cpgctl.config import RobotConfig
-from cpgctl.hexapod import Hexapod
+from cpgctl.robot.hexapod import Hexapod
 
 LEGS = range(6)  # index k-1 of leg k
 
@@ -182,7 +182,7 @@ def test_retraction_pushes_body_forward(model_pose):
 def test_batch_read_is_one_robot_read():
     """HexapodBatch.read (one gather from the state rows) gives each member the sensors and pose that
     Hexapod's own readings give for the same motion, bit for bit, in every sensor state."""
-    from cpgctl.hexapod import HexapodBatch
+    from cpgctl.robot.hexapod import HexapodBatch
 
     robot = RobotConfig()
     batch, alone = HexapodBatch(robot, 3), [Hexapod(robot) for _ in range(3)]

@@ -19,7 +19,7 @@ from cpgctl.evaluate import compare_table, evaluate_many
 from cpgctl.log import load_arrays
 from cpgctl.runfolder import read_attrs
 from cpgctl.train import train
-from cpgctl.world import World, terrain_heights, world_spec
+from cpgctl.robot.world import World, terrain_heights, world_spec
 
 ROBOT = load("robot", "phantomx")
 BASE = dict(duration=5.0, forced_legs=[], cut_legs=[])

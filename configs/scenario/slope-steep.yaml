@@ -1,5 +1,5 @@
 # Slope (beyond the paper; README "Robustness scenarios"): the floor tilted 15 degrees, uphill along the
-# walking direction (+x); made by tilting gravity (cpgctl/world.py), the same physics as a tilted plane.
+# walking direction (+x); made by tilting gravity (cpgctl/robot/world.py), the same physics as a tilted plane.
 name: slope-steep
 kind: slope
 duration: 60.0

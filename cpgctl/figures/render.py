@@ -32,7 +32,7 @@ def model_from_attrs(attrs: dict) -> mujoco.MjModel:
     if xml:
         return mujoco.MjModel.from_xml_string(xml)
     from cpgctl.config import load
-    from cpgctl.hexapod import Hexapod
+    from cpgctl.robot.hexapod import Hexapod
 
     return Hexapod(load("robot", "phantomx")).model
 
@@ -159,9 +159,9 @@ DAMAGED_RGBA = (0.9, 0.1, 0.1, 1.0)
 
 
 def scenario_model(attrs: dict, terrain: np.ndarray | None = None, damaged: bool = False) -> mujoco.MjModel:
-    """The model a robustness scenario log ran on (``cpgctl.world``): its world, its terrain restored from the
+    """The model a robustness scenario log ran on (``cpgctl.robot.world``): its world, its terrain restored from the
     log's ``world/terrain``, and with ``damaged`` the damaged model, the damaged leg drawn red."""
-    from cpgctl.world import model_from_log
+    from cpgctl.robot.world import model_from_log
 
     model = model_from_log(attrs, terrain, damaged and "mjcf_damaged" in attrs)
     scenario = json.loads(attrs.get("scenario", "{}"))

@@ -33,7 +33,7 @@ import mujoco
 import numpy as np
 
 from cpgctl.config import RobotConfig, ScenarioConfig, TerrainConfig
-from cpgctl.hexapod import HexapodBatch, build_spec
+from cpgctl.robot.hexapod import HexapodBatch, build_spec
 
 TERRAIN = "terrain"
 """Name of the height field asset; the floor geom keeps its name ``floor``."""

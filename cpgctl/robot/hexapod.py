@@ -1,6 +1,6 @@
 """The MuJoCo hexapod: the only module that touches MuJoCo physics.
 
-The model is ``cpgctl/robots/<robot.mjcf>`` (a PhantomX-class hexapod, see the comment at the top of
+The model is ``cpgctl/robot/models/<robot.mjcf>`` (a PhantomX-class hexapod, see the comment at the top of
 ``phantomx.xml``). Its joint axes carry the sign convention of protocol §1, so angles here are the
 controller's angles with no sign arrays: coxa positive = retraction (foot backward), femur
 positive = descend (foot down), tibia 0 = the stance.
@@ -27,7 +27,7 @@ import numpy as np
 from cpgctl import compiled
 from cpgctl.config import LEGS, RobotConfig
 
-ROBOTS_DIR = Path(__file__).resolve().parent / "robots"
+ROBOTS_DIR = Path(__file__).resolve().parent / "models"
 
 DESC_DEADBAND = 1e-3
 """rad/s: desc(k) needs femur velocity above this; a servo holding still jitters by ~1e-9 rad/s around 0,
@@ -78,7 +78,7 @@ class Hexapod:
 
     def __init__(self, robot: RobotConfig, spec: mujoco.MjSpec | None = None):
         self.robot = robot
-        spec = build_spec(robot) if spec is None else spec  # another spec: a changed world (cpgctl.world)
+        spec = build_spec(robot) if spec is None else spec  # another spec: a changed world (cpgctl.robot.world)
         self.model: mujoco.MjModel = spec.compile()
         self.data: mujoco.MjData = mujoco.MjData(self.model)
         self.mjcf_xml: str = spec.to_xml()
