@@ -128,7 +128,7 @@ def train(
 def _adaptation_line(path: Path) -> None:
     """The frequency adaptation's line (omega, its period, a clipping warning) of a log that has one."""
     from cpgctl.neuro.adaptation import summary_line
-    from cpgctl.runfolder import read_attrs
+    from cpgctl.store.runfolder import read_attrs
 
     line = summary_line(read_attrs(path))
     if line is not None:
@@ -136,7 +136,7 @@ def _adaptation_line(path: Path) -> None:
 
 
 def _check_log(log: str) -> None:
-    from cpgctl.schema import LEVELS
+    from cpgctl.store.schema import LEVELS
 
     if log not in LEVELS:
         fail(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")

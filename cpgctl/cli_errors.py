@@ -42,8 +42,8 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
             from cpgctl.config import ConfigError
-            from cpgctl.log import LogError
-            from cpgctl.runfolder import RunExists
+            from cpgctl.store.log import LogError
+            from cpgctl.store.runfolder import RunExists
 
             signal.signal(signal.SIGTERM, _sigterm)
             sys.unraisablehook = redeliver_interrupt

@@ -60,7 +60,8 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl import metrics, robustness, runfolder
+from cpgctl import metrics, robustness
+from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
 from cpgctl.config import (
     ALL_SCENARIO_KINDS, ARCHITECTURES, ROBUSTNESS_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
@@ -68,14 +69,14 @@ from cpgctl.config import (
 from cpgctl.neuro.controller import ControllerState, PhaseController
 from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.robot.hexapod import Hexapod
-from cpgctl.log import LogError, LogWriter, load_arrays, open_log, read_status
+from cpgctl.store.log import LogError, LogWriter, load_arrays, open_log, read_status
 from cpgctl.batch import Job, run_jobs
 from cpgctl.loop import Member
 from cpgctl.neuro.modulation import Modulation
 from cpgctl.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
 from cpgctl.neuro.routing import routing_matrix, unbound_joints
-from cpgctl.runfolder import check_free, read_state
-from cpgctl.schema import EVALUATION_SERIES, step_series
+from cpgctl.store.runfolder import check_free, read_state
+from cpgctl.store.schema import EVALUATION_SERIES, step_series
 from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
 
 SCENARIOS = ALL_SCENARIO_KINDS

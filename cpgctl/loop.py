@@ -17,7 +17,7 @@ import numpy as np
 
 from cpgctl import compiled
 from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
-from cpgctl.log import LogWriter
+from cpgctl.store.log import LogWriter
 from cpgctl.neuro.targets import Drive
 
 CHUNK = 500

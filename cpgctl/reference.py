@@ -21,7 +21,7 @@ import numpy as np
 import cpgctl
 from cpgctl.config import RunConfig
 from cpgctl.neuro.controller import ControllerState
-from cpgctl.log import LogError, load_arrays, open_log, read_status
+from cpgctl.store.log import LogError, load_arrays, open_log, read_status
 
 REFERENCE_LOG = "reference.h5"
 

@@ -27,15 +27,16 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import claims, config, metrics, runfolder
+from cpgctl import claims, config, metrics
+from cpgctl.store import runfolder
 from cpgctl.batch import BATCH
 from cpgctl.config import PAPER_SCENARIOS, load, load_run
 from cpgctl.robustness import report_lines as robustness_report
-from cpgctl.log import LogError, load_arrays, read_status
+from cpgctl.store.log import LogError, load_arrays, read_status
 from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, simulate, uv
 from cpgctl.neuro.routing import BACK1
-from cpgctl.runfolder import RunExists
+from cpgctl.store.runfolder import RunExists
 from cpgctl.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
@@ -513,7 +514,7 @@ def design_figures(out: Path) -> list[str]:
     from cpgctl.figures import draw
     from cpgctl.figures.common import find_runs
     from cpgctl.figures.fig2_robot import write_walk_video
-    from cpgctl.log import LogError
+    from cpgctl.store.log import LogError
 
     designs = [design_folder(out, gait, robot, network, 0) for gait, robot, network in GAIT_DESIGNS]
     designs = [d for d in designs if (d / "train.h5").is_file()]

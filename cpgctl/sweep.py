@@ -337,7 +337,7 @@ class StopCheck:
 
 
 def _attrs(path: Path) -> dict:
-    from cpgctl.runfolder import read_attrs
+    from cpgctl.store.runfolder import read_attrs
 
     return read_attrs(path)
 
@@ -357,7 +357,7 @@ def _times(folder: Path) -> dict:
 
 
 def _record_time(folder: Path, log: str, wall: float) -> None:
-    from cpgctl.runfolder import write_text
+    from cpgctl.store.runfolder import write_text
 
     times = {**_times(folder), log: {"wall_time": wall, "host": socket.gethostname()}}
     write_text(folder / "sweep-times.json", json.dumps(times, indent=1))
@@ -377,7 +377,7 @@ def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") 
 
     Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
     for an exception, 'interrupted' when the sweep was stopped."""
-    from cpgctl.runfolder import TRAIN
+    from cpgctl.store.runfolder import TRAIN
     from cpgctl.train import train
 
     check = StopCheck(stop)
@@ -406,8 +406,8 @@ def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") 
 def _kept_log(folder: Path, name: str) -> Path | None:
     """The log ``name`` of a run folder (complete, or kept beside it as diverged) if it is complete or
     diverged (deterministic, so kept), else None (missing, interrupted, failed: to be made again)."""
-    from cpgctl.log import read_status
-    from cpgctl.runfolder import find_log
+    from cpgctl.store.log import read_status
+    from cpgctl.store.runfolder import find_log
 
     path = find_log(folder, name)
     return path if path is not None and read_status(path) in ("complete", "diverged") else None
@@ -429,7 +429,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     physics stepped together, each log bit-identical to the scenario run alone); if the batch
     cannot be made or fails, they run one by one so that each failure is attributed to its
     scenario. Returns {"train": trained, "scenarios": [one result mapping per scenario]}."""
-    from cpgctl.runfolder import TRAIN, log_path
+    from cpgctl.store.runfolder import TRAIN, log_path
 
     check = StopCheck(stop)
     configs = [ScenarioConfig.model_validate(item) for item in scenarios]
@@ -488,7 +488,7 @@ def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check:
     """Run the scenarios of ``items`` on ``folder`` as one batch and fill their rows (status, summary,
     wall time: the batch's, shared by its members)."""
     from cpgctl.evaluate import evaluate_many
-    from cpgctl.runfolder import write_text
+    from cpgctl.store.runfolder import write_text
 
     check()
     start = time.perf_counter()
@@ -624,7 +624,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     from distributed import Event, as_completed, wait
     from tqdm import tqdm
 
-    from cpgctl.runfolder import write_text
+    from cpgctl.store.runfolder import write_text
 
     out = Path(out).resolve()
     check_folder(sweep, out, force)

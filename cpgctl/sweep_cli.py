@@ -42,7 +42,7 @@ def run(
                                "its table is replaced, its run folders are reused."),
 ) -> None:
     """Train and evaluate every point of SWEEP; write DIR/results.parquet and DIR/results.csv."""
-    from cpgctl.schema import LEVELS
+    from cpgctl.store.schema import LEVELS
     from cpgctl.sweep import check_folder, load_sweep, point_counts, run_sweep
 
     if log not in LEVELS:

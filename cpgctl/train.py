@@ -4,7 +4,7 @@ learns for the whole run; everything is logged to ``<run folder>/train.h5``.
 The run holds its folder's lock from before the first write to the end; the log is written as
 ``train.running.h5`` and becomes ``train.h5`` only when complete (then ``config.yaml`` and
 ``robot.xml`` are written beside it), else ``train.<status>.h5`` beside an older result, which is
-left as it was (``cpgctl.runfolder``).
+left as it was (``cpgctl.store.runfolder``).
 """
 
 from __future__ import annotations
@@ -19,16 +19,16 @@ import mujoco
 import numpy as np
 import yaml
 
-from cpgctl import runfolder
+from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
 from cpgctl.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RobotConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import Hexapod
-from cpgctl.log import LogError, read_dataset
+from cpgctl.store.log import LogError, read_dataset
 from cpgctl.loop import Member, Outcome
-from cpgctl.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
-from cpgctl.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
+from cpgctl.store.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
+from cpgctl.store.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
 
 TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX

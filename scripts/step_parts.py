@@ -18,9 +18,9 @@ from pathlib import Path
 import cpgctl.batch as batch_mod
 import cpgctl.neuro.controller as controller_mod
 import cpgctl.robot.hexapod as hexapod_mod
-import cpgctl.log as log_mod
+import cpgctl.store.log as log_mod
 import cpgctl.loop as loop_mod
-import cpgctl.runfolder as runfolder_mod
+import cpgctl.store.runfolder as runfolder_mod
 import cpgctl.neuro.targets as targets_mod
 import cpgctl.train as train_mod
 from cpgctl.config import load_run

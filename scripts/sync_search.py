@@ -63,7 +63,7 @@ def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duratio
     from cpgctl import metrics
     from cpgctl.config import load_run
     from cpgctl.evaluate import evaluate, leg_joints
-    from cpgctl.log import read_status
+    from cpgctl.store.log import read_status
     from cpgctl.train import summarise, train
 
     label = network.stem

@@ -8,9 +8,9 @@ from cpgctl.config import load_run
 from cpgctl.evaluate import ScenarioDisturbance
 from cpgctl.batch import Job, run_jobs
 from cpgctl.neuro.controller import PhaseController
-from cpgctl.log import LogWriter
+from cpgctl.store.log import LogWriter
 from cpgctl.loop import Member
-from cpgctl.schema import step_series
+from cpgctl.store.schema import step_series
 from cpgctl.train import train_many
 
 

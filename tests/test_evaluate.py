@@ -20,7 +20,7 @@ from cpgctl.evaluate import (
     format_scenario_summary,
     leg_joints,
 )
-from cpgctl.log import LogError, load_arrays
+from cpgctl.store.log import LogError, load_arrays
 from cpgctl.train import RunExists, train
 
 T_SHIFT, DURATION, DT = 2.0, 5.0, 0.01

@@ -22,8 +22,8 @@ from cpgctl.figures.fig6_overlap import plot_overlap
 from cpgctl.figures.fig7_connectivity import leg_edges, plot_connectivity
 from cpgctl.figures.fig8_synchronisation import plot_error, plot_pose, running_rms
 from cpgctl.robot.hexapod import Hexapod
-from cpgctl.log import LogError
-from cpgctl.schema import STEP_SERIES, WEIGHT_SERIES
+from cpgctl.store.log import LogError
+from cpgctl.store.schema import STEP_SERIES, WEIGHT_SERIES
 from cpgctl.neuro.routing import routing_matrix
 from cpgctl.neuro.targets import gait_events, targets
 

@@ -416,7 +416,7 @@ def test_figure_8_refuses_a_ripple_run_in_a_panel(tmp_path):
 
 def test_a_write_that_fails_anyway_is_one_line_never_a_segfault(tmp_path):
     """Without the room check (patched out), the write past RLIMIT_FSIZE fails inside HDF5."""
-    code = "import cpgctl.log as log; log.room = lambda path: float('inf'); from cpgctl.cli import app; app()"
+    code = "import cpgctl.store.log as log; log.room = lambda path: float('inf'); from cpgctl.cli import app; app()"
     res = subprocess.run([sys.executable, "-c", code, "train", "--duration", "60", "--out", str(tmp_path / "run")],
                          capture_output=True, text=True, env=ENV, cwd=ROOT, preexec_fn=_file_size_limit(2_000_000),
                          timeout=120)
@@ -426,7 +426,7 @@ def test_a_write_that_fails_anyway_is_one_line_never_a_segfault(tmp_path):
 def test_plot_refuses_an_output_folder_in_use(tmp_path):
     folder = tmp_path / "run"
     holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys, time; from cpgctl.runfolder import FolderLock; "
+        [sys.executable, "-c", "import sys, time; from cpgctl.store.runfolder import FolderLock; "
          "lock = FolderLock(sys.argv[1]).__enter__(); print('held', flush=True); time.sleep(60)", str(folder / "figures")],
         stdout=subprocess.PIPE, text=True, cwd=ROOT)
     try:

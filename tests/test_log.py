@@ -5,7 +5,7 @@ import h5py
 import numpy as np
 import pytest
 
-from cpgctl.log import LogError, LogWriter, fletcher32, read_dataset
+from cpgctl.store.log import LogError, LogWriter, fletcher32, read_dataset
 
 
 @pytest.mark.parametrize("dtype, shape, chunk", [(np.float64, (3,), 40), (np.uint8, (3,), 7), (np.float16, (5,), 9)])
@@ -92,7 +92,7 @@ def _child_log(path):
 
 def test_the_room_check_counts_the_reopened_chunk(tmp_path, monkeypatch):
     """Rows joining a partly filled chunk write that whole chunk again: the room check asks for both."""
-    import cpgctl.log as log
+    import cpgctl.store.log as log
 
     writer = make_writer(tmp_path / "log.h5")
     block = {"time": np.zeros(30), "v": np.zeros((30, 3), np.float32), "h": np.zeros((30, 2, 2), np.float16)}
@@ -119,8 +119,8 @@ def test_an_interrupt_while_waiting_for_a_write_leaves_a_closable_log(tmp_path):
     script = f"""
 import os, signal, threading, time
 import numpy as np
-import cpgctl.log as log
-from cpgctl.log import LogWriter, read_status
+import cpgctl.store.log as log
+from cpgctl.store.log import LogWriter, read_status
 slow = log.filtered_chunk
 log.filtered_chunk = lambda rows: (time.sleep(0.05), slow(rows))[1]
 w = LogWriter({str(tmp_path / 'x.h5')!r}, "test", {{}}, {{"v": ((3,), np.float32)}}, chunk=10)

@@ -7,7 +7,7 @@ import pytest
 
 from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, record_field
 from cpgctl.loop import CHECK_EVERY, Member, run_loop
-from cpgctl.schema import STEP_SERIES
+from cpgctl.store.schema import STEP_SERIES
 
 DT = 0.01
 

@@ -54,7 +54,7 @@ def test_report_has_a_row_for_every_claim(finished):
 
 def test_report_has_the_recommended_controller_section(finished):
     from cpgctl.reproduce import RECOMMENDED
-    from cpgctl.runfolder import read_attrs, run_of
+    from cpgctl.store.runfolder import read_attrs, run_of
 
     out, report = finished
     head, section = report.read_text().split("## Beyond the paper: the recommended controller", 1)
@@ -113,7 +113,7 @@ def test_interrupted_reproduce_marks_logs_and_stops_workers(tmp_path):
     import sys
     import time
 
-    from cpgctl.log import read_status
+    from cpgctl.store.log import read_status
 
     proc = subprocess.Popen(
         [sys.executable, "-m", "cpgctl", "reproduce", "--out", str(tmp_path), "--duration", "200",
@@ -138,7 +138,7 @@ def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path
 
     def train_job(gait, arch, seed, folder, duration, force):  # one training: a batch of one
         return train_batch_job([(gait, arch, seed, folder)], duration, force, "full")[0][:2]
-    from cpgctl.runfolder import read_attrs
+    from cpgctl.store.runfolder import read_attrs
     from cpgctl.train import train
 
     folder = tmp_path / "tripod-proposed-seed0"
@@ -154,7 +154,7 @@ def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path
 def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
     from cpgctl.config import load_run
     from cpgctl.reproduce import ALL_SCENARIOS, eval_job
-    from cpgctl.runfolder import read_attrs
+    from cpgctl.store.runfolder import read_attrs
     from cpgctl.train import train
 
     folder = tmp_path / "tripod-proposed-seed0"

@@ -16,8 +16,8 @@ from cpgctl.cli import app
 from cpgctl.config import ROBUSTNESS_KINDS, ConfigError, load, load_run, shipped, validate
 from cpgctl.disturbance import RobustnessDisturbance
 from cpgctl.evaluate import compare_table, evaluate_many
-from cpgctl.log import load_arrays
-from cpgctl.runfolder import read_attrs
+from cpgctl.store.log import load_arrays
+from cpgctl.store.runfolder import read_attrs
 from cpgctl.train import train
 from cpgctl.robot.world import World, terrain_heights, world_spec
 

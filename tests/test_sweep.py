@@ -121,8 +121,8 @@ def test_same_table_on_a_dask_scheduler_with_two_workers(tiny):
 
 
 def test_interrupted_sweep_marks_logs_and_resumes(tmp_path):
-    from cpgctl.log import read_status
-    from cpgctl.runfolder import is_partial
+    from cpgctl.store.log import read_status
+    from cpgctl.store.runfolder import is_partial
 
     path = write(tmp_path / "long.yaml", "training: {duration: 200}\nscenarios: [phase-shift]\n"
                  "axes: {scenario.duration: [8], scenario.t_shift: [3]}\nseeds: [0]\n")

@@ -23,8 +23,8 @@ from pathlib import Path
 
 from cpgctl.config import ConfigError
 from cpgctl.figures.common import Run, find_runs, output_folder, save, with_log
-from cpgctl.log import LogError
-from cpgctl.schema import FIGURE_LEVELS
+from cpgctl.store.log import LogError
+from cpgctl.store.schema import FIGURE_LEVELS
 
 FIGURES = ("1", "2", "3", "4", "5", "6", "7", "8", "9")
 _NEEDS = {
@@ -104,7 +104,7 @@ def draw(dirs, figures=None, fmt: str = "png", video: bool = False, into: Path |
 
 
 def _locking(stack: ExitStack):
-    from cpgctl.runfolder import FolderLock
+    from cpgctl.store.runfolder import FolderLock
 
     held: set[Path] = set()
 

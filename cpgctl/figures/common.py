@@ -17,9 +17,9 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from cpgctl import runfolder
+from cpgctl.store import runfolder
 from cpgctl.config import SCENARIO_KINDS
-from cpgctl.log import LogError, decode_attrs, open_log, read_dataset
+from cpgctl.store.log import LogError, decode_attrs, open_log, read_dataset
 
 #: Log name of each kind inside a run folder (``<name>.h5``; a partial ``<name>.<status>.h5`` when
 #: no complete one is there, drawn with its status in the caption).

@@ -20,7 +20,7 @@ from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 from cpgctl import claims
 from cpgctl.config import architecture_order, load
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, set_caption, styled
-from cpgctl.log import LogError
+from cpgctl.store.log import LogError
 
 L1, L2, DELTA = "network.motor_coupling.lambda1", "network.motor_coupling.lambda2", "scenario.delta"
 NEEDED = (L1, L2, DELTA, "architecture", "seed", "scenario_kind", "status", "final_error", "recovery_threshold")
@@ -233,7 +233,7 @@ def figure_10(table: pd.DataFrame, source: str = "the sweep table"):
 def draw_table(path, fmt: str = "png") -> Path:
     """Fig. 10 from the sweep table ``path`` (or a sweep folder) into ``figures/`` beside it."""
     from cpgctl.figures.common import save
-    from cpgctl.runfolder import FolderLock
+    from cpgctl.store.runfolder import FolderLock
 
     table_file = table_path(path)
     if table_file is None:

@@ -138,8 +138,8 @@ def is_robustness_table(path) -> bool:
 def draw_table(table_file, fmt: str = "png") -> Path:
     """Fig. 11 from a robustness sweep table (or its reduced form, results/robustness-study.csv) into
     ``figures/`` beside it."""
-    from cpgctl.log import LogError
-    from cpgctl.runfolder import FolderLock
+    from cpgctl.store.log import LogError
+    from cpgctl.store.runfolder import FolderLock
 
     table_file = Path(table_file)
     table = pd.read_parquet(table_file) if table_file.suffix == ".parquet" else pd.read_csv(table_file)

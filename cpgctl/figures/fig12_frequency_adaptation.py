@@ -27,7 +27,7 @@ import pandas as pd
 
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled
-from cpgctl.log import open_log, read_dataset
+from cpgctl.store.log import open_log, read_dataset
 from cpgctl.neuro.matsuoka import period
 from cpgctl.sweep_report import bootstrap_ci
 
@@ -311,8 +311,8 @@ def draw_table(path, fmt: str = "png", trains: list[Path] = (), scenario: Path |
     (results/frequency-adaptation.csv), into ``figures/`` beside the table; from a sweep, the figure's
     table goes there too (fig12.csv). LogError naming the file for a table the figure cannot use."""
     from cpgctl.figures.fig10_synchronisation_study import table_path
-    from cpgctl.log import LogError
-    from cpgctl.runfolder import FolderLock, write_text
+    from cpgctl.store.log import LogError
+    from cpgctl.store.runfolder import FolderLock, write_text
 
     table_file = table_path(path)
     if table_file is None:

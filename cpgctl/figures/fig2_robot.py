@@ -16,7 +16,7 @@ from matplotlib.patches import FancyArrowPatch, Polygon
 
 from cpgctl.config import LEGS, load
 from cpgctl.figures import render
-from cpgctl.log import LogError
+from cpgctl.store.log import LogError
 from cpgctl.figures.common import (
     Run, as_runs, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
 )

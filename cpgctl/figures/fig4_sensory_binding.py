@@ -19,7 +19,7 @@ from cpgctl.config import GaitConfig, joint_names, sensor_names
 from cpgctl.figures.common import (
     GAITS, LEG_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
 )
-from cpgctl.log import LogError, open_log
+from cpgctl.store.log import LogError, open_log
 from cpgctl.neuro.matsuoka import uv
 from cpgctl.neuro.routing import BACK1
 from cpgctl.neuro.targets import gait_events

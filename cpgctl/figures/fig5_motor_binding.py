@@ -16,7 +16,7 @@ from cpgctl.figures.common import (
     EXT, FLEX, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,
 )
 from cpgctl.figures.fig4_sensory_binding import plot_uv_binding
-from cpgctl.log import LogError, open_log
+from cpgctl.store.log import LogError, open_log
 from cpgctl.neuro.routing import joint_index
 
 JOINTS = [joint_index("coxa", 1), joint_index("femur", 1)]

@@ -13,7 +13,7 @@ from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
 
 from cpgctl import metrics
 from cpgctl.figures.common import EXT, FLEX, Run, as_runs, new_figure, panel, read, set_caption, status_note, styled, with_log
-from cpgctl.log import LogError
+from cpgctl.store.log import LogError
 from cpgctl.summary import PAPER_OVERLAP, sensory_targets
 
 LAST = 50.0

@@ -22,7 +22,7 @@ from cpgctl.figures.common import (
     ARCH_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, rows_between, set_caption,
     status_note, styled,
 )
-from cpgctl.log import LogError
+from cpgctl.store.log import LogError
 from cpgctl.neuro.routing import joint_index
 
 SCENARIOS = PAPER_SCENARIOS

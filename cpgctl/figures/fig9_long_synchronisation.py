@@ -15,7 +15,7 @@ from cpgctl import metrics
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, as_runs, check_panel_log, new_figure, panel, read, set_caption, styled
 from cpgctl.figures.fig8_synchronisation import FINAL_WINDOW, plot_error
-from cpgctl.log import LogError
+from cpgctl.store.log import LogError
 
 LONG_LOGS = ("phase-shift-long", "sensory-cut-long", "phase-shift-lead", "sensory-cut-lead")
 

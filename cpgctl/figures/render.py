@@ -246,7 +246,7 @@ def scenario_videos(folder: Path, out: Path, seconds: float = 8.0) -> list[Path]
     """``out/<scenario>.mp4`` for every robustness scenario log of a run folder that holds the joint angles
     (``--log full``): 8 s in real time from 2 s before the onset (a damage, the noise), or the last 8 s (a world)."""
     from cpgctl.config import ROBUSTNESS_KINDS
-    from cpgctl.log import LogError, load_arrays, open_log
+    from cpgctl.store.log import LogError, load_arrays, open_log
 
     written = []
     for path in sorted(Path(folder).glob("*.h5")):

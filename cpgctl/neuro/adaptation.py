@@ -205,7 +205,7 @@ class Adaptation:
 
 # --------------------------------------------------------------------------- logs
 OMEGA = "adaptation/omega"
-"""The log's dataset of omega at the start of each step (cpgctl.schema.ADAPTATION_SERIES)."""
+"""The log's dataset of omega at the start of each step (cpgctl.store.schema.ADAPTATION_SERIES)."""
 ATTR = "adaptation"
 """The log's JSON attribute: final omega, its period, the measured motor CPG period, the clipped steps."""
 

@@ -7,7 +7,7 @@ every series and the file every chunk so that an interrupted run leaves the rows
 written so far. ``status`` is ``running`` while the writer works and becomes ``complete``,
 ``interrupted``, ``diverged`` or ``failed`` when it closes; a file still ``running`` after its
 writer died is read as interrupted. Where the file lives and what it is renamed to is the run
-folder's business (``cpgctl.runfolder``).
+folder's business (``cpgctl.store.runfolder``).
 
 Datasets use only the filters every HDF5 library ships (deflate and shuffle) and carry Fletcher-32
 checksums, so any HDF5 client reads every value and a corrupted chunk reads as an error, never as

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from cpgctl.config import RESERVED_NAMES
 from cpgctl.neuro.controller import ControllerState
-from cpgctl.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
+from cpgctl.store.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 
 TRAIN, REFERENCE = RESERVED_NAMES
 """The log names that are not scenario names (config.RESERVED_NAMES)."""
