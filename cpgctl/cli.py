@@ -105,7 +105,7 @@ def train(
 ) -> None:
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
     from cpgctl.config import load_run
-    from cpgctl.summary import format_train_summary
+    from cpgctl.analysis.summary import format_train_summary
     from cpgctl.train import default_folder, train as run_training
 
     _check_log(log)

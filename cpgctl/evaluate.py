@@ -60,7 +60,8 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl import metrics, robustness
+from cpgctl import robustness
+from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
 from cpgctl.config import (

@@ -27,7 +27,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import claims, config, metrics
+from cpgctl import config
+from cpgctl.analysis import claims
+from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.batch import BATCH
 from cpgctl.config import PAPER_SCENARIOS, load, load_run
@@ -37,7 +39,7 @@ from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, simulate, uv
 from cpgctl.neuro.routing import BACK1
 from cpgctl.store.runfolder import RunExists
-from cpgctl.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
+from cpgctl.analysis.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
@@ -314,7 +316,7 @@ def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: b
             s = _summary(folder_of(out, "tripod", arch, seed) / f"{name}.h5")
             final[arch, kind] = s["final_error"]
             threshold[kind] = load("scenario", name).recovery_threshold
-    holds = claims.holds(final, threshold)  # one definition with cpgctl sweep report (cpgctl.claims)
+    holds = claims.holds(final, threshold)  # one definition with cpgctl sweep report (cpgctl.analysis.claims)
     rows = []
     for kind, key in zip(SCENARIOS, ("proposed_lowest_ps", "proposed_lowest_sc")):
         best = claims.lowest(final, kind) or "a tie"

@@ -30,7 +30,7 @@ import json
 
 import numpy as np
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 
 WINDOW = 30.0
 """Seconds at the end of a run over which the measures are taken."""

@@ -6,7 +6,7 @@ architecture and the seed). Per cell it gives the mean and the 95 % percentile-b
 interval over the cell's complete rows (its seeds, and the values of the axes not chosen) of the
 final error per architecture and scenario, and the rate at which each claim of Fig. 8 holds.
 
-The claims are ``cpgctl.claims``' (Sec. V-C, Fig. 8; the same as ``cpgctl reproduce``'s), judged on the
+The claims are ``cpgctl.analysis.claims``' (Sec. V-C, Fig. 8; the same as ``cpgctl reproduce``'s), judged on the
 final error (mean over the last 20 s) of the three architectures within one group of points that differ
 only in their architecture (same seed, same other axis values), with the scenarios' recovery threshold:
 
@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from cpgctl import claims
+from cpgctl.analysis import claims
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, save, set_caption, styled
 from cpgctl.store.runfolder import write_text

@@ -29,7 +29,7 @@ from cpgctl.store.log import LogError, read_dataset
 from cpgctl.loop import Member, Outcome
 from cpgctl.store.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
 from cpgctl.store.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
-from cpgctl.summary import TRAIN_NAMES, TrainSummary, train_summary
+from cpgctl.analysis.summary import TRAIN_NAMES, TrainSummary, train_summary
 
 TRAIN_LOG = runfolder.TRAIN + runfolder.SUFFIX
 

@@ -7,7 +7,7 @@ import json, sys
 import numpy as np, h5py, pandas as pd
 from cpgctl.config import AdaptationConfig, RunConfig, load_run
 from cpgctl.train import train_many
-from cpgctl.summary import PAPER_OVERLAP
+from cpgctl.analysis.summary import PAPER_OVERLAP
 out = sys.argv[1] if len(sys.argv) > 1 else "results/frequency-anchor"
 items = []
 for gait in ("tripod-1p6", "tripod-2p0", "tripod", "tripod-2p8", "tripod-3p2"):

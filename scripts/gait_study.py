@@ -23,7 +23,7 @@ import h5py
 import numpy as np
 
 from cpgctl.config import RunConfig, load_run
-from cpgctl.summary import TrainSummary, roll_pitch_deg
+from cpgctl.analysis.summary import TrainSummary, roll_pitch_deg
 from cpgctl.train import train_many
 
 # A variant's name is its gait and the values it changes, '_'-separated: ripple_e40_gf3 is the ripple

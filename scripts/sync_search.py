@@ -26,7 +26,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl import claims as claims_of
+from cpgctl.analysis import claims as claims_of
 
 SHIFTS = {"lag4": 0.5575, "lag8": 0.27875, "lead4": 1.6725}
 KINDS = ("phase-shift", "sensory-cut")
@@ -37,7 +37,7 @@ TRAIN_KEYS = ("overlap_sensory_min", "overlap_extensor_min", "overlap_flexor_min
 
 
 def training_ok(t: dict) -> bool:
-    """``cpgctl.claims.training_ok``: the paper's final overlap bounds (Sec. V-B) and the tripod walking test of
+    """``cpgctl.analysis.claims.training_ok``: the paper's final overlap bounds (Sec. V-B) and the tripod walking test of
     ``reproduce`` as it was before issue 15 (speed, straightness, groups; not its stepping criterion, which the
     recorded results predate)."""
     return claims_of.training_ok(t["overlap_sensory_min"], t["overlap_extensor_min"], t["overlap_flexor_min"],
@@ -60,7 +60,7 @@ def scenario_file(out: Path, kind: str, shift: str, duration: float = 150.0) -> 
 
 def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duration: float = 150.0) -> list[dict]:
     """Train one controller and run its six scenarios; append one row per scenario to rows.jsonl."""
-    from cpgctl import metrics
+    from cpgctl.analysis import metrics
     from cpgctl.config import load_run
     from cpgctl.evaluate import evaluate, leg_joints
     from cpgctl.store.log import read_status
@@ -180,7 +180,7 @@ def claims(df):
             continue
         ok_train = bool(g[g.arch == "proposed"].train_ok.iloc[0])
         th = {k: THRESHOLD for k in KINDS}
-        held = claims_of.holds(fe, th)  # the one definition of the claims (cpgctl.claims): a tie is not lowest
+        held = claims_of.holds(fe, th)  # the one definition of the claims (cpgctl.analysis.claims): a tie is not lowest
         row = dict(network=net, duration=duration, seed=seed, shift=shift,
                    self_ps=fe["self-sense", "phase-shift"], circ_ps=fe["circ-sense", "phase-shift"],
                    prop_ps=fe["proposed", "phase-shift"], self_sc=fe["self-sense", "sensory-cut"],

@@ -1,10 +1,10 @@
-"""The claims of Fig. 8 (cpgctl.claims): one definition for reproduce, sweep report and Fig. 10."""
+"""The claims of Fig. 8 (cpgctl.analysis.claims): one definition for reproduce, sweep report and Fig. 10."""
 
 import math
 
 import pytest
 
-from cpgctl import claims
+from cpgctl.analysis import claims
 
 TH = {"phase-shift": 5.0, "sensory-cut": 5.0}
 #: The paper's Fig. 8: self-sense fails, circ-sense recovers the shift but not the cut, proposed lowest.

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 from cpgctl.cli import app
 from cpgctl.config import ConfigError, load_run
 from cpgctl.evaluate import (

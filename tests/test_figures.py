@@ -16,7 +16,7 @@ from cpgctl.figures.fig1_architecture import plot_architecture, plot_target_patt
 from cpgctl.figures.fig2_robot import model_geometry, plot_frame, plot_leg, plot_top_view
 from cpgctl.figures.fig3_gaits import event_spans, figure_3, plot_gait_pattern, stance_map
 from cpgctl.figures.fig4_sensory_binding import plot_similarity, plot_uv_binding
-from cpgctl.metrics import cosine_similarity
+from cpgctl.analysis.metrics import cosine_similarity
 from cpgctl.figures.fig5_motor_binding import plot_activations
 from cpgctl.figures.fig6_overlap import plot_overlap
 from cpgctl.figures.fig7_connectivity import leg_edges, plot_connectivity

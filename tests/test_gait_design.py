@@ -7,7 +7,7 @@ import yaml
 
 from cpgctl.config import ConfigError, load
 from cpgctl.neuro.modulation import Modulation, peak, phase_control
-from cpgctl.summary import roll_pitch_deg
+from cpgctl.analysis.summary import roll_pitch_deg
 from cpgctl.neuro.targets import gait_events
 
 
@@ -172,7 +172,7 @@ def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
     import json
 
     from cpgctl.config import load_run
-    from cpgctl.summary import TrainSummary, train_summary
+    from cpgctl.analysis.summary import TrainSummary, train_summary
 
     n, dt = 2000, 0.01
     time = np.arange(n) * dt
@@ -303,7 +303,7 @@ def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_
     import h5py
 
     from cpgctl.config import load_run
-    from cpgctl.metrics import forward_speed
+    from cpgctl.analysis.metrics import forward_speed
     from cpgctl.reproduce import GAIT_DESIGNS
     from cpgctl.train import train_many
 

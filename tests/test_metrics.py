@@ -9,10 +9,10 @@ import json
 import numpy as np
 import pytest
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, rising_crossings
-from cpgctl.summary import sensory_targets
+from cpgctl.analysis.summary import sensory_targets
 
 DT = 0.01
 
@@ -455,7 +455,7 @@ def test_cpg_periods_from_u2_minus_u1():
 # --------------------------------------------------------------------------- the training summary
 def test_train_summary_of_a_hand_made_log_round_trips_json():
     from cpgctl.config import load_run
-    from cpgctl.summary import TrainSummary, format_train_summary, train_summary
+    from cpgctl.analysis.summary import TrainSummary, format_train_summary, train_summary
 
     n = 1000  # 10 s at 0.01
     time = times(n)
@@ -509,7 +509,7 @@ def test_train_summary_of_a_hand_made_log_round_trips_json():
 
 
 def test_a_summary_from_before_the_stepping_metrics_still_reads():
-    from cpgctl.summary import TrainSummary
+    from cpgctl.analysis.summary import TrainSummary
 
     old = {"duration": 400.0, "net_speed": 0.08, "forward_speed": 0.08, "straightness": 1.0, "heading_change": 4.0,
            "final_heading": 10.0, "torso_height": 0.1, "contact_phases": [0, 180, 339, 171, 180, 0],

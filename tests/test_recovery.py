@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 
 DT, T, T_SHIFT, TH = 0.01, 2.23, 10.0, 5.0
 P = 223  # samples in one gait period: round(2.23 / 0.01)

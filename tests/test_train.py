@@ -18,7 +18,7 @@ from cpgctl.cli import app
 from cpgctl.config import load_run
 from cpgctl.store.log import load_arrays, read_status
 from cpgctl.store.schema import STEP_SERIES, TRAIN_TAIL, WEIGHT_SERIES
-from cpgctl.summary import TRAIN_NAMES, train_summary
+from cpgctl.analysis.summary import TRAIN_NAMES, train_summary
 from cpgctl.train import RunExists, train, train_many
 
 DURATION = 3.0

@@ -3,7 +3,7 @@
 The table (``results.parquet`` of ``cpgctl sweep run configs/sweep/synchronisation.yaml``, or its CSV,
 ``results/synchronisation-study.csv``) holds one row per (motor-layer lambda1, lambda2 of eq. 10,
 shift Delta, architecture, seed, scenario). One row of panels per shift: (a-d) over the (lambda1,
-lambda2) grid, the rate at which the study's claims (``cpgctl.claims.STUDY``) hold over the seeds, and
+lambda2) grid, the rate at which the study's claims (``cpgctl.analysis.claims.STUDY``) hold over the seeds, and
 all three with the proposed training within the paper's overlap bounds and walking; (e, f) the final
 error per architecture in the phase shift and the sensory cut, mean over the seeds with its 95 % CI.
 The paper's point (lambda1 = 0.5, lambda2 = 0.05) is outlined in red.
@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
-from cpgctl import claims
+from cpgctl.analysis import claims
 from cpgctl.config import architecture_order, load
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, set_caption, styled
 from cpgctl.store.log import LogError
@@ -224,7 +224,7 @@ def figure_10(table: pd.DataFrame, source: str = "the sweep table"):
         f"circ-sense's is below it, (c) proposed's is strictly the lowest of the three in both the phase "
         f"shift and the sensory cut, and all three with the proposed training within the paper's overlap "
         f"bounds (minima over the last 50 s) and walking the tripod gait (>= 5 cm/s, straightness >= 0.8, tripod "
-        f"groups within 30 deg and >= 150 deg apart; cpgctl.claims.training_ok). (e, f) final error per architecture, mean over the "
+        f"groups within 30 deg and >= 150 deg apart; cpgctl.analysis.claims.training_ok). (e, f) final error per architecture, mean over the "
         f"seeds with its 95 % percentile-bootstrap confidence interval ({N_BOOT} resamples; no bar for one seed), "
         f"log scale; dotted: the threshold. Red: the paper's point (lambda1 = {paper[0]:g}, lambda2 = {paper[1]:g})."
     ))

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.patches import Rectangle
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 from cpgctl.config import LEGS, GaitConfig, joint_names, load
 from cpgctl.figures.common import (
     EXT, FLEX, GAITS, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled,

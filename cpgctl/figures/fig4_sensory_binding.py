@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 from cpgctl.config import GaitConfig, joint_names, sensor_names
 from cpgctl.figures.common import (
     GAITS, LEG_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled, with_log,

@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 from cpgctl.figures.common import EXT, FLEX, Run, as_runs, new_figure, panel, read, set_caption, status_note, styled, with_log
 from cpgctl.store.log import LogError
-from cpgctl.summary import PAPER_OVERLAP, sensory_targets
+from cpgctl.analysis.summary import PAPER_OVERLAP, sensory_targets
 
 LAST = 50.0
 """Seconds at the end of the training over which the final range is given (as in the summary)."""

@@ -16,7 +16,7 @@ import json
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 from cpgctl.config import PAPER_SCENARIOS, architecture_order, joint_names
 from cpgctl.figures.common import (
     ARCH_COLOURS, Run, as_runs, n_rows, new_figure, panel, read, rows_between, set_caption,

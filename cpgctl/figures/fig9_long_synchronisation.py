@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, as_runs, check_panel_log, new_figure, panel, read, set_caption, styled
 from cpgctl.figures.fig8_synchronisation import FINAL_WINDOW, plot_error

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from cpgctl.config import LEGS
-from cpgctl.metrics import yaw_deg
+from cpgctl.analysis.metrics import yaw_deg
 
 #: Frames per second of ``walk.mp4``; log rows are sampled every 1 / (fps * dt) steps.
 VIDEO_FPS = 25

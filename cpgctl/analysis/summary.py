@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cpgctl import metrics
+from cpgctl.analysis import metrics
 
 #: Final overlap bounds of the paper (Sec. V-B, protocol §6).
 PAPER_OVERLAP = {"sensory": (0.917, 0.999), "extensor": (0.995, 0.999), "flexor": (0.995, 0.999)}
