@@ -28,8 +28,8 @@ import numpy as np
 from cpgctl.config import load_run
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import Hexapod, HexapodBatch
-from cpgctl.loop import CHECK_EVERY
-from cpgctl.train import train_many
+from cpgctl.engine.loop import CHECK_EVERY
+from cpgctl.engine.train import train_many
 
 
 def bare_batch_seconds(robot, p_deg: np.ndarray) -> float:

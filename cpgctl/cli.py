@@ -106,7 +106,7 @@ def train(
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
     from cpgctl.config import load_run
     from cpgctl.analysis.summary import format_train_summary
-    from cpgctl.train import default_folder, train as run_training
+    from cpgctl.engine.train import default_folder, train as run_training
 
     _check_log(log)
     run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
@@ -145,7 +145,7 @@ def _check_log(log: str) -> None:
 # --------------------------------------------------------------------------- evaluate
 def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool,
               log: str = "full") -> None:
-    from cpgctl.evaluate import evaluate, format_scenario_summary
+    from cpgctl.engine.evaluate import evaluate, format_scenario_summary
 
     _check_log(log)
     result = evaluate(
@@ -226,7 +226,7 @@ def compare(
     csv: Path = typer.Option(Path("results/compare.csv"), help="Where to save the table."),
 ) -> None:
     """Table of scenario x architecture: final error and recovery time (printed and saved as CSV)."""
-    from cpgctl.evaluate import compare_table
+    from cpgctl.engine.evaluate import compare_table
 
     if csv.is_dir():
         fail(f"--csv: {csv} is a folder; give a file name such as {csv / 'compare.csv'}")
@@ -313,7 +313,7 @@ def reproduce(
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
     from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
-    from cpgctl.evaluate import resolve_scenario
+    from cpgctl.engine.evaluate import resolve_scenario
     from cpgctl.reproduce import reproduce as run_reproduce, short_t_shift
 
     if not 1 <= seeds <= 1000:

@@ -31,9 +31,9 @@ from cpgctl import config
 from cpgctl.analysis import claims
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
-from cpgctl.batch import BATCH
+from cpgctl.engine.batch import BATCH
 from cpgctl.config import PAPER_SCENARIOS, load, load_run
-from cpgctl.robustness import report_lines as robustness_report
+from cpgctl.engine.robustness import report_lines as robustness_report
 from cpgctl.store.log import LogError, load_arrays, read_status
 from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, simulate, uv
@@ -131,7 +131,7 @@ def train_batch_job(items: list[tuple], duration: float | None, force: bool,
     """Train the runs of ``items`` (gait, architecture, seed, folder[, robot, network]; one robot) as one
     batch (per log level), each unless its complete (or deterministically diverged) log is there;
     [(message, status, gait, folder)]."""
-    from cpgctl.train import train_many
+    from cpgctl.engine.train import train_many
 
     done, todo = {}, []
     for key, (gait, arch, seed, folder, *_) in enumerate(items):
@@ -167,7 +167,7 @@ def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full
              extras: bool = True) -> tuple[str, str]:
     """The scenarios of one trained run as one batch (its reference first), each unless its complete log
     is there: the paper's, and with ``extras`` those beyond it (600 s, robustness); (message, status)."""
-    from cpgctl.evaluate import evaluate_many, resolve_scenario
+    from cpgctl.engine.evaluate import evaluate_many, resolve_scenario
 
     done, todo = [], []
     train_attrs = runfolder.read_attrs(runfolder.log_path(folder, runfolder.TRAIN), kind="train")
@@ -400,7 +400,7 @@ def seeds_text(n: int) -> str:
 
 def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra: int | None = None) -> Path:
     """The report of seeds 0..seeds-1, the sections beyond the paper over seeds 0..extra-1 (default all)."""
-    from cpgctl.evaluate import compare_table
+    from cpgctl.engine.evaluate import compare_table
 
     extra = seeds if extra is None else extra
     per_seed = [all_claims(out, s) for s in range(seeds)]
@@ -475,7 +475,7 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
     """Train every design of GAIT_DESIGNS (proposed architecture, seeds 0..seeds-1, logs at ``log``) into
     ``OUT/designs/<gait>-<robot>-<network>-seed<N>/`` unless kept there, one batch per design (its runs share
     its robot), and append to the report a table of their walking and stepping beside the paper's configs."""
-    from cpgctl.train import train_many
+    from cpgctl.engine.train import train_many
 
     lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
              "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
@@ -688,9 +688,9 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
     are reported above it as measured. Work whose log is there is kept (as the rest of reproduce)."""
     import time
 
-    from cpgctl.evaluate import evaluate_many, resolve_scenario
+    from cpgctl.engine.evaluate import evaluate_many, resolve_scenario
     from cpgctl.figures import draw
-    from cpgctl.train import train_many
+    from cpgctl.engine.train import train_many
 
     start = time.perf_counter()
     base = out / "recommended"

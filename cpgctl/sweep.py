@@ -378,7 +378,7 @@ def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") 
     Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
     for an exception, 'interrupted' when the sweep was stopped."""
     from cpgctl.store.runfolder import TRAIN
-    from cpgctl.train import train
+    from cpgctl.engine.train import train
 
     check = StopCheck(stop)
     start = time.perf_counter()
@@ -487,7 +487,7 @@ def _scenario_reason(sc: ScenarioConfig, summary: dict) -> str | None:
 def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: "StopCheck", log: str) -> None:
     """Run the scenarios of ``items`` on ``folder`` as one batch and fill their rows (status, summary,
     wall time: the batch's, shared by its members)."""
-    from cpgctl.evaluate import evaluate_many
+    from cpgctl.engine.evaluate import evaluate_many
     from cpgctl.store.runfolder import write_text
 
     check()
@@ -538,7 +538,7 @@ def point_rows(point: Point, result: dict | None = None, failure: str | None = N
             "scenario": name, "scenario_kind": sc.kind, "scenario_log": sc.name,
             "status": got.get("status", status), "reason": got.get("reason", failure),
             **{c: summary.get(c, float("nan")) for c in METRICS},
-            **{f"robustness_{k}": v for k, v in (summary.get("robustness") or {}).items()},  # cpgctl.robustness
+            **{f"robustness_{k}": v for k, v in (summary.get("robustness") or {}).items()},  # cpgctl.engine.robustness
             "delta": sc.delta, "t_shift": sc.t_shift, "scenario_duration": sc.duration,
             "recovery_threshold": sc.recovery_threshold,
             "train_status": trained.get("status", status),

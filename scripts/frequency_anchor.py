@@ -6,7 +6,7 @@ seeds 0-2 and held-out 7, at 2.23 s also without; one row per training.
 import json, sys
 import numpy as np, h5py, pandas as pd
 from cpgctl.config import AdaptationConfig, RunConfig, load_run
-from cpgctl.train import train_many
+from cpgctl.engine.train import train_many
 from cpgctl.analysis.summary import PAPER_OVERLAP
 out = sys.argv[1] if len(sys.argv) > 1 else "results/frequency-anchor"
 items = []

@@ -24,7 +24,7 @@ import numpy as np
 
 from cpgctl.config import RunConfig, load_run
 from cpgctl.analysis.summary import TrainSummary, roll_pitch_deg
-from cpgctl.train import train_many
+from cpgctl.engine.train import train_many
 
 # A variant's name is its gait and the values it changes, '_'-separated: ripple_e40_gf3 is the ripple
 # with eps_motor 40 and femur gain 3. Each token is a key of TOKENS and a number.

@@ -17,7 +17,7 @@ import numpy as np
 from cpgctl.config import load_run
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import HexapodBatch
-from cpgctl.loop import Member, run_loop
+from cpgctl.engine.loop import Member, run_loop
 from cpgctl.neuro.targets import Drive, gait_events
 
 

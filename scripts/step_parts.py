@@ -15,16 +15,16 @@ import tempfile
 import time
 from pathlib import Path
 
-import cpgctl.batch as batch_mod
+import cpgctl.engine.batch as batch_mod
 import cpgctl.neuro.controller as controller_mod
 import cpgctl.robot.hexapod as hexapod_mod
 import cpgctl.store.log as log_mod
-import cpgctl.loop as loop_mod
+import cpgctl.engine.loop as loop_mod
 import cpgctl.store.runfolder as runfolder_mod
 import cpgctl.neuro.targets as targets_mod
-import cpgctl.train as train_mod
+import cpgctl.engine.train as train_mod
 from cpgctl.config import load_run
-from cpgctl.train import train_many
+from cpgctl.engine.train import train_many
 
 spent: dict[str, float] = {}
 stack: list[float] = []

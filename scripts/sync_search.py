@@ -1,6 +1,6 @@
 """Search for a network config for which the synchronisation claims of Fig. 8 hold (issue 12, item 5).
 
-For each network config, seed and architecture: a 400 s tripod training (``cpgctl.train.train``),
+For each network config, seed and architecture: a 400 s tripod training (``cpgctl.engine.train.train``),
 then the 150 s phase-shift and sensory-cut scenarios of protocol §7 (t_shift 44.6 s) for three shifts of
 the front legs: lag T/4 (Delta 0.5575 s), lag T/8 (0.27875 s), lead T/4 (Delta = 3T/4 = 1.6725 s).
 One JSON line per scenario run is appended to ``OUT/rows.jsonl`` as soon as it is done (partial
@@ -62,9 +62,9 @@ def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duratio
     """Train one controller and run its six scenarios; append one row per scenario to rows.jsonl."""
     from cpgctl.analysis import metrics
     from cpgctl.config import load_run
-    from cpgctl.evaluate import evaluate, leg_joints
+    from cpgctl.engine.evaluate import evaluate, leg_joints
     from cpgctl.store.log import read_status
-    from cpgctl.train import summarise, train
+    from cpgctl.engine.train import summarise, train
 
     label = network.stem
     folder = out / label / f"tripod-{arch}-seed{seed}"

@@ -15,7 +15,7 @@ from cpgctl.config import (
 )
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.neuro.matsuoka import Coefficients, derivative, period, simulate, uv
-from cpgctl.train import train_many
+from cpgctl.engine.train import train_many
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -98,7 +98,7 @@ def test_a_frozen_scenario_keeps_omega_and_the_default_dump(tmp_path):
     """Scenario ``omega: frozen``: the evaluation's controller has no follow or Hebbian gain (omega + dt 0,
     exactly: the run without adaptation, from the same training); ``free`` is left out of the dump."""
     from cpgctl.neuro.controller import initial_state
-    from cpgctl.evaluate import make_controller
+    from cpgctl.engine.evaluate import make_controller
     from cpgctl.neuro.modulation import Modulation
 
     sc = load("scenario", "period-change")

@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 
 from cpgctl.config import load_run
-from cpgctl.evaluate import ScenarioDisturbance
-from cpgctl.batch import Job, run_jobs
+from cpgctl.engine.evaluate import ScenarioDisturbance
+from cpgctl.engine.batch import Job, run_jobs
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.store.log import LogWriter
-from cpgctl.loop import Member
+from cpgctl.engine.loop import Member
 from cpgctl.store.schema import step_series
-from cpgctl.train import train_many
+from cpgctl.engine.train import train_many
 
 
 def datasets(path):
@@ -87,7 +87,7 @@ def test_a_disturbed_member_equals_its_run_alone(tmp_path):
 def test_lanes_balance_the_steps():
     from types import SimpleNamespace
 
-    from cpgctl.batch import lanes, split
+    from cpgctl.engine.batch import lanes, split
 
     jobs = [SimpleNamespace(member=SimpleNamespace(n_steps=n)) for n in (60, 15, 15, 60, 15, 6)]
     groups = split(jobs, 2)

@@ -145,8 +145,8 @@ def test_physics_steps_must_make_one_network_step(tmp_path):
 
 def test_reserved_names_are_the_other_logs_of_a_run_folder():
     from cpgctl.config import RESERVED_NAMES
-    from cpgctl.evaluate import REFERENCE_LOG
-    from cpgctl.train import TRAIN_LOG
+    from cpgctl.engine.evaluate import REFERENCE_LOG
+    from cpgctl.engine.train import TRAIN_LOG
 
     assert {f"{n}.h5" for n in RESERVED_NAMES} == {TRAIN_LOG, REFERENCE_LOG}
 

@@ -11,7 +11,7 @@ from cpgctl import compiled
 from cpgctl.config import load_run
 from cpgctl.robot.hexapod import HexapodBatch
 from cpgctl.neuro.targets import Drive, gait_events
-from cpgctl.train import train_many
+from cpgctl.engine.train import train_many
 
 
 def test_copies_are_used_unless_turned_off(monkeypatch):

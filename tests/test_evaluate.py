@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from cpgctl.analysis import metrics
 from cpgctl.cli import app
 from cpgctl.config import ConfigError, load_run
-from cpgctl.evaluate import (
+from cpgctl.engine.evaluate import (
     REFERENCE_LOG,
     ScenarioSummary,
     compare_table,
@@ -21,7 +21,7 @@ from cpgctl.evaluate import (
     leg_joints,
 )
 from cpgctl.store.log import LogError, load_arrays
-from cpgctl.train import RunExists, train
+from cpgctl.engine.train import RunExists, train
 
 T_SHIFT, DURATION, DT = 2.0, 5.0, 0.01
 N0 = int(round(T_SHIFT / DT))
@@ -274,7 +274,7 @@ def test_stale_reference_is_remade(run_copy):
 def test_code_fingerprint_ignores_docstrings_and_comments_not_code():
     import ast
 
-    from cpgctl.reference import _strip_docstrings
+    from cpgctl.engine.reference import _strip_docstrings
 
     def dump(src):
         return ast.dump(_strip_docstrings(ast.parse(src)))

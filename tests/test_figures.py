@@ -338,8 +338,8 @@ def test_diverged_log_still_draws(tmp_path, mjcf):
 # --------------------------------------------------------------------------- a real run
 @pytest.mark.slow
 def test_real_short_run(tmp_path):
-    from cpgctl.evaluate import evaluate
-    from cpgctl.train import train
+    from cpgctl.engine.evaluate import evaluate
+    from cpgctl.engine.train import train
 
     folder = tmp_path / "tripod-proposed-seed0"
     result = train(load_run(duration=3), folder)

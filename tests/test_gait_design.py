@@ -256,7 +256,7 @@ def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path)
     import h5py
 
     from cpgctl.config import load_run
-    from cpgctl.train import train_many
+    from cpgctl.engine.train import train_many
 
     share = {}
     for gait, robot in (("ripple", "phantomx-femur-peak-search"), ("ripple-short-retraction", "phantomx-coxa-stance")):
@@ -305,7 +305,7 @@ def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_
     from cpgctl.config import load_run
     from cpgctl.analysis.metrics import forward_speed
     from cpgctl.reproduce import GAIT_DESIGNS
-    from cpgctl.train import train_many
+    from cpgctl.engine.train import train_many
 
     design = ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep")
     assert design + ("paper",) in GAIT_DESIGNS

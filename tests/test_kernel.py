@@ -12,7 +12,7 @@ from cpgctl.neuro import controller
 from cpgctl.config import load_run
 from cpgctl.neuro.controller import PhaseController, compiled_kernel, kernel_agrees, kernel_covers
 from cpgctl.neuro.modulation import Modulation
-from cpgctl.train import train_many
+from cpgctl.engine.train import train_many
 
 
 def log_bytes(path):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, record_field
-from cpgctl.loop import CHECK_EVERY, Member, run_loop
+from cpgctl.engine.loop import CHECK_EVERY, Member, run_loop
 from cpgctl.store.schema import STEP_SERIES
 
 DT = 0.01

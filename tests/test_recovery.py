@@ -77,7 +77,7 @@ def test_a_later_excursion_resets_recovery():
 
 def test_scenario_summary_uses_the_cycle_definition():
     from cpgctl.config import load, load_run
-    from cpgctl.evaluate import scenario_summary
+    from cpgctl.engine.evaluate import scenario_summary
 
     time, e = trace(150.0)
     sc = load("scenario", "phase-shift")

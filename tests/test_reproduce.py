@@ -100,7 +100,7 @@ def test_second_reproduce_does_no_simulation(finished):
 
 
 def test_reproduce_refuses_other_duration(finished):
-    from cpgctl.train import RunExists
+    from cpgctl.engine.train import RunExists
 
     out, _ = finished
     with pytest.raises(RunExists, match="--force"):
@@ -139,7 +139,7 @@ def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path
     def train_job(gait, arch, seed, folder, duration, force):  # one training: a batch of one
         return train_batch_job([(gait, arch, seed, folder)], duration, force, "full")[0][:2]
     from cpgctl.store.runfolder import read_attrs
-    from cpgctl.train import train
+    from cpgctl.engine.train import train
 
     folder = tmp_path / "tripod-proposed-seed0"
     train(load_run(gait="caterpillar", architecture="self-sense", duration=3.0), folder)
@@ -155,7 +155,7 @@ def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
     from cpgctl.config import load_run
     from cpgctl.reproduce import ALL_SCENARIOS, eval_job
     from cpgctl.store.runfolder import read_attrs
-    from cpgctl.train import train
+    from cpgctl.engine.train import train
 
     folder = tmp_path / "tripod-proposed-seed0"
     train(load_run(duration=3.0), folder)
@@ -232,11 +232,11 @@ def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
 def test_forced_reproduce_simulates_each_run_once(tmp_path, monkeypatch):
     """With --force the worker pool redoes every run; the sections drawn after it (gait designs, recommended
     controller) then only read their logs: no training or scenario is simulated again in the main process."""
-    import cpgctl.evaluate
-    import cpgctl.train
+    import cpgctl.engine.evaluate
+    import cpgctl.engine.train
 
     calls = []
-    for module, name in ((cpgctl.train, "train_many"), (cpgctl.evaluate, "evaluate_many")):
+    for module, name in ((cpgctl.engine.train, "train_many"), (cpgctl.engine.evaluate, "evaluate_many")):
         original = getattr(module, name)
         monkeypatch.setattr(module, name, lambda *a, _f=original, _n=name, **k: (calls.append(_n), _f(*a, **k))[1])
     reproduce(tmp_path / "out", duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, force=True)

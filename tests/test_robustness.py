@@ -11,14 +11,14 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from cpgctl import robustness
+from cpgctl.engine import robustness
 from cpgctl.cli import app
 from cpgctl.config import ROBUSTNESS_KINDS, ConfigError, load, load_run, shipped, validate
-from cpgctl.disturbance import RobustnessDisturbance
-from cpgctl.evaluate import compare_table, evaluate_many
+from cpgctl.engine.disturbance import RobustnessDisturbance
+from cpgctl.engine.evaluate import compare_table, evaluate_many
 from cpgctl.store.log import load_arrays
 from cpgctl.store.runfolder import read_attrs
-from cpgctl.train import train
+from cpgctl.engine.train import train
 from cpgctl.robot.world import World, terrain_heights, world_spec
 
 ROBOT = load("robot", "phantomx")

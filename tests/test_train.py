@@ -19,7 +19,7 @@ from cpgctl.config import load_run
 from cpgctl.store.log import load_arrays, read_status
 from cpgctl.store.schema import STEP_SERIES, TRAIN_TAIL, WEIGHT_SERIES
 from cpgctl.analysis.summary import TRAIN_NAMES, train_summary
-from cpgctl.train import RunExists, train, train_many
+from cpgctl.engine.train import RunExists, train, train_many
 
 DURATION = 3.0
 

@@ -7,7 +7,7 @@ This is the issue's acceptance check at full length (about 15-30 s of CPU); meas
 import pytest
 
 from cpgctl.config import load_run
-from cpgctl.train import train
+from cpgctl.engine.train import train
 
 
 @pytest.mark.slow

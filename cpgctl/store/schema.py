@@ -69,7 +69,7 @@ COMPACT_DROPS = ("sensors/x", "motor_cpg/c", "control/a", "control/nu", "robot/q
 TRAIN_SUMMARY_SERIES = ("time", "sensory_cpg/y", "sensory_rbf/a", "motor_cpg/y", "motor_rbf/a_e", "motor_rbf/a_f",
                         "targets/d_e", "targets/d_f", "control/p", "robot/contact", "robot/base_pos", "robot/quat")
 SCENARIO_SUMMARY_SERIES = ("time", "control/p", "robot/contact")
-#: What the robustness measures (cpgctl.robustness) read besides, at ``summary``: kept by their logs and the reference.
+#: What the robustness measures (cpgctl.engine.robustness) read besides, at ``summary``: kept by their logs and the reference.
 ROBUSTNESS_SUMMARY_SERIES = ("robot/base_pos", "robot/quat", "motor_cpg/y")
 #: Per-scenario datasets written at the end of a scenario at each level (evaluate).
 EVALUATION_SERIES = {"full": ("evaluation/error", "evaluation/p_ref_shifted"),

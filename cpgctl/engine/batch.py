@@ -17,7 +17,7 @@ from typing import Callable
 from cpgctl.config import EtaConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import HexapodBatch
-from cpgctl.loop import Cancelled, Member, Outcome, run_loop
+from cpgctl.engine.loop import Cancelled, Member, Outcome, run_loop
 from cpgctl.neuro.targets import Drive, gait_events
 
 BATCH = 16

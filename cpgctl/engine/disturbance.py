@@ -1,6 +1,6 @@
 """The disturbances of the synchronisation scenarios (Sec. V-C, docs/protocol.md): pure, no I/O.
 
-A :class:`ScenarioDisturbance` is the loop's ``Disturbance`` (``cpgctl.loop``): forced joints
+A :class:`ScenarioDisturbance` is the loop's ``Disturbance`` (``cpgctl.engine.loop``): forced joints
 replay a target pose, cut sensors read 0. The index helpers map legs to joints and sensors.
 """
 

@@ -60,7 +60,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl import robustness
+from cpgctl.engine import robustness
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
@@ -68,17 +68,17 @@ from cpgctl.config import (
     ALL_SCENARIO_KINDS, ARCHITECTURES, ROBUSTNESS_KINDS, ConfigError, RunConfig, ScenarioConfig, check_scenario, joint_names, load, validate,
 )
 from cpgctl.neuro.controller import ControllerState, PhaseController
-from cpgctl.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
+from cpgctl.engine.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.robot.hexapod import Hexapod
 from cpgctl.store.log import LogError, LogWriter, load_arrays, open_log, read_status
-from cpgctl.batch import Job, run_jobs
-from cpgctl.loop import Member
+from cpgctl.engine.batch import Job, run_jobs
+from cpgctl.engine.loop import Member
 from cpgctl.neuro.modulation import Modulation
-from cpgctl.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
+from cpgctl.engine.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
 from cpgctl.neuro.routing import routing_matrix, unbound_joints
 from cpgctl.store.runfolder import check_free, read_state
 from cpgctl.store.schema import EVALUATION_SERIES, step_series
-from cpgctl.train import TRAIN_LOG, log_attrs, make_hexapod
+from cpgctl.engine.train import TRAIN_LOG, log_attrs, make_hexapod
 
 SCENARIOS = ALL_SCENARIO_KINDS
 FINAL_WINDOW = metrics.FINAL_WINDOW
@@ -310,7 +310,7 @@ class ScenarioSummary:
     peak_error: float
     unbound_joints: list[str]
     robustness: dict | None = None
-    """The measures of a robustness scenario (cpgctl.robustness.NAMES); None for the paper's kinds."""
+    """The measures of a robustness scenario (cpgctl.engine.robustness.NAMES); None for the paper's kinds."""
 
     def to_json(self) -> str:
         return json.dumps(asdict(self))

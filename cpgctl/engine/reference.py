@@ -1,5 +1,5 @@
 """The reference cache of a run folder: ``DIR/reference.h5``, the undisturbed run every scenario
-compares with, made once and reused while its fingerprint matches (``cpgctl.evaluate`` makes it).
+compares with, made once and reused while its fingerprint matches (``cpgctl.engine.evaluate`` makes it).
 
 The fingerprint hashes what determines the run: the run config, the start state, the model XML,
 the versions of cpgctl, MuJoCo and numpy, and the code (the syntax tree of every module of the

@@ -181,7 +181,7 @@ def format_measures(m: dict) -> list[str]:
     return lines
 
 
-# --------------------------------------------------------------------------- a scenario's set-up (cpgctl.evaluate)
+# --------------------------------------------------------------------------- a scenario's set-up (cpgctl.engine.evaluate)
 def onset_of(sc) -> float:
     """When a robustness scenario's disturbance starts: t_damage, t_start, or 0 for a changed world."""
     if sc.kind == "leg-damage":
@@ -196,7 +196,7 @@ class Setup:
     the log attributes that describe them, and the measures at the end (:meth:`finish`)."""
 
     def __init__(self, sc, run, time: np.ndarray):
-        from cpgctl.disturbance import RobustnessDisturbance, cut_sensor_indices, leg_joints, shift_start
+        from cpgctl.engine.disturbance import RobustnessDisturbance, cut_sensor_indices, leg_joints, shift_start
         from cpgctl.robot.world import World, changes_model
 
         self.sc, self.run = sc, run

@@ -21,12 +21,12 @@ import yaml
 
 from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
-from cpgctl.batch import BATCH, Job, chunks, run_jobs
+from cpgctl.engine.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RobotConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import Hexapod
 from cpgctl.store.log import LogError, read_dataset
-from cpgctl.loop import Member, Outcome
+from cpgctl.engine.loop import Member, Outcome
 from cpgctl.store.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
 from cpgctl.store.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.analysis.summary import TRAIN_NAMES, TrainSummary, train_summary
