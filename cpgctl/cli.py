@@ -314,7 +314,7 @@ def reproduce(
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
     from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
     from cpgctl.engine.evaluate import resolve_scenario
-    from cpgctl.reproduce import reproduce as run_reproduce, short_t_shift
+    from cpgctl.studies.reproduce import reproduce as run_reproduce, short_t_shift
 
     if not 1 <= seeds <= 1000:
         fail(f"--seeds: must be between 1 and 1000, got {seeds}")
@@ -339,7 +339,7 @@ def bench(
     log: str = typer.Option("full", "--log", help="Log level of the timed trainings."),
 ) -> None:
     """Wall time of trainings (one, and a batch on all cores) against the bare physics of the same motions."""
-    from cpgctl.bench import run_bench
+    from cpgctl.studies.bench import run_bench
 
     _check_log(log)
     if batch < 1:

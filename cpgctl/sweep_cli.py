@@ -19,7 +19,7 @@ sweep_app = typer.Typer(help="Parameter studies over config values and seeds, on
 
 
 def _sweep_errors() -> tuple[type[BaseException], ...]:
-    from cpgctl.sweep import SweepError
+    from cpgctl.studies.sweep import SweepError
 
     return (SweepError,)
 
@@ -43,7 +43,7 @@ def run(
 ) -> None:
     """Train and evaluate every point of SWEEP; write DIR/results.parquet and DIR/results.csv."""
     from cpgctl.store.schema import LEVELS
-    from cpgctl.sweep import check_folder, load_sweep, point_counts, run_sweep
+    from cpgctl.studies.sweep import check_folder, load_sweep, point_counts, run_sweep
 
     if log not in LEVELS:
         fail(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
@@ -72,7 +72,7 @@ def report(
     fmt: str = typer.Option("png", "--format", help="png, pdf or svg."),
 ) -> None:
     """Mean and 95 % bootstrap CI over seeds, and the rate of each claim of Fig. 8, per cell: DIR/report.md."""
-    from cpgctl.sweep_report import write_report
+    from cpgctl.studies.sweep_report import write_report
 
     if fmt not in ("png", "pdf", "svg"):
         fail(f"--format: must be png, pdf or svg, got '{fmt}'")

@@ -7,7 +7,7 @@ import numpy as np
 def test_bench_replays_every_step_at_a_lean_log_level(tmp_path):
     """A summary log keeps only the last 60 s of a training; the bench's replay must still get all of its
     commanded angles (it once replayed the tail only and compared 60 s of physics with the whole run)."""
-    from cpgctl.bench import _trainings
+    from cpgctl.studies.bench import _trainings
 
     duration = 61.0  # just past the summary log's tail
     _, p = _trainings(duration, 1, tmp_path / "summary", "summary")
@@ -22,7 +22,7 @@ def test_bench_replays_every_step_at_a_lean_log_level(tmp_path):
 
 def test_single_run_is_timed_interleaved_with_its_bare_physics(tmp_path):
     """The bare physics replays every step of the training, block by block between the training's blocks."""
-    from cpgctl.bench import BLOCK, _trainings, interleaved_single
+    from cpgctl.studies.bench import BLOCK, _trainings, interleaved_single
     from cpgctl.config import load_run
 
     duration = 5.0

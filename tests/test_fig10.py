@@ -87,7 +87,7 @@ def test_plot_draws_fig10_from_a_csv_and_refuses_mixtures(tmp_path):
 def test_sweep_report_draws_fig10_for_a_synchronisation_sweep(tmp_path):
     import yaml
 
-    from cpgctl.sweep_report import write_report
+    from cpgctl.studies.sweep_report import write_report
 
     synthetic_table().to_parquet(tmp_path / "results.parquet")
     (tmp_path / "sweep.yaml").write_text(yaml.safe_dump(

@@ -195,7 +195,7 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
 
     import h5py
 
-    from cpgctl.reproduce import GAIT_DESIGNS, add_gait_designs, paper_gait
+    from cpgctl.studies.reproduce import GAIT_DESIGNS, add_gait_designs, paper_gait
 
     report = tmp_path / "report.md"
     report.write_text("# report\n")
@@ -217,7 +217,7 @@ def test_study_variant_names_say_what_they_change():
     import importlib.util
     from pathlib import Path
 
-    from cpgctl.reproduce import paper_gait as paper_gait_of
+    from cpgctl.studies.reproduce import paper_gait as paper_gait_of
 
     path = Path(__file__).resolve().parents[1] / "scripts" / "gait_study.py"
     spec = importlib.util.spec_from_file_location("gait_study", path)
@@ -304,7 +304,7 @@ def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_
 
     from cpgctl.config import load_run
     from cpgctl.analysis.metrics import forward_speed
-    from cpgctl.reproduce import GAIT_DESIGNS
+    from cpgctl.studies.reproduce import GAIT_DESIGNS
     from cpgctl.engine.train import train_many
 
     design = ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep")

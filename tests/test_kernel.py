@@ -138,5 +138,5 @@ def test_inputs_broadcast_as_on_the_numpy_path():
 
 
 def test_bench_times_both_paths():
-    from cpgctl.bench import controller_step_us
+    from cpgctl.studies.bench import controller_step_us
     assert controller_step_us(2, n=20) > 0 and controller_step_us(2, n=20, kernel=False) > 0

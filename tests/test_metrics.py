@@ -523,7 +523,7 @@ def test_a_summary_from_before_the_stepping_metrics_still_reads():
 
 # --------------------------------------------------------------------------- the report's rows
 def test_claims_over_seeds_and_their_table():
-    from cpgctl.reproduce import Claim, aggregate, claims_table
+    from cpgctl.studies.reproduce import Claim, aggregate, claims_table
 
     seeds = [[Claim("walks", "walks", 8.0, "cm/s", True), Claim("poor", "poor", 2.0, "cm/s", None)],
              [Claim("walks", "walks", 4.0, "cm/s", False), Claim("poor", "poor", 3.0, "cm/s", None)]]

@@ -2,7 +2,7 @@
 
 import pytest
 
-from cpgctl.reproduce import PAPER_SEGMENTS, ROBUSTNESS, reproduce
+from cpgctl.studies.reproduce import PAPER_SEGMENTS, ROBUSTNESS, reproduce
 
 pytestmark = pytest.mark.slow  # every test here trains and evaluates all runs (about a minute)
 
@@ -53,7 +53,7 @@ def test_report_has_a_row_for_every_claim(finished):
 
 
 def test_report_has_the_recommended_controller_section(finished):
-    from cpgctl.reproduce import RECOMMENDED
+    from cpgctl.studies.reproduce import RECOMMENDED
     from cpgctl.store.runfolder import read_attrs, run_of
 
     out, report = finished
@@ -72,7 +72,7 @@ def test_report_has_the_recommended_controller_section(finished):
 
 
 def test_report_shows_the_gaits_walked_by_the_designs(finished):
-    from cpgctl.reproduce import GAIT_DESIGNS
+    from cpgctl.studies.reproduce import GAIT_DESIGNS
 
     out, report = finished
     section = report.read_text().split("## Beyond the paper: gaits that walk", 1)[1].split("\n## ", 1)[0]
@@ -134,7 +134,7 @@ def test_interrupted_reproduce_marks_logs_and_stops_workers(tmp_path):
 
 def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path):
     from cpgctl.config import load_run
-    from cpgctl.reproduce import train_batch_job
+    from cpgctl.studies.reproduce import train_batch_job
 
     def train_job(gait, arch, seed, folder, duration, force):  # one training: a batch of one
         return train_batch_job([(gait, arch, seed, folder)], duration, force, "full")[0][:2]
@@ -153,7 +153,7 @@ def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path
 
 def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
     from cpgctl.config import load_run
-    from cpgctl.reproduce import ALL_SCENARIOS, eval_job
+    from cpgctl.studies.reproduce import ALL_SCENARIOS, eval_job
     from cpgctl.store.runfolder import read_attrs
     from cpgctl.engine.train import train
 
@@ -202,7 +202,7 @@ def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
     tables count the seeds that ran them."""
     import pandas as pd
 
-    from cpgctl.reproduce import ALL_SCENARIOS, GAIT_DESIGNS, SCENARIOS, design_folder, folder_of
+    from cpgctl.studies.reproduce import ALL_SCENARIOS, GAIT_DESIGNS, SCENARIOS, design_folder, folder_of
 
     out = tmp_path / "out"
     report = reproduce(out, seeds=2, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, extra=1)

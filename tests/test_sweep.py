@@ -16,8 +16,8 @@ import yaml
 from typer.testing import CliRunner
 
 from cpgctl.cli import app
-from cpgctl.sweep import comparable, load_sweep, run_sweep
-from cpgctl.sweep_report import bootstrap_ci, claim_groups, claim_rates, write_report
+from cpgctl.studies.sweep import comparable, load_sweep, run_sweep
+from cpgctl.studies.sweep_report import bootstrap_ci, claim_groups, claim_rates, write_report
 
 TINY = """\
 training: {duration: 6}

@@ -21,7 +21,7 @@ import pandas as pd
 
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import new_figure, panel, save, set_caption, styled
-from cpgctl.sweep_report import bootstrap_ci
+from cpgctl.studies.sweep_report import bootstrap_ci
 
 RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 KEEP = ["point", "seed", "architecture", "network", "scenario", "scenario_kind", "status",

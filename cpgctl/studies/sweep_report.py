@@ -30,7 +30,7 @@ from cpgctl.analysis import claims
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, save, set_caption, styled
 from cpgctl.store.runfolder import write_text
-from cpgctl.sweep import RESULTS, SweepError
+from cpgctl.studies.sweep import RESULTS, SweepError
 
 CLAIMS = claims.CLAIMS  # (column, text, test of ({(architecture, kind): final error}, {kind: threshold}))
 ALL = ("all_claims", "all five hold")
