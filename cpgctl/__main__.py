@@ -1,3 +1,3 @@
-from cpgctl.cli import main
+from cpgctl.cli.app import main
 
 main()

@@ -234,7 +234,7 @@ def test_plot_draws_fig12_from_the_committed_table(tmp_path):
     import pandas as pd
     from typer.testing import CliRunner
 
-    from cpgctl.cli import app
+    from cpgctl.cli.app import app
 
     src = ROOT / "results" / "frequency-adaptation.csv"
     t = pd.read_csv(src)

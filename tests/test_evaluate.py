@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from cpgctl.analysis import metrics
-from cpgctl.cli import app
+from cpgctl.cli.app import app
 from cpgctl.config import ConfigError, load_run
 from cpgctl.engine.evaluate import (
     REFERENCE_LOG,

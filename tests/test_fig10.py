@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 from typer.testing import CliRunner
 
-from cpgctl.cli import app
+from cpgctl.cli.app import app
 from cpgctl.figures.fig10_synchronisation_study import DELTA, L1, L2, study_groups
 
 GOOD = {("self-sense", "phase-shift"): 20.0, ("circ-sense", "phase-shift"): 3.0, ("proposed", "phase-shift"): 1.0,

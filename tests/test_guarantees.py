@@ -416,7 +416,7 @@ def test_figure_8_refuses_a_ripple_run_in_a_panel(tmp_path):
 
 def test_a_write_that_fails_anyway_is_one_line_never_a_segfault(tmp_path):
     """Without the room check (patched out), the write past RLIMIT_FSIZE fails inside HDF5."""
-    code = "import cpgctl.store.log as log; log.room = lambda path: float('inf'); from cpgctl.cli import app; app()"
+    code = "import cpgctl.store.log as log; log.room = lambda path: float('inf'); from cpgctl.cli.app import app; app()"
     res = subprocess.run([sys.executable, "-c", code, "train", "--duration", "60", "--out", str(tmp_path / "run")],
                          capture_output=True, text=True, env=ENV, cwd=ROOT, preexec_fn=_file_size_limit(2_000_000),
                          timeout=120)
@@ -446,7 +446,7 @@ def test_an_interrupt_python_would_ignore_is_raised_again(capsys, monkeypatch):
     import sys
     import time
 
-    from cpgctl.cli_errors import redeliver_interrupt
+    from cpgctl.cli.errors import redeliver_interrupt
 
     class Raises:
         def __init__(self, error):

@@ -12,7 +12,7 @@ import yaml
 from typer.testing import CliRunner
 
 from cpgctl.engine import robustness
-from cpgctl.cli import app
+from cpgctl.cli.app import app
 from cpgctl.config import ROBUSTNESS_KINDS, ConfigError, load, load_run, shipped, validate
 from cpgctl.engine.disturbance import RobustnessDisturbance
 from cpgctl.engine.evaluate import compare_table, evaluate_many
@@ -302,7 +302,7 @@ def test_plot_draws_fig11_from_the_committed_study_table(tmp_path):
 
     from typer.testing import CliRunner
 
-    from cpgctl.cli import app
+    from cpgctl.cli.app import app
 
     src = Path(__file__).resolve().parents[1] / "results" / "robustness-study.csv"
     shutil.copy(src, tmp_path / "robustness.csv")

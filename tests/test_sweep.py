@@ -15,7 +15,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from cpgctl.cli import app
+from cpgctl.cli.app import app
 from cpgctl.studies.sweep import comparable, load_sweep, run_sweep
 from cpgctl.studies.sweep_report import bootstrap_ci, claim_groups, claim_rates, write_report
 

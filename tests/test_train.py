@@ -14,7 +14,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from cpgctl.cli import app
+from cpgctl.cli.app import app
 from cpgctl.config import load_run
 from cpgctl.store.log import load_arrays, read_status
 from cpgctl.store.schema import STEP_SERIES, TRAIN_TAIL, WEIGHT_SERIES

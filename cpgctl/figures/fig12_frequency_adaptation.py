@@ -7,7 +7,7 @@ omega / period_factor, what following the forced legs needs);
 architecture with frequency adaptation off (omega frozen) and on (free); the follow ratio above each bar,
 the error at 150 s as a tick.
 
-Drawn from logs and a sweep table alone (nothing simulates), by ``cpgctl plot`` (cpgctl.cli):
+Drawn from logs and a sweep table alone (nothing simulates), by ``cpgctl plot`` (cpgctl.cli.app):
 
     cpgctl plot SWEEP_DIR [--train RUN_DIR ...] [--scenario-log LOG]    # SWEEP_DIR/figures/fig12.png, fig12.csv
     cpgctl plot results/frequency-adaptation.csv [--train ...] [--scenario-log ...]   # the committed table

@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from cpgctl.cli_errors import fail, one_line_errors
+from cpgctl.cli.errors import fail, one_line_errors
 
 app = typer.Typer(
     help="Train and evaluate the CPG-RBF sensory-motor phase controller on a MuJoCo hexapod "
@@ -28,7 +28,7 @@ evaluate_app = typer.Typer(
     rich_markup_mode=None,
 )
 app.add_typer(evaluate_app, name="evaluate")
-from cpgctl.sweep_cli import sweep_app  # noqa: E402  (its own module: parameter studies on Dask)
+from cpgctl.cli.sweep import sweep_app  # noqa: E402  (its own module: parameter studies on Dask)
 
 app.add_typer(sweep_app, name="sweep")
 

@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from cpgctl.cli_errors import fail, one_line_errors
+from cpgctl.cli.errors import fail, one_line_errors
 
 sweep_app = typer.Typer(help="Parameter studies over config values and seeds, on Dask distributed.",
                         no_args_is_help=True, rich_markup_mode=None)
