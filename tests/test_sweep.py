@@ -16,8 +16,10 @@ import yaml
 from typer.testing import CliRunner
 
 from cpgctl.cli.app import app
-from cpgctl.studies.sweep import comparable, load_sweep, run_sweep
-from cpgctl.studies.sweep_report import bootstrap_ci, claim_groups, claim_rates, write_report
+from cpgctl.store.table import comparable
+from cpgctl.studies.sweep import load_sweep, run_sweep
+from cpgctl.analysis.statistics import bootstrap_ci, claim_groups, claim_rates
+from cpgctl.studies.sweep_report import write_report
 
 TINY = """\
 training: {duration: 6}

@@ -33,7 +33,7 @@ TITLES = {"a": "(a) self-sense\nfails the shift", "b": "(b) circ-sense\nrecovers
 def table_path(path) -> Path | None:
     """The sweep table that ``path`` names (a .csv / .parquet file, or a folder holding results.parquet),
     or None when it names none (a run folder)."""
-    from cpgctl.studies.sweep import RESULTS
+    from cpgctl.store.table import RESULTS
 
     path = Path(path)
     if path.is_file() and path.suffix in (".csv", ".parquet"):
@@ -70,7 +70,7 @@ def _training_ok(table: pd.DataFrame) -> pd.Series:
 def study_groups(table: pd.DataFrame) -> pd.DataFrame:
     """One row per (lambda1, lambda2, Delta, seed): the study's claims (a), (b), (c) and ``all``
     (1.0 / 0.0, NaN where a run a claim needs is missing or did not complete)."""
-    from cpgctl.studies.sweep_report import claim_groups
+    from cpgctl.analysis.statistics import claim_groups
 
     keys = [L1, L2, DELTA, "seed"]
     groups = claim_groups(table, [L1, L2, DELTA, "architecture"]).set_index(keys)
@@ -156,7 +156,7 @@ def _errors(ax, stats: pd.DataFrame, kind: str, l1s, l2s, paper, threshold: floa
 @styled
 def figure_10(table: pd.DataFrame, source: str = "the sweep table"):
     """Fig. 10 from a sweep table (a DataFrame with the columns ``NEEDED``)."""
-    from cpgctl.studies.sweep_report import N_BOOT, metric_stats
+    from cpgctl.analysis.statistics import N_BOOT, metric_stats
 
     missing = [c for c in NEEDED if c not in table]
     if missing:

@@ -6,7 +6,7 @@ architecture with its network (``proposed + issue-12 network`` for the recommend
 retained (net speed / the undisturbed run's; a fallen run counts 0), (b) falls (fraction of seeds whose robot
 flipped, with a 95 % Wilson interval), (c) gait phase error over all legs, (d) the motor CPGs' phase coherence
 over the last 30 s. Bars: the mean over seeds; whiskers: the 95 % percentile-bootstrap CI of the mean
-(``sweep_report.bootstrap_ci``).
+(``analysis.statistics.bootstrap_ci``).
 
     python -m cpgctl.figures.fig11_robustness results/robustness-study.csv results/figures   # fig11.png + fig11.txt
 """
@@ -21,7 +21,7 @@ import pandas as pd
 
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import new_figure, panel, save, set_caption, styled
-from cpgctl.studies.sweep_report import bootstrap_ci
+from cpgctl.analysis.statistics import bootstrap_ci
 
 RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 KEEP = ["point", "seed", "architecture", "network", "scenario", "scenario_kind", "status",

@@ -29,7 +29,7 @@ from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled
 from cpgctl.store.log import open_log, read_dataset
 from cpgctl.neuro.matsuoka import period
-from cpgctl.studies.sweep_report import bootstrap_ci
+from cpgctl.analysis.statistics import bootstrap_ci
 
 ENABLED = "network.adaptation.enabled"
 OMEGA = "scenario.omega"
@@ -286,7 +286,7 @@ def _read(path: Path) -> pd.DataFrame:
 def sweep_table(sweep: Path) -> pd.DataFrame:
     """The figure's table from a sweep folder: its results rows with the follow ratio, the error at 150 s
     and the final omega of each scenario log, and the ADAPTATION column."""
-    from cpgctl.studies.sweep import RESULTS
+    from cpgctl.store.table import RESULTS
 
     raw = _read(Path(sweep) / f"{RESULTS}.parquet")
     table = add_follow(raw, Path(sweep)).assign(**{ADAPTATION: adaptation_on(raw)})

@@ -44,16 +44,14 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "network", "training")
 RESERVED_LOGS = ("train", "reference")
-RESULTS = "results"
 STOP_GRACE = 60.0
 """Seconds the client waits after Ctrl-C for running tasks to close their logs as interrupted."""
 STOP_POLL = 1.0
 """Seconds (wall) between two looks of a running task at the sweep's stop event."""
-#: Columns that differ between two runs of the same sweep (left out when comparing tables).
-VOLATILE_COLUMNS = ("wall_time", "host", "train_wall_time", "train_host")
 
 
 class SweepError(RuntimeError):
@@ -547,26 +545,6 @@ def point_rows(point: Point, result: dict | None = None, failure: str | None = N
             "train_wall_time": trained.get("wall_time"), "train_host": trained.get("host"),
         })
     return rows
-
-
-def write_table(rows: list[dict], out: Path) -> pd.DataFrame:
-    """Write ``out/results.parquet`` and ``out/results.csv`` atomically (temporary file, then rename)."""
-    table = pd.DataFrame(rows)
-    if not table.empty:
-        table = table.sort_values("point", kind="stable").reset_index(drop=True)
-        table = table.astype({c: "float64" for c in ("wall_time", "train_wall_time") if c in table})
-    for suffix, write in ((".parquet", lambda df, p: df.to_parquet(p, index=False)),
-                          (".csv", lambda df, p: df.to_csv(p, index=False))):
-        final = out / f"{RESULTS}{suffix}"
-        tmp = out / f".{RESULTS}.{os.getpid()}{suffix}"
-        write(table, tmp)
-        os.replace(tmp, final)
-    return table
-
-
-def comparable(table: pd.DataFrame) -> pd.DataFrame:
-    """A results table without the columns that differ between two runs of the same sweep."""
-    return table.drop(columns=[c for c in VOLATILE_COLUMNS if c in table])
 
 
 # --------------------------------------------------------------------------- the client
