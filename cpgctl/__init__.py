@@ -5,4 +5,4 @@ import os
 # MuJoCo picks its OpenGL backend at import time; headless rendering needs one before that.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

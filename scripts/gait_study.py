@@ -4,11 +4,11 @@
     python scripts/gait_study.py table [VARIANT...] --out /work/runs/i15/study [--markdown TABLE.md]
     python scripts/gait_study.py phases FOLDER... --out /work/runs/i15/study   (speed, coxa, pitch per 1/12 cycle)
 
-A variant is a gait with overrides of its gait, network and robot configs (``TOKENS`` below); the gait may
-name a robot config too, GAIT+ROBOT (caterpillar-middle-brake+phantomx-coxa-stance-ends_ms0.5), each a
-shipped name or a YAML file of the folder ``--cfg``; its
+A variant is a gait with overrides of its gait, network, robot and modulation configs (``TOKENS`` below); the
+gait may name a modulation config too, GAIT+MODULATION (caterpillar-middle-brake+coxa-stance-ends_ms0.5, or the
+0.1 robot name phantomx-coxa-stance-ends), each a shipped name or a YAML file of the folder ``--cfg``; its
 trainings are run folders ``OUT/<variant>-seed<k>`` (log level ``summary``), the variants of one robot
-config batched together. ``table`` reads every run folder's training summary (the stepping metrics of
+config and standing pose batched together. ``table`` reads every run folder's training summary (the stepping metrics of
 issue 15) and the torso's roll and pitch over the last 50 s, and prints one row per variant and seed.
 """
 
@@ -22,7 +22,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl.config import RunConfig, load_run
+from cpgctl.config import ROBOT_ALIASES, RunConfig, load_run
 from cpgctl.analysis.summary import TrainSummary, roll_pitch_deg
 from cpgctl.engine.train import train_many
 
@@ -30,18 +30,18 @@ from cpgctl.engine.train import train_many
 # with eps_motor 40 and femur gain 3. Each token is a key of TOKENS and a number.
 TOKENS = {
     "e": ("network", "eps_motor"),
-    "gc": ("robot", "gain", "coxa"), "gf": ("robot", "gain", "femur"),
-    "kc": ("robot", "kappa", "coxa"), "kf": ("robot", "kappa", "femur"),
-    "t2": ("robot", "theta2"), "tc": ("robot", "theta2_coxa"),
-    "rf": ("robot", "p_rest", "femur"), "rc": ("robot", "p_rest", "coxa"),
-    "tb": ("robot", "tibia_stance"), "sr": ("robot", "search"),
-    "st": ("robot", "stance_retract"), "pc": ("robot", "protract_cut"),
+    "gc": ("modulation", "gain", "coxa"), "gf": ("modulation", "gain", "femur"),
+    "kc": ("modulation", "kappa", "coxa"), "kf": ("modulation", "kappa", "femur"),
+    "t2": ("modulation", "theta2"), "tc": ("modulation", "theta2_coxa"),
+    "rf": ("modulation", "p_rest", "femur"), "rc": ("modulation", "p_rest", "coxa"),
+    "tb": ("robot", "tibia_stance"), "sr": ("modulation", "search"),
+    "st": ("modulation", "stance_retract"), "pc": ("modulation", "protract_cut"),
     "w": ("gait", "swing_duration"),
     "lf": ("gait", "lift_fraction"),
     "rs": ("gait", "retract_shift"), "rl": ("gait", "retract_fraction"),
     "es": ("network", "eps_sensory"),
-    "ms": ("robot", "coxa_sweep", (5, 6)),  # the middle legs' coxa sweep scale
-    "mr": ("robot", "coxa_rest", (5, 6)),  # the middle legs' coxa rest
+    "ms": ("modulation", "coxa_sweep", (5, 6)),  # the middle legs' coxa sweep scale
+    "mr": ("modulation", "coxa_rest", (5, 6)),  # the middle legs' coxa rest
     "mes": ("gait", "middle_retraction", "start"), "mee": ("gait", "middle_retraction", "end"),  # the middle
     # legs' coxa d^e on [mes, mee) (gait events of coxa(5), coxa(6)), as configs/gait/caterpillar-middle-early-retraction
 }
@@ -67,7 +67,9 @@ def parse_variant(name: str) -> dict:
             node = node.setdefault(p, {})
         value = float(tok[len(key):])
         node[last] = value if legs is None else {leg: value for leg in legs}
-    return {"gait": _config("gait", gait), "over": over} | ({"robot_file": _config("robot", robot)} if robot else {})
+    modulation = ROBOT_ALIASES[robot][1] if robot in ROBOT_ALIASES else robot  # a 0.1 robot name: its modulation
+    return {"gait": _config("gait", gait), "over": over} | (
+        {"modulation_file": _config("modulation", modulation)} if modulation else {})
 
 
 def _config(part: str, name: str) -> str:
@@ -85,7 +87,7 @@ def _merge(base: dict, over: dict) -> dict:
 
 def variant_run(name: str, seed: int, duration: float) -> RunConfig:
     v = parse_variant(name)
-    run = load_run(gait=v["gait"], network=v.get("network_file"), robot=v.get("robot_file"),
+    run = load_run(gait=v["gait"], network=v.get("network_file"), modulation=v.get("modulation_file"),
                    seed=seed, duration=duration, log_every=10)
     data = run.model_dump(mode="json")
     over = v.get("over", {})
@@ -94,7 +96,7 @@ def variant_run(name: str, seed: int, duration: float) -> RunConfig:
         data["gait"]["events"] = [e for e in data["gait"]["events"] if not (e["direction"] == "e" and e["joint"] in
                                   ("coxa(5)", "coxa(6)"))] + [{"joint": j, "direction": "e", **window}
                                                               for j in ("coxa(5)", "coxa(6)")]
-    for part in ("gait", "network", "robot"):
+    for part in ("gait", "network", "robot", "modulation"):
         if part in over:
             data[part] = _merge(data[part], over[part])
     return RunConfig.model_validate(data)
@@ -106,7 +108,7 @@ def train(names: list[str], seeds: list[int], duration: float, out: Path) -> Non
     for run, folder in items:
         if (folder / "train.h5").exists():
             continue
-        groups.setdefault(run.robot.model_dump_json(), []).append((run, folder))
+        groups.setdefault((run.robot.model_dump_json(), run.modulation.p_rest.model_dump_json()), []).append((run, folder))
     for group in groups.values():
         train_many(group, log="summary", nthread=1)
 

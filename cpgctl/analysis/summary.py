@@ -52,8 +52,8 @@ class TrainSummary:
     Stepping (issue 15): per leg the touch-downs per gait cycle and the phase concentration R of its
     touch-downs; a leg is clean when it steps once per cycle (0.9..1.1) at one phase (R >= 0.9), the
     gait steps cleanly when all six are, and ``gait_phase_error`` is over the clean legs only (NaN if
-    none); ``gait_phase_error_all_legs`` is the mean over every leg that summaries before issue 15
-    called ``gait_phase_error``, which a double-stepping or dragging leg does not raise.
+    none); ``gait_phase_error_all_legs`` is the mean over every leg, which a double-stepping or dragging
+    leg does not raise.
     """
 
     duration: float
@@ -74,8 +74,8 @@ class TrainSummary:
     duty_factor: list[float]
     tripod_spread: float
     tripod_antiphase: float
-    roll_max: float = float("nan")  # largest |torso roll|, degrees (NaN in a summary from before issue 15)
-    pitch_max: float = float("nan")  # largest |torso pitch|, degrees
+    roll_max: float  # largest |torso roll|, degrees
+    pitch_max: float  # largest |torso pitch|, degrees
 
     def to_json(self) -> str:
         flat = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "overlap"}
@@ -85,14 +85,8 @@ class TrainSummary:
 
     @classmethod
     def from_json(cls, text: str) -> TrainSummary:
-        """The summary of ``to_json``; one written before issue 15 (no stepping fields) reads with the
-        stepping unknown (NaN, not clean) and its all-leg error as ``gait_phase_error_all_legs``."""
+        """The summary of ``to_json`` (every release from 0.1 writes the same fields)."""
         flat = json.loads(text)
-        if "steps_per_cycle" not in flat:
-            legs = len(flat["contact_phases"])
-            flat.update(steps_per_cycle=[float("nan")] * legs, phase_concentration=[float("nan")] * legs,
-                        clean_legs=[False] * legs, steps_cleanly=False,
-                        gait_phase_error_all_legs=flat.pop("gait_phase_error"), gait_phase_error=float("nan"))
         overlap = {kind: Overlap(flat.pop(f"overlap_{kind}_min"), flat.pop(f"overlap_{kind}_max"))
                    for kind in PAPER_OVERLAP}
         return cls(overlap=overlap, **flat)

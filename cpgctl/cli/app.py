@@ -91,10 +91,13 @@ def train(
         autocompletion=shipped_names("architecture")),
     robot: Optional[str] = typer.Option(
         None, help="Robot config name or YAML file (default phantomx).", autocompletion=shipped_names("robot")),
+    modulation: Optional[str] = typer.Option(
+        None, help="Modulation (eq. 4-6) config name or YAML file (default phantomx: its calibration).",
+        autocompletion=shipped_names("modulation")),
     network: Optional[str] = typer.Option(
         None, help="Network config name or YAML file (default paper).", autocompletion=shipped_names("network")),
     config: Optional[Path] = typer.Option(
-        None, help="A run YAML naming or inlining gait, architecture, robot, network, training; "
+        None, help="A run YAML naming or inlining gait, architecture, robot, modulation, network, training; "
         "an option given here beats it."),
     seed: Optional[int] = typer.Option(None, help="Random seed, 0..2^32-1 (default 0)."),
     duration: Optional[float] = typer.Option(
@@ -109,7 +112,8 @@ def train(
     from cpgctl.engine.train import default_folder, train as run_training
 
     _check_log(log)
-    run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
+    run = load_run(gait, architecture, robot, network, config=config, modulation=modulation, seed=seed,
+                   duration=duration)
     folder = out or default_folder(run)
     steps = int(round(run.training.duration / run.network.dt))
     bar = Progress(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}")

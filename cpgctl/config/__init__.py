@@ -1,6 +1,6 @@
 """Validated configuration: one pydantic model per concept, one YAML folder per concept, one module per
-concept (``base``, ``network``, ``gait``, ``scenario``, ``robot``, ``run``, ``files``); this package gives their
-public names.
+concept (``base``, ``network``, ``gait``, ``scenario``, ``robot``, ``modulation``, ``run``, ``files``; ``upgrade``
+reads the layout of earlier releases); this package gives their public names.
 
 A config is referred to either by a shipped name (``tripod``), found in
 ``configs/<kind>/<name>.yaml``, or by a path to a YAML file. Every model rejects unknown keys and
@@ -60,12 +60,22 @@ from cpgctl.config.scenario import (  # noqa: F401
     ScenarioConfig,
 )
 from cpgctl.config.robot import (  # noqa: F401
-    PerJoint,
     RobotConfig,
+)
+from cpgctl.config.modulation import (  # noqa: F401
+    PerJoint,
+    ModulationConfig,
+    MODULATION_FIELDS,
+)
+from cpgctl.config.upgrade import (  # noqa: F401
+    SCHEMA_VERSION,
+    ROBOT_ALIASES,
+    upgrade_run,
 )
 from cpgctl.config.run import (  # noqa: F401
     RunConfig,
     KINDS,
+    design_name,
     check_scenario,
 )
 from cpgctl.config.files import (  # noqa: F401
@@ -117,8 +127,14 @@ __all__ = [
     "ScenarioConfig",
     "PerJoint",
     "RobotConfig",
+    "ModulationConfig",
+    "MODULATION_FIELDS",
+    "SCHEMA_VERSION",
+    "ROBOT_ALIASES",
+    "upgrade_run",
     "RunConfig",
     "KINDS",
+    "design_name",
     "check_scenario",
     "shipped",
     "resolve_path",

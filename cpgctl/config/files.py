@@ -8,7 +8,9 @@ from pathlib import Path
 
 import yaml
 from cpgctl.config.base import _NAME, ConfigError, _config_root, _Model
+from cpgctl.config.modulation import MODULATION_FIELDS
 from cpgctl.config.run import KINDS, RunConfig
+from cpgctl.config.upgrade import alias, deprecated, upgrade_run
 from pydantic import (
     ValidationError,
 )
@@ -55,6 +57,10 @@ def _field_message(err: ValidationError) -> str:
 
 def validate(kind: str, data: dict, source: str) -> _Model:
     """Validate a mapping as a config of ``kind``; ConfigError names ``source`` and the field."""
+    moved = [k for k in data if k in MODULATION_FIELDS] if kind == "robot" else []
+    if moved:
+        raise ConfigError(f"{source}: {moved[0]}: a field of the modulation since 0.2, not of the robot; move it "
+                          f"to a modulation config (configs/modulation/, --modulation)")
     try:
         return KINDS[kind].model_validate(data)
     except ValidationError as err:
@@ -111,7 +117,8 @@ def load(kind: str, name_or_path: str | Path):
     return validate(kind, read_yaml(path), str(path))
 
 
-RUN_DEFAULTS = {"gait": "tripod", "architecture": "proposed", "robot": "phantomx", "network": "paper", "training": "paper"}
+RUN_DEFAULTS = {"gait": "tripod", "architecture": "proposed", "robot": "phantomx", "modulation": "phantomx",
+                "network": "paper", "training": "paper"}
 """The shipped parts a run takes when neither an option nor the run file names one."""
 
 
@@ -129,24 +136,34 @@ def load_run(
     network: str | Path | None = None,
     training: str | Path | None = None,
     config: str | Path | None = None,
+    modulation: str | Path | None = None,
     **training_overrides,
 ) -> RunConfig:
     """Resolve a run: each part by name or path; a run file (``config``) may name or inline any part.
 
     Precedence: an argument that is not None (a command-line option) beats the run file, which beats
     RUN_DEFAULTS. ``training_overrides`` (seed, duration, log_every) replace training values when
-    not None, whatever the run file says.
+    not None, whatever the run file says. A run file of an earlier layout (``config.yaml`` of a 0.1 run
+    folder) is read through ``upgrade_run``; a 0.1 robot name (``ROBOT_ALIASES``) stands for its robot and
+    modulation, with one deprecation line.
     """
-    given = {"gait": gait, "architecture": architecture, "robot": robot, "network": network, "training": training}
+    given = {"gait": gait, "architecture": architecture, "robot": robot, "modulation": modulation,
+             "network": network, "training": training}
     parts: dict[str, object] = dict(RUN_DEFAULTS)
-    source = "run config"
+    source, data = "run config", {}
     if config is not None:
         path = resolve_path("run", config)
         source = str(path)
         data = read_yaml(path)
-        unknown = set(data) - set(parts)
+        unknown = set(data) - set(parts) - {"schema_version"}
         if unknown:
-            raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: {', '.join(parts)})")
+            raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: schema_version, "
+                              f"{', '.join(parts)})")
+        try:
+            data = upgrade_run(data)
+        except ConfigError as err:
+            raise ConfigError(f"{path}: {err}") from None
+        del data["schema_version"]
         for key, value in data.items():
             if isinstance(value, dict):
                 validate(key, value, f"{path} [{key}]")
@@ -154,6 +171,13 @@ def load_run(
                 raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
             parts[key] = value
     parts.update({k: v for k, v in given.items() if v is not None})
+    pair = alias(parts["robot"]) if isinstance(parts["robot"], str) else None
+    if pair is not None:
+        deprecated(f"robot '{parts['robot']}' is robot '{pair[0]}' with modulation '{pair[1]}' since 0.2 "
+                   f"(--robot {pair[0]} --modulation {pair[1]}); the old name goes in 0.3")
+        parts["robot"] = pair[0]
+        if modulation is None and (robot is not None or data.get("modulation") is None):
+            parts["modulation"] = pair[1]
     resolved = {}
     for key, value in parts.items():
         resolved[key] = value if isinstance(value, dict) else load(key, value).model_dump()

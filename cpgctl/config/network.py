@@ -6,7 +6,6 @@ from typing import Literal
 
 from cpgctl.config.base import MAX_DURATION, MAX_SEED, Duration, _Model, between
 from pydantic import (
-    model_serializer,
     model_validator,
 )
 
@@ -71,14 +70,6 @@ class AdaptationConfig(_Model):
     """Seconds after a start (training or evaluation) in which the detector's filters settle and omega stays."""
     layers: Literal["motor", "sensory", "all"] = "sensory"
     """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
-
-    @model_serializer(mode="wrap")
-    def _dump(self, handler):
-        """detector_weights only where it is not the default: the dumps (logs, sweep hashes) as before it."""
-        data = handler(self)
-        if data.get("detector_weights") == "phasor":
-            del data["detector_weights"]
-        return data
 
     @model_validator(mode="after")
     def _bounds(self):

@@ -1,8 +1,9 @@
-"""A run: gait, architecture, robot, network and training together, and the checks that join them."""
+"""A run: gait, architecture, robot, modulation, network and training together, and the checks that join them."""
 
 from __future__ import annotations
 
 import json
+from typing import Literal
 
 from cpgctl.config.base import (
     MAX_DURATION,
@@ -10,20 +11,25 @@ from cpgctl.config.base import (
     _Model,
 )
 from cpgctl.config.gait import ArchitectureConfig, GaitConfig
-from cpgctl.config.network import AdaptationConfig, NetworkConfig, TrainingConfig
+from cpgctl.config.modulation import ModulationConfig
+from cpgctl.config.network import NetworkConfig, TrainingConfig
 from cpgctl.config.robot import RobotConfig
 from cpgctl.config.scenario import ScenarioConfig
+from cpgctl.config.upgrade import SCHEMA_VERSION, upgrade_run
 from pydantic import (
     model_validator,
 )
 
 
 class RunConfig(_Model):
-    """Everything a training needs, fully resolved; stored as JSON in the log."""
+    """Everything a training needs, fully resolved; stored as JSON in the log, every field written and
+    ``schema_version`` among them (a stored run of an earlier layout is read through ``cpgctl.config.upgrade``)."""
 
+    schema_version: Literal[SCHEMA_VERSION] = SCHEMA_VERSION
     gait: GaitConfig
     architecture: ArchitectureConfig
     robot: RobotConfig = RobotConfig()
+    modulation: ModulationConfig = ModulationConfig()
     network: NetworkConfig = NetworkConfig()
     training: TrainingConfig = TrainingConfig()
 
@@ -47,14 +53,22 @@ class RunConfig(_Model):
         return self
 
     def to_json(self) -> str:
-        data = self.model_dump(mode="json")
-        if self.network.adaptation == AdaptationConfig():  # off by default: the JSON of runs before it
-            del data["network"]["adaptation"]
-        return json.dumps(data, sort_keys=True)
+        return json.dumps(self.model_dump(mode="json"), sort_keys=True)
+
+    def design(self) -> str:
+        """The robot and its modulation by name together (:func:`design_name`)."""
+        return design_name(self.robot.name, self.modulation.name)
 
     @classmethod
     def from_json(cls, text: str) -> "RunConfig":
-        return cls.model_validate(json.loads(text))
+        """The run of ``to_json``, or of a log of an earlier layout (``upgrade_run``)."""
+        return cls.model_validate(upgrade_run(json.loads(text)))
+
+
+def design_name(robot: str, modulation: str) -> str:
+    """A robot and its modulation by name together: the robot's name where the modulation is its own calibration
+    (of the same name: ``phantomx``), else ``<robot>-<modulation>`` (``phantomx-femur-peak``, as 0.1 named it)."""
+    return robot if modulation == robot else f"{robot}-{modulation}"
 
 
 KINDS: dict[str, type[_Model]] = {
@@ -62,6 +76,7 @@ KINDS: dict[str, type[_Model]] = {
     "architecture": ArchitectureConfig,
     "scenario": ScenarioConfig,
     "robot": RobotConfig,
+    "modulation": ModulationConfig,
     "network": NetworkConfig,
     "training": TrainingConfig,
     "run": RunConfig,

@@ -20,7 +20,6 @@ from cpgctl.config.base import (
 from pydantic import (
     Field,
     field_validator,
-    model_serializer,
     model_validator,
 )
 
@@ -120,20 +119,6 @@ class ScenarioConfig(_Model):
     omega: Literal["free", "frozen"] = "free"
     """Frequency adaptation (beyond the paper) in this run, for a run trained with it: free, omega follows
     (A3, A4); frozen, it keeps the trained value (the rhythm of a run without adaptation, from the same training)."""
-
-    @model_serializer(mode="wrap")
-    def _dump(self, handler):
-        """period_factor only where it is not 1, omega only where frozen, the robustness blocks only where
-        given: the dumps (log attributes, the sweep's reuse check) of the paper's kinds stay as they were."""
-        data = handler(self)
-        if data.get("period_factor") == 1.0:
-            del data["period_factor"]
-        if data.get("omega") == "free":
-            del data["omega"]
-        for block in _BLOCKS.values():
-            if data.get(block, 0) is None:
-                del data[block]
-        return data
 
     @field_validator("name")
     @classmethod

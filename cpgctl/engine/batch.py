@@ -53,22 +53,23 @@ def split(jobs: list[Job], k: int) -> list[list[int]]:
 
 def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
              nthread: int | None = None, physics: Callable | None = None) -> list[Outcome]:
-    """Run the jobs together (they must share the robot config); returns their outcomes in order.
-    ``physics(robot, n, nthread)`` makes the loop's physics (default ``HexapodBatch``: the plain robot).
+    """Run the jobs together (they must share the robot config and standing pose, ``modulation.p_rest``); returns
+    their outcomes in order. ``physics(robot, n, nthread, p_rest=...)`` makes the loop's physics (default
+    ``HexapodBatch``: the plain robot).
 
     On several cores (``nthread``, default every core) the batch runs as lanes, one per core, each a batch of
     its own (its members' physics on one thread, ``mujoco.batch``) in a thread of its own: the physics
     calls release the GIL, so one lane's controller and logs run while the others' physics does, instead of
     every core waiting for one controller. A member's log is the same in any lane (tests/test_batch.py)."""
-    robot = jobs[0].run.robot
-    if any(j.run.robot != robot for j in jobs):
-        raise ValueError("the jobs of one batch must share the robot config")
+    robot, p_rest = jobs[0].run.robot, jobs[0].run.modulation.p_rest
+    if any(j.run.robot != robot or j.run.modulation.p_rest != p_rest for j in jobs):
+        raise ValueError("the jobs of one batch must share the robot config and its standing pose (modulation.p_rest)")
     physics = HexapodBatch if physics is None else physics
     groups = split(jobs, lanes(len(jobs), nthread))
     if len(groups) == 1:
-        return run_loop(**_lane(jobs, physics(robot, len(jobs), nthread)), progress=progress)
+        return run_loop(**_lane(jobs, physics(robot, len(jobs), nthread, p_rest=p_rest)), progress=progress)
     # every lane built here, in order, before any thread starts (models, controllers, drives)
-    lanes_ = [_lane([jobs[i] for i in g], physics(robot, len(g), 1)) for g in groups]
+    lanes_ = [_lane([jobs[i] for i in g], physics(robot, len(g), 1, p_rest=p_rest)) for g in groups]
     longest = max(range(len(groups)), key=lambda k: max(jobs[i].member.n_steps for i in groups[k]))
     cancel, errors, done = threading.Event(), [], [None] * len(groups)
 

@@ -70,7 +70,7 @@ from cpgctl.config import (
 from cpgctl.neuro.controller import ControllerState, PhaseController
 from cpgctl.engine.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.robot.hexapod import Hexapod
-from cpgctl.store.log import LogError, LogWriter, load_arrays, open_log, read_status
+from cpgctl.store.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 from cpgctl.engine.batch import Job, run_jobs
 from cpgctl.engine.loop import Member
 from cpgctl.neuro.modulation import Modulation
@@ -115,7 +115,7 @@ def load_trained(run_dir: Path) -> TrainedRun:
     if status is None:
         raise LogError(f"{path}: not a readable HDF5 log")
     with open_log(path, kind="train") as f:
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        attrs = decode_attrs(f.attrs)  # a 0.1 log's config in this layout
         steps = int(f["time"].shape[0]) if "time" in f else 0
     if status != "complete":
         raise LogError(f"{path}: training is '{status}', not complete (retrain with cpgctl train --force)")
@@ -160,7 +160,7 @@ def make_controller(run: RunConfig, state: ControllerState, omega: float | None 
                     frozen: bool = False) -> PhaseController:
     """``omega``: the trained frequency factor of a run with frequency adaptation (else None); ``frozen``:
     it stays there (follow and Hebbian gains 0: omega + dt 0, exactly; scenario ``omega: frozen``)."""
-    modulation = Modulation.from_robot(run.robot)
+    modulation = Modulation.from_config(run.modulation)
     net = run.network
     if frozen and net.adaptation.enabled:
         frozen_rule = net.adaptation.model_copy(update={"follow_gain": 0.0, "hebbian_gain": 0.0})
@@ -185,7 +185,7 @@ class _Logged:
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
         self.world = None  # a robustness scenario's changed world (cpgctl.robot.world.World)
-        controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)),
+        controller = make_controller(run, start_state(trained, Modulation.from_config(run.modulation)),
                                      adaptation.trained_omega(trained.attrs), frozen)
         self.net = run.network
         series = step_series(log, kind)
@@ -258,7 +258,7 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
     the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
-    state = start_state(trained, Modulation.from_robot(trained.run.robot))
+    state = start_state(trained, Modulation.from_config(trained.run.modulation))
     fp = fingerprint(trained.run, state, hexapod.mjcf_xml)
     reused = reference_ok(path, n_steps, fp)
     if not reused:
@@ -417,7 +417,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     dt = run.network.dt
     n_steps = int(round(sc.duration / dt))
     time = np.arange(n_steps) * dt
-    hexapod = make_hexapod(run.robot)  # one robot for the reference and the scenario
+    hexapod = make_hexapod(run)  # one robot for the reference and the scenario
     mjcf_matches = trained.attrs.get("mjcf") == hexapod.mjcf_xml
     if not mjcf_matches and trained.attrs.get("mjcf") is not None:
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)

@@ -17,12 +17,11 @@ from typing import Callable
 
 import mujoco
 import numpy as np
-import yaml
 
 from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
 from cpgctl.engine.batch import BATCH, Job, chunks, run_jobs
-from cpgctl.config import RobotConfig, RunConfig
+from cpgctl.config import RunConfig
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import Hexapod
 from cpgctl.store.log import LogError, read_dataset
@@ -38,12 +37,13 @@ def default_folder(run: RunConfig, root: Path = Path("results")) -> Path:
     return runfolder.default_folder(run.gait.name, run.architecture.name, run.training.seed, root)
 
 
-def make_hexapod(robot: RobotConfig) -> Hexapod:
-    """The simulated robot; LogError (one line) when its model file is missing or does not load."""
+def make_hexapod(run: RunConfig) -> Hexapod:
+    """The run's simulated robot, standing at its ``modulation.p_rest``; LogError (one line) when its model file
+    is missing or does not load."""
     try:
-        return Hexapod(robot)
+        return Hexapod(run.robot, p_rest=run.modulation.p_rest)
     except ValueError as err:
-        raise LogError(f"robot model '{robot.mjcf}': {str(err).splitlines()[0]}") from None
+        raise LogError(f"robot model '{run.robot.mjcf}': {str(err).splitlines()[0]}") from None
 
 
 def log_attrs(run: RunConfig, hexapod: Hexapod, kind_attrs: dict) -> dict:
@@ -119,7 +119,7 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
                keep_p: bool = False):
     """One training as a batch job, and a function that closes its log if the member did not stop."""
     check_free(folder / TRAIN_LOG, force)
-    hexapod = make_hexapod(run.robot)
+    hexapod = make_hexapod(run)
     controller = PhaseController.from_run(run)
     n_steps = int(round(run.training.duration / run.network.dt))
     series = step_series(log, "train")
@@ -153,7 +153,7 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
         open_[0] = False
         path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
         if status == "complete":
-            runfolder.write_text(folder / runfolder.CONFIG_FILE, yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
+            runfolder.write_text(folder / runfolder.CONFIG_FILE, runfolder.config_text(run))
             runfolder.write_text(folder / runfolder.ROBOT_FILE, hexapod.mjcf_xml)
         elif status == "failed":
             _failed(faults, path)

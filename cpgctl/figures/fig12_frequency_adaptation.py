@@ -27,7 +27,7 @@ import pandas as pd
 
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled
-from cpgctl.store.log import open_log, read_dataset
+from cpgctl.store.log import decode_attrs, open_log, read_dataset
 from cpgctl.neuro.matsuoka import period
 from cpgctl.analysis.statistics import bootstrap_ci
 
@@ -106,7 +106,7 @@ def read_omega(path: Path) -> tuple[np.ndarray, np.ndarray, dict]:
     """(time, omega, attributes) of a log with frequency adaptation."""
     with open_log(path) as f:
         omega = read_dataset(f, "adaptation/omega").astype(float)
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        attrs = decode_attrs(f.attrs)
     dt = float(attrs.get("dt", 0.01))
     return np.arange(len(omega)) * dt, omega, attrs
 

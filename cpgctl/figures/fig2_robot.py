@@ -1,7 +1,7 @@
 """Fig. 2: the robot and its leg numbering, one leg's joints, and a rendered frame of the walk.
 
 (a) and (b) are line drawings of the MuJoCo model itself: body and joint positions after
-mj_forward in the standing pose (coxa and femur at the robot config's p_rest, tibia at its stance).
+mj_forward in the standing pose (coxa and femur at the modulation's p_rest, tibia at the robot's stance).
 (c) is an offscreen MuJoCo rendering of the last logged row of a training log (see ``render``
 for how the pose is rebuilt from the log).
 """
@@ -123,9 +123,11 @@ def plot_frame(ax, image: np.ndarray, title: str = "") -> None:
 
 
 def _robot_of(attrs: dict | None):
+    """The robot config of a log (the shipped phantomx without one), with its standing pose (the modulation's p_rest)."""
     if attrs and "config" in attrs:
-        return run_config(attrs)["robot"]
-    return load("robot", "phantomx").model_dump()
+        cfg = run_config(attrs)
+        return {**cfg["robot"], "p_rest": cfg["modulation"]["p_rest"]}
+    return {**load("robot", "phantomx").model_dump(), "p_rest": load("modulation", "phantomx").p_rest.model_dump()}
 
 
 def trajectory(run: Run, kind: str = "train") -> dict:

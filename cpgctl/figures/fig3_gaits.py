@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.patches import Rectangle
 
 from cpgctl.analysis import metrics
-from cpgctl.config import LEGS, GaitConfig, joint_names, load
+from cpgctl.config import LEGS, GaitConfig, design_name, joint_names, load
 from cpgctl.figures.common import (
     EXT, FLEX, GAITS, Run, as_runs, n_rows, new_figure, panel, read, run_config, set_caption, status_note, styled,
     with_log,
@@ -90,7 +90,7 @@ def walked_data(run: Run) -> dict:
     time, contact = data["time"], data["robot/contact"]
     steps = metrics.steps_per_cycle(contact, time, gait.period, LAST)
     conc = metrics.phase_concentration(contact, time, 0, LAST)
-    return {"gait": gait, "robot": cfg["robot"].get("name", "robot"), "folder": run.folder.name,
+    return {"gait": gait, "robot": design_name(cfg["robot"]["name"], cfg["modulation"]["name"]), "folder": run.folder.name,
             "map": stance_map(contact, time, gait.period), "steps": steps, "R": conc,
             "clean": metrics.clean_legs(steps, conc), "note": status_note(attrs)}
 
@@ -128,7 +128,7 @@ def _walked_runs(runs: list[Run]) -> list[dict]:
     configs = [(run, run_config(run.attrs("train"))) for run in with_log(runs, "train")]
     chosen: dict[tuple[str, str], Run] = {}
     for run, cfg in sorted(configs, key=lambda rc: rc[1]["architecture"]["name"] != "proposed"):
-        chosen.setdefault((cfg["gait"]["name"], cfg["robot"].get("name", "")), run)
+        chosen.setdefault((cfg["gait"]["name"], design_name(cfg["robot"]["name"], cfg["modulation"]["name"])), run)
 
     def rank(key: tuple[str, str]) -> tuple:  # a design's gait ('ripple-short-retraction') beside its paper gait
         base = key[0].split("-")[0]

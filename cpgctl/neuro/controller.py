@@ -140,13 +140,13 @@ def kernel_agrees(kernel, steps: int = 100) -> bool:
     on random sensors and targets: every record and state equal."""
     from cpgctl.config import load_run
     base = load_run()
-    rob = base.robot.model_copy(update={"kappa": base.robot.kappa.model_copy(update={"coxa": 0.3, "femur": 0.2}),
-                                        "search": 0.1, "theta2_coxa": 0.02, "stance_retract": {1: 0.5, 4: 0.3},
-                                        "protract_cut": 0.7})
+    mod = base.modulation.model_copy(update={
+        "kappa": base.modulation.kappa.model_copy(update={"coxa": 0.3, "femur": 0.2}), "search": 0.1,
+        "theta2_coxa": 0.02, "stance_retract": {1: 0.5, 4: 0.3}, "protract_cut": 0.7})
     net = base.network.model_copy(update={"activation_threshold": 0.1, "motor_coupling": base.network.motor_coupling
                                           .model_copy(update={"lambda1": 0.2})})
     rng = np.random.default_rng(0)
-    for run in (base, base.model_copy(update={"robot": rob, "network": net})):
+    for run in (base, base.model_copy(update={"modulation": mod, "network": net})):
         ref, ker = (PhaseController.from_run(run, kernel=False) for _ in range(2))
         ker._compile(kernel)
         with np.errstate(all="ignore"):
@@ -251,7 +251,7 @@ class PhaseController:
     @classmethod
     def from_run(cls, run: RunConfig, seed: int | None = None, kernel: bool | None = None) -> "PhaseController":
         seed = run.training.seed if seed is None else seed
-        modulation = Modulation.from_robot(run.robot)
+        modulation = Modulation.from_config(run.modulation)
         state = initial_state(run.network, modulation, np.random.default_rng(seed))
         ad = run.network.adaptation
         omega = np.array([ad.start(run.gait.period)]) if ad.enabled else None

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cpgctl.config import RobotConfig
+from cpgctl.config import ModulationConfig
 
 
 def per_joint(values) -> np.ndarray:
@@ -26,7 +26,7 @@ def per_leg(value) -> np.ndarray:
 
 
 def sweep_scale(coxa_sweep: dict[int, float]) -> np.ndarray:
-    """(12,) factors of sigma_e, sigma_f: ``RobotConfig.coxa_sweep`` on the coxa entries of its legs, 1 elsewhere
+    """(12,) factors of sigma_e, sigma_f: ``ModulationConfig.coxa_sweep`` on the coxa entries of its legs, 1 elsewhere
     (all 1, the paper's eq. 4, for {}; a factor 1 leaves sigma bit for bit)."""
     scale = np.ones(12)
     for leg, s in coxa_sweep.items():
@@ -34,10 +34,10 @@ def sweep_scale(coxa_sweep: dict[int, float]) -> np.ndarray:
     return scale
 
 
-def rest_pose(robot: RobotConfig) -> np.ndarray:
-    """(12,) p_rest of eq. (6): ``robot.p_rest`` per joint, the coxa of a leg in ``robot.coxa_rest`` at its own angle."""
-    rest = per_joint(robot.p_rest)
-    for leg, angle in robot.coxa_rest.items():
+def rest_pose(cfg: ModulationConfig) -> np.ndarray:
+    """(12,) p_rest of eq. (6): ``cfg.p_rest`` per joint, the coxa of a leg in ``cfg.coxa_rest`` at its own angle."""
+    rest = per_joint(cfg.p_rest)
+    for leg, angle in cfg.coxa_rest.items():
         rest[leg - 1] = angle
     return rest
 
@@ -45,7 +45,7 @@ def rest_pose(robot: RobotConfig) -> np.ndarray:
 @dataclass(frozen=True)
 class Modulation:
     """Calibrated constants of eq. (4)-(6), each (12,) except theta1, theta2 (floats; theta2 is (12,) with
-    ``RobotConfig.theta2_coxa``); stacked for a batch (``stack``) each gains a leading batch axis."""
+    ``ModulationConfig.theta2_coxa``); stacked for a batch (``stack``) each gains a leading batch axis."""
 
     sigma_e: np.ndarray
     sigma_f: np.ndarray
@@ -54,20 +54,20 @@ class Modulation:
     theta1: float
     theta2: float
     kappa: np.ndarray | None = None
-    """(12,) peak threshold of each joint's activations (beyond the paper, ``RobotConfig.kappa``); all 0
+    """(12,) peak threshold of each joint's activations (beyond the paper, ``ModulationConfig.kappa``); all 0
     (the paper's eq. 4) skips it."""
 
     search: np.ndarray | None = None
     """(12,) least femur descend command of an airborne foot, femur entries only (beyond the paper,
-    ``RobotConfig.search``); all 0 (the paper's eq. 5) skips it."""
+    ``ModulationConfig.search``); all 0 (the paper's eq. 5) skips it."""
 
     stance: np.ndarray | None = None
     """(12,) least coxa extensor activation of a foot on the ground, coxa entries only (beyond the paper,
-    ``RobotConfig.stance_retract``); all 0 (the paper's eq. 4) skips it."""
+    ``ModulationConfig.stance_retract``); all 0 (the paper's eq. 4) skips it."""
 
     cut: np.ndarray | None = None
     """(12,) touch inhibition of the coxa flexor, coxa entries only (beyond the paper,
-    ``RobotConfig.protract_cut``); all 0 (the paper's eq. 4) skips it."""
+    ``ModulationConfig.protract_cut``); all 0 (the paper's eq. 4) skips it."""
 
     def __post_init__(self):
         for name in ("kappa", "search", "stance", "cut"):
@@ -91,18 +91,18 @@ class Modulation:
         )
 
     @classmethod
-    def from_robot(cls, robot: RobotConfig) -> "Modulation":
+    def from_config(cls, cfg: ModulationConfig) -> "Modulation":
         return cls(
-            sigma_e=per_joint(robot.sigma_e) * sweep_scale(robot.coxa_sweep),
-            sigma_f=per_joint(robot.sigma_f) * sweep_scale(robot.coxa_sweep),
-            gain=per_joint(robot.gain),
-            p_rest=rest_pose(robot),
-            theta1=robot.theta1,
-            theta2=robot.theta2 if robot.theta2_coxa is None else np.repeat([robot.theta2_coxa, robot.theta2], 6),
-            kappa=per_joint(robot.kappa),
-            search=np.repeat([0.0, robot.search], 6),
-            stance=np.r_[per_leg(robot.stance_retract), np.zeros(6)],
-            cut=np.r_[per_leg(robot.protract_cut), np.zeros(6)],
+            sigma_e=per_joint(cfg.sigma_e) * sweep_scale(cfg.coxa_sweep),
+            sigma_f=per_joint(cfg.sigma_f) * sweep_scale(cfg.coxa_sweep),
+            gain=per_joint(cfg.gain),
+            p_rest=rest_pose(cfg),
+            theta1=cfg.theta1,
+            theta2=cfg.theta2 if cfg.theta2_coxa is None else np.repeat([cfg.theta2_coxa, cfg.theta2], 6),
+            kappa=per_joint(cfg.kappa),
+            search=np.repeat([0.0, cfg.search], 6),
+            stance=np.r_[per_leg(cfg.stance_retract), np.zeros(6)],
+            cut=np.r_[per_leg(cfg.protract_cut), np.zeros(6)],
         )
 
 

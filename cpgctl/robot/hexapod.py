@@ -6,8 +6,9 @@ controller's angles with no sign arrays: coxa positive = retraction (foot backwa
 positive = descend (foot down), tibia 0 = the stance.
 
 Every name in the model is resolved once, in :class:`Hexapod`'s constructor, into index arrays;
-the per-step calls are a few numpy gathers. Angles at this API are radians; the robot config keeps
-degrees (``p_rest``, ``tibia_stance``, ``flip_tilt``).
+the per-step calls are a few numpy gathers. Angles at this API are radians; the configs keep
+degrees (the robot's ``tibia_stance``, ``flip_tilt``; the standing pose ``p_rest``, the modulation's resting
+position of eq. 6).
 
 :class:`Hexapod` is one robot on one MjData (tests, rendering, the standing pose); :class:`HexapodBatch`
 is the physics of the closed loop: B robots of one config stepped together by ``mujoco.batch.Batch``
@@ -25,7 +26,7 @@ import mujoco.batch
 import numpy as np
 
 from cpgctl import compiled
-from cpgctl.config import LEGS, RobotConfig
+from cpgctl.config import LEGS, ModulationConfig, PerJoint, RobotConfig
 
 ROBOTS_DIR = Path(__file__).resolve().parent / "models"
 
@@ -76,8 +77,10 @@ class Hexapod:
     Joint order (protocol §1): coxa(1..6), femur(1..6). Sensor order: touch(1..6), desc(1..6), back(1..6).
     """
 
-    def __init__(self, robot: RobotConfig, spec: mujoco.MjSpec | None = None):
+    def __init__(self, robot: RobotConfig, spec: mujoco.MjSpec | None = None, p_rest: PerJoint | None = None):
+        """``p_rest``: the standing pose, the run's ``modulation.p_rest`` (None: the shipped calibration's)."""
         self.robot = robot
+        p_rest = ModulationConfig().p_rest if p_rest is None else p_rest
         spec = build_spec(robot) if spec is None else spec  # another spec: a changed world (cpgctl.robot.world)
         self.model: mujoco.MjModel = spec.compile()
         self.data: mujoco.MjData = mujoco.MjData(self.model)
@@ -113,9 +116,9 @@ class Hexapod:
             raise ValueError(f"{robot.mjcf}: body 'torso' must have a freejoint")
         self._root_qadr = int(m.jnt_qposadr[root])
 
-        self.rest = np.radians(np.repeat([robot.p_rest.coxa, robot.p_rest.femur], 6))  # (12,) rad
+        self.rest = np.radians(np.repeat([p_rest.coxa, p_rest.femur], 6))  # (12,) rad
         self.tibia_stance = np.radians(robot.tibia_stance)  # rad
-        self._back_threshold = np.radians(robot.p_rest.coxa)  # rad
+        self._back_threshold = np.radians(p_rest.coxa)  # rad
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -207,8 +210,8 @@ class HexapodBatch:
     """
 
     def __init__(self, robot: RobotConfig, n: int = 1, nthread: int | None = None,
-                 spec: mujoco.MjSpec | None = None):
-        self.template = Hexapod(robot, spec)
+                 spec: mujoco.MjSpec | None = None, p_rest: PerJoint | None = None):
+        self.template = Hexapod(robot, spec, p_rest)
         self.robot, self.n = robot, n
         self.model, self.mjcf_xml = self.template.model, self.template.mjcf_xml
         nthread = min(n, os.cpu_count() or 1) if nthread is None else nthread

@@ -32,7 +32,7 @@ import re
 import mujoco
 import numpy as np
 
-from cpgctl.config import RobotConfig, ScenarioConfig, TerrainConfig
+from cpgctl.config import PerJoint, RobotConfig, ScenarioConfig, TerrainConfig
 from cpgctl.robot.hexapod import HexapodBatch, build_spec
 
 TERRAIN = "terrain"
@@ -155,9 +155,9 @@ class World:
             out.update(mjcf_damaged=self.damaged_xml, damage_step=self.damage_step)
         return out
 
-    def physics(self, robot: RobotConfig, n: int, nthread: int | None):
+    def physics(self, robot: RobotConfig, n: int, nthread: int | None, p_rest: PerJoint | None = None):
         """The loop's physics for ``n`` members of this world (``batch.run_jobs``' ``physics``)."""
-        batch = HexapodBatch(robot, n, nthread, spec=self.spec)
+        batch = HexapodBatch(robot, n, nthread, spec=self.spec, p_rest=p_rest)
         return DamagedPhysics(batch, self.damaged, self.damage_step) if self.damaged is not None else batch
 
 

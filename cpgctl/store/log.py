@@ -1,7 +1,7 @@
 """HDF5 run logs: written as the run goes, chunked and compressed, readable after any stop.
 
 A log is one HDF5 file. Its attributes say what it is (``kind``, ``status``, ``seed``, ``dt``,
-``config``, ``mjcf``, versions); its datasets are series with time along the first axis. The
+``config``, ``mjcf``, versions, ``schema_version``: the layout, ``cpgctl.config.upgrade``); its datasets are series with time along the first axis. The
 writer buffers rows and appends whole chunks, so memory does not grow with the run, and flushes
 every series and the file every chunk so that an interrupted run leaves the rows (weights included)
 written so far. ``status`` is ``running`` while the writer works and becomes ``complete``,
@@ -26,6 +26,7 @@ byte written before it.
 from __future__ import annotations
 
 import datetime as _dt
+import json
 import os
 import resource
 import signal
@@ -38,6 +39,8 @@ import h5py
 import numpy as np
 
 import cpgctl
+from cpgctl.config import ConfigError, RunConfig
+from cpgctl.config.upgrade import SCHEMA_VERSION, check_version, upgrade_run, version_of
 
 STATUSES = ("running", "complete", "interrupted", "diverged", "failed")
 # Deflate level 1, the fastest: its flushes take ~0.25 s more than LZF's per 100 s trained (~4 % of
@@ -99,8 +102,16 @@ class DiskFull(LogError):
 
 
 def decode_attrs(attrs) -> dict:
-    """HDF5 attributes as a dict, byte strings decoded."""
-    return {k: (v.decode() if isinstance(v, bytes) else v) for k, v in attrs.items()}
+    """HDF5 attributes as a dict, byte strings decoded; the run ``config`` of a log of an earlier layout (0.1:
+    no ``schema_version``) as this layout writes it (``upgrade_run``), so that every reader sees one layout."""
+    out = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in attrs.items()}
+    version = version_of(out.get("schema_version"))  # open_log refuses one it cannot read
+    if version != SCHEMA_VERSION and isinstance(out.get("config"), str):
+        try:
+            out["config"] = RunConfig.model_validate(upgrade_run(json.loads(out["config"]), version)).to_json()
+        except (ValueError, ConfigError):  # left as it is: its readers say that it is not a valid config
+            pass
+    return out
 
 
 def room(path: Path) -> float:
@@ -212,6 +223,7 @@ class LogWriter:
             self._file.attrs["kind"] = kind
             self._file.attrs["status"] = "running"
             self._file.attrs["cpgctl_version"] = cpgctl.__version__
+            self._file.attrs["schema_version"] = SCHEMA_VERSION
             # microseconds: scenario logs name their training by it (train_created), and two trainings of one
             # folder may start within the same second
             self._file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")
@@ -367,6 +379,12 @@ def open_log(path: Path, kind: str | None = None) -> h5py.File:
         f = h5py.File(path, "r")
     except OSError:
         raise LogError(f"{path}: not a readable HDF5 log") from None
+    version = f.attrs.get("schema_version")
+    try:
+        check_version(version.decode() if isinstance(version, bytes) else version, "log")
+    except ConfigError as err:
+        f.close()
+        raise LogError(f"{path}: {err}") from None
     if kind is not None and f.attrs.get("kind") != kind:
         found = f.attrs.get("kind")
         f.close()

@@ -27,7 +27,9 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from cpgctl.config import RESERVED_NAMES
+import yaml
+
+from cpgctl.config import RESERVED_NAMES, RunConfig
 from cpgctl.neuro.controller import ControllerState
 from cpgctl.store.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 
@@ -236,8 +238,14 @@ def read_state(path: Path, group: str = "final_state") -> ControllerState:
     return ControllerState(**{f.name: arrays[f"{group}/{f.name}"] for f in fields(ControllerState)})
 
 
+def config_text(run: RunConfig) -> str:
+    """The run as ``config.yaml`` holds it: YAML, ``schema_version`` first, then the parts."""
+    data = json.loads(run.to_json())
+    return yaml.safe_dump({"schema_version": data.pop("schema_version"), **data}, sort_keys=False)
+
+
 def run_of(attrs: dict) -> dict:
-    """The resolved run config stored in a log's ``config`` attribute (JSON)."""
+    """The resolved run config stored in a log's ``config`` attribute (JSON, in this layout: ``decode_attrs``)."""
     try:
         return json.loads(attrs["config"])
     except (KeyError, TypeError, ValueError):

@@ -127,7 +127,7 @@ def interleaved_single(run, p_deg: np.ndarray, folder: Path, log: str) -> Interl
     has just made, at each of the loop's progress reports (every BLOCK steps). Both then run on the same
     machine within milliseconds of each other: on a shared host whose speed drifts by tens of percent
     within seconds this compares them where whole runs timed one after the other do not."""
-    hexapod = Hexapod(run.robot)
+    hexapod = Hexapod(run.robot, p_rest=run.modulation.p_rest)
     hexapod.reset()
     p = np.radians(p_deg)
     done, marks = [0], []  # replayed steps; (start, end) of each replay

@@ -32,14 +32,14 @@ from cpgctl.analysis import claims
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.engine.batch import BATCH
-from cpgctl.config import PAPER_SCENARIOS, load, load_run
+from cpgctl.config import PAPER_SCENARIOS, design_name, load, load_run
 from cpgctl.engine.robustness import report_lines as robustness_report
 from cpgctl.store.log import LogError, load_arrays, read_status
 from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, simulate, uv
 from cpgctl.neuro.routing import BACK1
 from cpgctl.store.runfolder import RunExists
-from cpgctl.analysis.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
+from cpgctl.analysis.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
@@ -128,7 +128,7 @@ def _kept_training(gait: str, arch: str, seed: int, folder: Path, duration: floa
 @worker_job
 def train_batch_job(items: list[tuple], duration: float | None, force: bool,
                     log: str) -> list[tuple[str, str, str, Path]]:
-    """Train the runs of ``items`` (gait, architecture, seed, folder[, robot, network]; one robot) as one
+    """Train the runs of ``items`` (gait, architecture, seed, folder[, modulation, network]; one design) as one
     batch (per log level), each unless its complete (or deterministically diverged) log is there;
     [(message, status, gait, folder)]."""
     from cpgctl.engine.train import train_many
@@ -143,15 +143,15 @@ def train_batch_job(items: list[tuple], duration: float | None, force: bool,
     for level in sorted({seed_log(items[k][2], log) for k, _ in todo}):
         keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
         runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration,
-                          **_robot_network(items[k])), items[k][3]) for k, _ in keys]
+                          **_modulation_network(items[k])), items[k][3]) for k, _ in keys]
         for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
             done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
     return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
 
 
-def _robot_network(item: tuple) -> dict:
-    """``load_run``'s robot and network of a training item (None: the defaults)."""
-    return dict(robot=item[4], network=item[5]) if len(item) > 4 else dict(robot=None, network=None)
+def _modulation_network(item: tuple) -> dict:
+    """``load_run``'s modulation and network of a training item (None: the defaults)."""
+    return dict(modulation=item[4], network=item[5]) if len(item) > 4 else dict(modulation=None, network=None)
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -244,13 +244,8 @@ def _summary(path: Path) -> dict:
 
 
 def _train_summary(path: Path) -> TrainSummary:
-    """The log's training summary; one stored before the stepping metrics (issue 15) is measured again
-    from the log's own series, so that a kept older log is reported with them."""
-    text = _summary_text(path)
-    if "steps_per_cycle" in json.loads(text):
-        return TrainSummary.from_json(text)
-    arrays, attrs = load_arrays(path, TRAIN_NAMES)
-    return train_summary(arrays, json.loads(attrs["config"]))
+    """The log's training summary."""
+    return TrainSummary.from_json(_summary_text(path))
 
 
 def training_claims(folder: Path, gait: str) -> list[Claim]:
@@ -453,17 +448,17 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra:
 
 
 # --------------------------------------------------------------------------- beyond the paper: gaits that walk
-#: Issue 15: (gait, robot, network) of each gait design trained beside the paper's configs (README, "Gaits that
-#: walk (beyond the paper)"; docs/gait-study.md); a design's gait file is named after the paper's gait it
-#: changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
-GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
-                ("ripple-short-retraction", "phantomx-coxa-stance", "paper"),
-                ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep", "paper")]
+#: Issue 15: (gait, modulation, network) of each gait design trained beside the paper's configs on the phantomx
+#: (README, "Gaits that walk (beyond the paper)"; docs/gait-study.md); a design's gait file is named after the
+#: paper's gait it changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
+GAIT_DESIGNS = [("tripod", "femur-peak", "paper"),
+                ("ripple-short-retraction", "coxa-stance", "paper"),
+                ("caterpillar-middle-early-retraction", "coxa-stance-ends-middle-sweep", "paper")]
 
 
-def design_folder(out: Path, gait: str, robot: str, network: str, seed: int) -> Path:
-    """The run folder of a gait design's training (``GAIT_DESIGNS``)."""
-    return out / "designs" / f"{gait}-{robot}-{network}-seed{seed}"
+def design_folder(out: Path, gait: str, modulation: str, network: str, seed: int) -> Path:
+    """The run folder of a gait design's training (``GAIT_DESIGNS``): ``<gait>-phantomx-<modulation>-<network>-seed<N>``."""
+    return out / "designs" / f"{gait}-{design_name('phantomx', modulation)}-{network}-seed{seed}"
 
 
 def paper_gait(gait: str) -> str:
@@ -473,23 +468,23 @@ def paper_gait(gait: str) -> str:
 
 def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None, force: bool, log: str) -> None:
     """Train every design of GAIT_DESIGNS (proposed architecture, seeds 0..seeds-1, logs at ``log``) into
-    ``OUT/designs/<gait>-<robot>-<network>-seed<N>/`` unless kept there, one batch per design (its runs share
-    its robot), and append to the report a table of their walking and stepping beside the paper's configs."""
+    ``OUT/designs/<gait>-phantomx-<modulation>-<network>-seed<N>/`` unless kept there, one batch per design (its
+    runs share its standing pose), and append to the report a table of their walking and stepping beside the paper's configs."""
     from cpgctl.engine.train import train_many
 
     lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
              "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
              "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", ""]
-    for gait, robot, network in GAIT_DESIGNS:
-        folders = [design_folder(out, gait, robot, network, seed) for seed in range(seeds)]
-        todo = [(load_run(gait=gait, architecture="proposed", robot=robot, network=network, seed=seed,
+    for gait, modulation, network in GAIT_DESIGNS:
+        folders = [design_folder(out, gait, modulation, network, seed) for seed in range(seeds)]
+        todo = [(load_run(gait=gait, architecture="proposed", modulation=modulation, network=network, seed=seed,
                           duration=duration), folder, seed_log(seed, log)) for seed, folder in enumerate(folders)
                 if _kept_training(gait, "proposed", seed, folder, duration, force)[1] is None]
         for level in sorted({lv for _, _, lv in todo}):
             batch = [(r, f) for r, f, lv in todo if lv == level]
             train_many(batch, force=True, log=level, batch=len(batch))
         for seed, folder in enumerate(folders):
-            for name, what, path in ((gait, f"{robot} / {network}", folder / "train.h5"),
+            for name, what, path in ((gait, f"{design_name('phantomx', modulation)} / {network}", folder / "train.h5"),
                                      (paper_gait(gait), "phantomx / paper (the paper's)",
                                       folder_of(out, paper_gait(gait), "proposed", seed) / "train.h5")):
                 if not path.is_file():
@@ -518,7 +513,7 @@ def design_figures(out: Path) -> list[str]:
     from cpgctl.figures.fig2_robot import write_walk_video
     from cpgctl.store.log import LogError
 
-    designs = [design_folder(out, gait, robot, network, 0) for gait, robot, network in GAIT_DESIGNS]
+    designs = [design_folder(out, gait, modulation, network, 0) for gait, modulation, network in GAIT_DESIGNS]
     designs = [d for d in designs if (d / "train.h5").is_file()]
     paper = [folder_of(out, gait, "proposed", 0) for gait in dict.fromkeys(g for g, _ in TRAININGS)]
     paper = [d for d in paper if (d / "train.h5").is_file()]
@@ -581,8 +576,8 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     paper = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
     recommended = recommended_items(out, extra)
     check_recommended(recommended, duration, force)
-    designs = [[(gait, "proposed", seed, design_folder(out, gait, robot, network, seed), robot, network)
-                for seed in range(extra)] for gait, robot, network in GAIT_DESIGNS]
+    designs = [[(gait, "proposed", seed, design_folder(out, gait, modulation, network, seed), modulation, network)
+                for seed in range(extra)] for gait, modulation, network in GAIT_DESIGNS]
     total = seeds * (len(TRAININGS) + len(ARCHITECTURES)) + 2 * len(recommended) + sum(map(len, designs))
     bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
     ctx = multiprocessing.get_context("spawn")
@@ -594,7 +589,7 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
             for group in (items[i::n_groups] for i in range(n_groups)):
                 if group:
                     pending[pool.submit(train_batch_job, group, duration, force, log)] = kind
-        for group in designs:  # one batch per design: its runs share its robot
+        for group in designs:  # one batch per design: its runs share its standing pose
             pending[pool.submit(train_batch_job, group, duration, force, log)] = "design"
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -658,7 +653,7 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
 
 
 def recommended_items(out: Path, seeds: int) -> list[tuple]:
-    """The recommended controller's trainings (gait, architecture, seed, folder, robot, network), as
+    """The recommended controller's trainings (gait, architecture, seed, folder, modulation, network), as
     ``train_batch_job`` takes them."""
     return [("tripod", arch, seed, folder_of(out / "recommended", "tripod", arch, seed), None, RECOMMENDED)
             for seed in range(seeds) for arch in ARCHITECTURES]

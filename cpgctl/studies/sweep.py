@@ -1,7 +1,7 @@
 """Parameter studies on Dask distributed: ``cpgctl sweep run SWEEP.yaml`` (issue 11).
 
-A sweep file names a base run (``gait``, ``architecture``, ``robot``, ``network``, ``training``,
-each a shipped name, a path or an inline mapping, as a run file does), the ``scenarios`` evaluated
+A sweep file names a base run (``gait``, ``architecture``, ``robot``, ``modulation``, ``network``,
+``training``, each a shipped name, a path or an inline mapping, as a run file does), the ``scenarios`` evaluated
 after each training, ``axes`` (a config field by its dotted path, or a whole part by name, mapped
 to the list of its values), an optional ``zip`` of axes that vary together, and ``seeds`` (a list,
 a count N for 0..N-1, or ``{start, stop}`` with stop excluded). The points are the Cartesian
@@ -44,9 +44,10 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+from cpgctl.config.upgrade import alias, deprecated, upgrade_path
 from cpgctl.store.table import write_table
 
-PARTS = ("gait", "architecture", "robot", "network", "training")
+PARTS = ("gait", "architecture", "robot", "modulation", "network", "training")
 RESERVED_LOGS = ("train", "reference")
 STOP_GRACE = 60.0
 """Seconds the client waits after Ctrl-C for running tasks to close their logs as interrupted."""
@@ -81,6 +82,7 @@ class SweepFile(_Strict):
     gait: str | dict = "tripod"
     architecture: str | dict = "proposed"
     robot: str | dict = "phantomx"
+    modulation: str | dict = "phantomx"
     network: str | dict = "paper"
     training: str | dict = "paper"
     scenarios: Annotated[list[str], Field(min_length=1)] = ["phase-shift", "sensory-cut"]
@@ -142,6 +144,26 @@ def _part(kind: str, value: Any, where: str) -> dict:
         return load(kind, value).model_dump(mode="json")
     except ConfigError as err:
         raise ConfigError(f"{where}: {err}") from None
+
+
+def _upgraded(data: dict, source: Path) -> dict:
+    """A sweep file of the 0.1 layout read as 0.2 (one deprecation line): a 0.1 robot name (``phantomx-femur-peak``)
+    as its robot and modulation, an axis ``robot.<modulation field>`` as ``modulation.<field>``."""
+    data = dict(data)
+    pair = alias(data["robot"]) if isinstance(data.get("robot"), str) else None
+    if pair is not None and "modulation" not in data:
+        deprecated(f"{source}: robot '{data['robot']}' is robot '{pair[0]}' with modulation '{pair[1]}' since 0.2; "
+                   f"the old name goes in 0.3")
+        data["robot"], data["modulation"] = pair
+    axes, zips = data.get("axes"), data.get("zip")
+    if isinstance(axes, dict) and any(upgrade_path(str(a)) != a for a in axes):
+        moved = [a for a in axes if upgrade_path(str(a)) != a]
+        deprecated(f"{source}: axes {', '.join(moved)}: the modulation's fields are modulation.<field> since 0.2 "
+                   f"({upgrade_path(moved[0])}); the old path goes in 0.3")
+        data["axes"] = {upgrade_path(str(a)): v for a, v in axes.items()}
+        if isinstance(zips, list):
+            data["zip"] = [[upgrade_path(str(a)) for a in g] if isinstance(g, list) else g for g in zips]
+    return data
 
 
 def _check_path(path: str, base: dict, source: Path) -> None:
@@ -230,7 +252,7 @@ def load_sweep(path: str | Path) -> Sweep:
     ConfigError (one line: the file, the field, what is allowed) for an unknown key or axis path, a
     bad value, a zip of unequal lengths, or a scenario log name that would clash."""
     source = resolve_path("sweep", path)
-    data = read_yaml(source)
+    data = _upgraded(read_yaml(source), source)
     spec = _validate(SweepFile, data, source, {})
     base = {part: _part(part, getattr(spec, part), f"{source} [{part}]") for part in PARTS}
     for axis in spec.axes:

@@ -1,4 +1,4 @@
-# PhantomX calibration of configs/robot/phantomx.yaml with a peak threshold on the femur (beyond the paper,
+# PhantomX calibration of configs/modulation/phantomx.yaml with a peak threshold on the femur (beyond the paper,
 # issue 15; README "Gaits that walk"): the femur moves only with the part of its flexor / extensor activation
 # above kappa = 0.6, so the second, lower bump that the broad flexor activation (eps_motor = 4) has in the stance
 # no longer lifts the foot a second time (the tripod's hind-left leg double-stepped on seeds 0 and 2); with the
@@ -6,19 +6,9 @@
 # stance posture (torso 10.6 cm, phantomx 10.3; 12.4 with the rest at +20) and the speed (docs/gait-study.md: 400 s,
 # seeds 0-6, every leg once per cycle at R = 1.00, 8.5-8.8 cm/s against phantomx's 8.1). Everything else is
 # phantomx.yaml.
-name: phantomx-femur-peak
-mjcf: phantomx.xml
-timestep: 0.002          # physics step, seconds
-substeps: 5              # physics steps per network step (dt = 0.01)
-integrator: implicitfast
-servo_kp: 15.0           # N m / rad (tracking checked: |q - p| stays within ~3 deg while walking)
-servo_kv: 0.3            # N m s / rad
-servo_force: 1.5         # N m, AX-12 class stall torque
-# Standing pose. tibia 70 deg folds the tibia perpendicular to the femur (vertical at femur 0);
-# with the femur at 0..-10 deg in stance the torso rides at ~10 cm. (At tibia 0 the tibia is only
-# 20 deg bent from the femur line and the femur, which eq. 5 never pushes down in stance, sits
-# lifted: the torso ended on the floor.)
-tibia_stance: 70.0       # degrees
+# Until 0.2 the robot config phantomx-femur-peak (robot and modulation together); --robot phantomx-femur-peak still names
+# robot phantomx with this modulation, with a deprecation line, until 0.3.
+name: femur-peak
 # Resting position of eq. 6 = the standing pose (protocol §5, 9). Coxa 0 = leg perpendicular-ish to the
 # body line. Femur +20 (down): in stance the extensor is cut by touch (eq. 5), so the femur settles
 # where theta2 * (p_rest - p) balances the flexor tail, about 20 deg above p_rest, i.e. at 0..-10 deg.
@@ -40,4 +30,3 @@ theta1: 0.006666666666666667         # 1/150, paper's value (unchanged)
 # stance and puts the coxa retraction inside the stance.
 theta2: 0.03
 kappa: {coxa: 0.0, femur: 0.6}       # peak threshold of the phase control: h(a - kappa) / (1 - kappa)
-flip_tilt: 80.0          # degrees of torso tilt that count as a flipped (diverged) robot

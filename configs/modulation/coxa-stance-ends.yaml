@@ -1,19 +1,9 @@
-# phantomx-coxa-stance.yaml with the coxa stance reflex on the front and hind legs only (beyond the paper, issue 15;
+# coxa-stance.yaml with the coxa stance reflex on the front and hind legs only (beyond the paper, issue 15;
 # docs/gait-study.md §6): for the caterpillar-middle-brake gait, whose middle legs protract on the ground. The
-# earlier closest caterpillar (it walks backward at 0.65 cm/s, §7). Everything else is phantomx-coxa-stance.yaml.
-name: phantomx-coxa-stance-ends
-mjcf: phantomx.xml
-timestep: 0.002          # physics step, seconds
-substeps: 5              # physics steps per network step (dt = 0.01)
-integrator: implicitfast
-servo_kp: 15.0           # N m / rad (tracking checked: |q - p| stays within ~3 deg while walking)
-servo_kv: 0.3            # N m s / rad
-servo_force: 1.5         # N m, AX-12 class stall torque
-# Standing pose. tibia 70 deg folds the tibia perpendicular to the femur (vertical at femur 0);
-# with the femur at 0..-10 deg in stance the torso rides at ~10 cm. (At tibia 0 the tibia is only
-# 20 deg bent from the femur line and the femur, which eq. 5 never pushes down in stance, sits
-# lifted: the torso ended on the floor.)
-tibia_stance: 70.0       # degrees
+# earlier closest caterpillar (it walks backward at 0.65 cm/s, §7). Everything else is coxa-stance.yaml.
+# Until 0.2 the robot config phantomx-coxa-stance-ends (robot and modulation together); --robot phantomx-coxa-stance-ends still names
+# robot phantomx with this modulation, with a deprecation line, until 0.3.
+name: coxa-stance-ends
 # Resting position of eq. 6 = the standing pose (protocol §5, 9). Coxa 0 = leg perpendicular-ish to the
 # body line. Femur +20 (down): in stance the extensor is cut by touch (eq. 5), so the femur settles
 # where theta2 * (p_rest - p) balances the flexor tail, about 20 deg above p_rest, i.e. at 0..-10 deg.
@@ -38,4 +28,3 @@ kappa: {coxa: 0.0, femur: 0.8}       # peak threshold of the phase control: h(a 
 search: 0.3                          # rho of eq. (5): h(max(a^e, rho) - x_touch)
 stance_retract: {1: 0.5, 2: 0.5, 3: 0.5, 4: 0.5}   # rho_c of the front and hind legs; the middle legs: 0 (eq. 4)
 protract_cut: {1: 1.0, 2: 1.0, 3: 1.0, 4: 1.0}     # c of the front and hind legs; the middle legs: 0 (eq. 4)
-flip_tilt: 80.0          # degrees of torso tilt that count as a flipped (diverged) robot

@@ -1,24 +1,11 @@
-# PhantomX calibration of configs/robot/phantomx.yaml for the ripple (beyond the paper, issue 15; README "Gaits that
-# walk"; docs/gait-study.md): femur peak threshold kappa 0.8 (only the peak of a femur activation moves it, so
-# the ripple's lift and descend, 1/18 of a cycle apart, no longer cancel in the air), femur rest 0 deg (the
-# stance posture without the flexor's tail), and a search level rho = 0.3 (eq. 5 as h(max(a^e, rho) - touch):
-# an airborne foot outside its lift is pushed down, so that a stance foot the rocking unloads does not count
-# as a step). 400 s: every leg once per cycle in the ripple's order on seeds 0-2, but at ~1.9 cm/s, under a
-# quarter of the tripod's speed, and the sensory overlap below the paper's bound: the closest result, not a
-# solution. Everything else is phantomx.yaml.
-name: phantomx-femur-peak-search
-mjcf: phantomx.xml
-timestep: 0.002          # physics step, seconds
-substeps: 5              # physics steps per network step (dt = 0.01)
-integrator: implicitfast
-servo_kp: 15.0           # N m / rad (tracking checked: |q - p| stays within ~3 deg while walking)
-servo_kv: 0.3            # N m s / rad
-servo_force: 1.5         # N m, AX-12 class stall torque
-# Standing pose. tibia 70 deg folds the tibia perpendicular to the femur (vertical at femur 0);
-# with the femur at 0..-10 deg in stance the torso rides at ~10 cm. (At tibia 0 the tibia is only
-# 20 deg bent from the femur line and the femur, which eq. 5 never pushes down in stance, sits
-# lifted: the torso ended on the floor.)
-tibia_stance: 70.0       # degrees
+# coxa-stance-ends.yaml (the coxa stance reflex on the front and hind legs only) with the middle legs'
+# coxa sweep doubled (coxa_sweep: sigma_e, sigma_f of coxa(5), coxa(6) x 2; beyond the paper, issue 15;
+# docs/gait-study.md §7): for the caterpillar-middle-early-retraction gait, whose middle legs touch down at about
+# -33 deg (far ahead of the centre of mass) and push to +33 deg right after. Everything else is
+# coxa-stance-ends.yaml.
+# Until 0.2 the robot config phantomx-coxa-stance-ends-middle-sweep (robot and modulation together); --robot phantomx-coxa-stance-ends-middle-sweep still names
+# robot phantomx with this modulation, with a deprecation line, until 0.3.
+name: coxa-stance-ends-middle-sweep
 # Resting position of eq. 6 = the standing pose (protocol §5, 9). Coxa 0 = leg perpendicular-ish to the
 # body line. Femur +20 (down): in stance the extensor is cut by touch (eq. 5), so the femur settles
 # where theta2 * (p_rest - p) balances the flexor tail, about 20 deg above p_rest, i.e. at 0..-10 deg.
@@ -29,7 +16,7 @@ p_rest: {coxa: 0.0, femur: 0.0}      # degrees (phantomx: femur 20; see the head
 # them. Coxa 0.8: sweep +-29 deg (protocol §5: +-20-30), most retracted at ~0.84 of the cycle (late
 # stance), ~8 cm/s; coxa 1.5 gave +-34 deg and ~12 cm/s (the sweep saturates near sigma/theta2).
 # Femur 1.5: lift to -33 deg at ~0.1 of the cycle (a visible foot lift), touch-down near 0.5.
-gain: {coxa: 0.8, femur: 1.5}
+gain: {coxa: 1.5, femur: 1.5}     # phantomx: coxa 0.8 (see the head of this file)
 sigma_e: {coxa: 1.5, femur: 3.0}     # paper's extensor gains (unchanged)
 sigma_f: {coxa: -1.5, femur: -3.0}   # sigma_f = -sigma_e (protocol §1, unchanged)
 theta1: 0.006666666666666667         # 1/150, paper's value (unchanged)
@@ -41,4 +28,6 @@ theta1: 0.006666666666666667         # 1/150, paper's value (unchanged)
 theta2: 0.03
 kappa: {coxa: 0.0, femur: 0.8}       # peak threshold of the phase control: h(a - kappa) / (1 - kappa)
 search: 0.3                          # rho of eq. (5): h(max(a^e, rho) - x_touch)
-flip_tilt: 80.0          # degrees of torso tilt that count as a flipped (diverged) robot
+stance_retract: {1: 0.5, 2: 0.5, 3: 0.5, 4: 0.5}   # rho_c of the front and hind legs; the middle legs: 0 (eq. 4)
+protract_cut: {1: 1.0, 2: 1.0, 3: 1.0, 4: 1.0}     # c of the front and hind legs; the middle legs: 0 (eq. 4)
+coxa_sweep: {5: 2.0, 6: 2.0}                       # the middle legs' coxa gains x 2 (eq. 4); the others: 1

@@ -1,5 +1,5 @@
 # PhantomX calibration for the ripple with a coxa stance reflex (beyond the paper, issue 15; README "Gaits that
-# walk"; docs/gait-study.md §5), on top of phantomx-femur-peak-search.yaml (femur kappa 0.8, femur rest 0 deg,
+# walk"; docs/gait-study.md §5), on top of femur-peak-search.yaml (femur kappa 0.8, femur rest 0 deg,
 # search 0.3). Through eq. (6) the coxa follows its activations as a near-sinusoid: in the ripple's 5/6 stance the
 # foot was protracted on the ground for about a third of the cycle (1.9 cm/s). Here the coxa of a foot on the
 # ground is not protracted (protract_cut 1: eq. 5's touch inhibition applied to the coxa flexor) and retracts at
@@ -7,19 +7,9 @@
 # the air; coxa gain 1.5 (phantomx 0.8) so that it protracts within the ripple's short swing. With the gait
 # ripple-short-retraction.yaml, 400 s: every leg once per cycle in the ripple's order on seeds 0-5 at
 # 5.9-6.5 cm/s (70-76 % of the tripod's). Everything else is phantomx.yaml.
-name: phantomx-coxa-stance
-mjcf: phantomx.xml
-timestep: 0.002          # physics step, seconds
-substeps: 5              # physics steps per network step (dt = 0.01)
-integrator: implicitfast
-servo_kp: 15.0           # N m / rad (tracking checked: |q - p| stays within ~3 deg while walking)
-servo_kv: 0.3            # N m s / rad
-servo_force: 1.5         # N m, AX-12 class stall torque
-# Standing pose. tibia 70 deg folds the tibia perpendicular to the femur (vertical at femur 0);
-# with the femur at 0..-10 deg in stance the torso rides at ~10 cm. (At tibia 0 the tibia is only
-# 20 deg bent from the femur line and the femur, which eq. 5 never pushes down in stance, sits
-# lifted: the torso ended on the floor.)
-tibia_stance: 70.0       # degrees
+# Until 0.2 the robot config phantomx-coxa-stance (robot and modulation together); --robot phantomx-coxa-stance still names
+# robot phantomx with this modulation, with a deprecation line, until 0.3.
+name: coxa-stance
 # Resting position of eq. 6 = the standing pose (protocol §5, 9). Coxa 0 = leg perpendicular-ish to the
 # body line. Femur +20 (down): in stance the extensor is cut by touch (eq. 5), so the femur settles
 # where theta2 * (p_rest - p) balances the flexor tail, about 20 deg above p_rest, i.e. at 0..-10 deg.
@@ -44,4 +34,3 @@ kappa: {coxa: 0.0, femur: 0.8}       # peak threshold of the phase control: h(a 
 search: 0.3                          # rho of eq. (5): h(max(a^e, rho) - x_touch)
 stance_retract: 0.5                  # rho_c: the coxa of a foot on the ground retracts with max(a^e, rho_c)
 protract_cut: 1.0                    # c: the coxa flexor of a foot on the ground is h(a^f - c x_touch) = 0
-flip_tilt: 80.0          # degrees of torso tilt that count as a flipped (diverged) robot
