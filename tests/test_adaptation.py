@@ -28,9 +28,9 @@ def adaptive(run: RunConfig, **gains) -> RunConfig:
 def test_off_by_default_leaves_the_paper_path_and_its_json():
     run = load_run()
     assert PhaseController.from_run(run).adaptation is None
-    assert "adaptation" not in json.loads(run.to_json())["network"]  # logs, sweep hashes as before
-    assert "adaptation" in json.loads(adaptive(run).to_json())["network"]
-    assert "period_factor" not in load("scenario", "phase-shift").model_dump()
+    assert json.loads(run.to_json())["network"]["adaptation"]["enabled"] is False  # every field written (0.2)
+    assert json.loads(adaptive(run).to_json())["network"]["adaptation"]["enabled"] is True
+    assert load("scenario", "phase-shift").model_dump()["period_factor"] == 1.0
 
 
 def test_free_cycle_tables():
@@ -91,24 +91,24 @@ def test_the_detector_reads_the_whole_error_beside_cpgs_that_keep_their_own_rhyt
     assert ad.df[0] == pytest.approx(0.1 * 6 / 18, rel=0.05)
     assert 0 < ad.df[1] < 0.1 * 0.05  # detector_weights: phasor, the first rule
     assert (ad.omega == 1.0).all() and len(ad.history) == n  # follow_gain 0: omega frozen, exactly
-    assert "detector_weights" not in json.dumps(nets[1].model_dump()) and "drive" in json.dumps(nets[0].model_dump())
+    assert nets[1].model_dump()["adaptation"]["detector_weights"] == "phasor" and "drive" in json.dumps(nets[0].model_dump())
 
 
 def test_a_frozen_scenario_keeps_omega_and_the_default_dump(tmp_path):
     """Scenario ``omega: frozen``: the evaluation's controller has no follow or Hebbian gain (omega + dt 0,
-    exactly: the run without adaptation, from the same training); ``free`` is left out of the dump."""
+    exactly: the run without adaptation, from the same training); the dump says which (every field, 0.2)."""
     from cpgctl.neuro.controller import initial_state
     from cpgctl.engine.evaluate import make_controller
     from cpgctl.neuro.modulation import Modulation
 
     sc = load("scenario", "period-change")
-    assert "omega" not in sc.model_dump() and sc.omega == "free"
+    assert sc.model_dump()["omega"] == "free" == sc.omega
     frozen = sc.model_copy(update={"omega": "frozen"})
     assert frozen.model_dump()["omega"] == "frozen"
     with pytest.raises(ConfigError, match=r"omega.*'free' or 'frozen'"):
         validate("scenario", {**sc.model_dump(), "omega": "fixed"}, "sc.yaml")
     run = adaptive(load_run(), follow_gain=0.3, hebbian_gain=0.5)
-    state = initial_state(run.network, Modulation.from_robot(run.robot), np.random.default_rng(0))
+    state = initial_state(run.network, Modulation.from_config(run.modulation), np.random.default_rng(0))
     for flag, k_f, eps in ((True, 0.0, 0.0), (False, 0.3, 0.5)):
         ad = make_controller(run, state, 1.05, frozen=flag).adaptation
         assert (ad.k_f[0], ad.eps_h[0], ad.omega[0]) == (k_f, eps, 1.05)

@@ -5,7 +5,7 @@ import yaml
 
 from cpgctl.config import ConfigError, load, load_run, shipped
 
-KINDS = ["gait", "architecture", "scenario", "robot", "network", "training"]
+KINDS = ["gait", "architecture", "scenario", "robot", "modulation", "network", "training"]
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -20,6 +20,9 @@ def test_shipped_names():
     assert shipped("gait") == ["caterpillar", "caterpillar-middle-brake", "caterpillar-middle-early-retraction", "ripple", "ripple-short-retraction", "tripod", "tripod-1p6", "tripod-2p0", "tripod-2p8", "tripod-3p2"]
     assert shipped("architecture") == ["circ-sense", "proposed", "self-sense"]
     assert {"phase-shift", "sensory-cut"} <= set(shipped("scenario"))
+    assert shipped("robot") == ["phantomx"]
+    assert shipped("modulation") == ["coxa-stance", "coxa-stance-ends", "coxa-stance-ends-middle-sweep", "femur-peak",
+                                     "femur-peak-search", "phantomx"]
 
 
 def test_paper_values():
@@ -29,17 +32,72 @@ def test_paper_values():
     assert (run.network.eps_sensory, run.network.eps_motor, run.network.dt) == (12.0, 4.0, 0.01)
     assert run.training.duration == 400.0 and run.network.eta.kind == "constant" and run.network.eta.eta0 == 1.0
     assert run.gait.period == 2.23
-    assert run.robot.sigma_e.coxa == 1.5 and run.robot.sigma_e.femur == 3.0
-    assert run.robot.theta1 == pytest.approx(1 / 150)
-    assert run.robot.sigma_f.coxa == -1.5 and run.robot.sigma_f.femur == -3.0  # sigma_f = -sigma_e (protocol §1)
+    assert run.modulation.sigma_e.coxa == 1.5 and run.modulation.sigma_e.femur == 3.0
+    assert run.modulation.theta1 == pytest.approx(1 / 150)
+    assert run.modulation.sigma_f.coxa == -1.5 and run.modulation.sigma_f.femur == -3.0  # sigma_f = -sigma_e (§1)
 
 
 def test_robot_defaults_are_the_shipped_calibration():
-    """The model's defaults and configs/robot/phantomx.yaml agree (the calibration of protocol §5)."""
-    from cpgctl.config import RobotConfig
+    """The models' defaults and configs/robot/phantomx.yaml, configs/modulation/phantomx.yaml agree (the
+    calibration of protocol §5)."""
+    from cpgctl.config import ModulationConfig, RobotConfig
 
     assert load("robot", "phantomx") == RobotConfig()
-    assert RobotConfig().theta2 == 0.03  # recalibrated from the paper's 0.008 (README: departures)
+    assert load("modulation", "phantomx") == ModulationConfig()
+    assert ModulationConfig().theta2 == 0.03  # recalibrated from the paper's 0.008 (README: departures)
+
+
+def test_robot_and_modulation_are_apart():
+    """23 robot fields until 0.2, 13 of them eq. 4-6: the robot keeps the 10 that are the robot."""
+    from cpgctl.config import MODULATION_FIELDS, ModulationConfig, RobotConfig
+
+    assert len(RobotConfig.model_fields) == 10 and len(MODULATION_FIELDS) == 13
+    assert not set(RobotConfig.model_fields) & set(ModulationConfig.model_fields) - {"name"}
+
+
+def test_old_robot_name_is_robot_and_modulation_with_one_deprecation_line(capsys):
+    """--robot phantomx-femur-peak (0.1) is robot phantomx with modulation femur-peak, the same run as naming both,
+    with one line on stderr; --modulation beats the alias's modulation."""
+    from cpgctl.config import upgrade
+
+    upgrade._SAID.clear()  # said once per process: maybe by another test before
+    old = load_run(robot="phantomx-femur-peak", duration=5.0)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "deprecated" in err and "--robot phantomx --modulation femur-peak" in err
+    assert old == load_run(robot="phantomx", modulation="femur-peak", duration=5.0)
+    assert old.design() == "phantomx-femur-peak" and load_run().design() == "phantomx"
+    assert load_run(robot="phantomx-femur-peak", modulation="coxa-stance").modulation.name == "coxa-stance"
+
+
+def test_a_robot_file_with_modulation_fields_names_where_they_went(tmp_path):
+    path = write(tmp_path, {"name": "mine", "kappa": {"coxa": 0.0, "femur": 0.5}}, "robot.yaml")
+    with pytest.raises(ConfigError) as err:
+        load_run(robot=path)
+    msg = str(err.value)
+    assert msg.startswith(f"{path}: kappa: a field of the modulation since 0.2") and "\n" not in msg
+
+
+def test_run_files_carry_a_schema_version_and_a_01_one_is_upgraded(tmp_path):
+    """A written run config says its layout; a 0.1 run file (modulation fields in robot, no schema_version) reads
+    as the same run; a newer layout is refused with one line naming its version."""
+    from cpgctl.config import RunConfig
+    from cpgctl.store.runfolder import config_text
+
+    run = load_run(modulation="femur-peak", duration=5.0)
+    text = config_text(run)
+    assert text.startswith("schema_version: '0.2'\n")
+    path = tmp_path / "config.yaml"
+    path.write_text(text)
+    assert load_run(config=path) == run
+    data = yaml.safe_load(text)
+    old = {k: v for k, v in data.items() if k not in ("schema_version", "modulation")}
+    old["robot"] = {**data["robot"], **{k: v for k, v in data["modulation"].items() if k != "name"},
+                    "name": "phantomx-femur-peak"}
+    assert load_run(config=write(tmp_path, old, "old.yaml")) == run
+    assert RunConfig.from_json(run.to_json()) == run
+    with pytest.raises(ConfigError) as err:
+        load_run(config=write(tmp_path, {**data, "schema_version": "9.1"}, "new.yaml"))
+    assert "new.yaml: run config: schema version 9.1" in str(err.value) and "\n" not in str(err.value)
 
 
 def write(tmp_path, data, name="bad.yaml"):

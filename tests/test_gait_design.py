@@ -11,12 +11,12 @@ from cpgctl.analysis.summary import roll_pitch_deg
 from cpgctl.neuro.targets import gait_events
 
 
-def _robot(tmp_path, **over):
-    data = load("robot", "phantomx").model_dump()
+def _modulation(tmp_path, **over):
+    data = load("modulation", "phantomx").model_dump()
     data.update(over)
-    path = tmp_path / "robot.yaml"
+    path = tmp_path / "modulation.yaml"
     path.write_text(yaml.safe_dump(data))
-    return load("robot", path)
+    return load("modulation", path)
 
 
 def test_peak_keeps_the_part_above_kappa_rescaled():
@@ -26,7 +26,7 @@ def test_peak_keeps_the_part_above_kappa_rescaled():
 
 
 def test_kappa_zero_is_the_papers_phase_control():
-    mod = Modulation.from_robot(load("robot", "phantomx"))
+    mod = Modulation.from_config(load("modulation", "phantomx"))
     assert not mod.kappa.any()
     rng = np.random.default_rng(0)
     a_e, a_f, touch = rng.uniform(0, 1, 12), rng.uniform(0, 1, 12), (rng.uniform(0, 1, 6) > 0.5).astype(float)
@@ -36,22 +36,22 @@ def test_kappa_zero_is_the_papers_phase_control():
 
 
 def test_femur_kappa_moves_the_femur_only_with_the_peak(tmp_path):
-    mod = Modulation.from_robot(_robot(tmp_path, kappa={"coxa": 0.0, "femur": 0.8}))
+    mod = Modulation.from_config(_modulation(tmp_path, kappa={"coxa": 0.0, "femur": 0.8}))
     broad = phase_control(np.zeros(12), np.full(12, 0.7), np.zeros(6), mod)  # flanks of a flexor activation
     np.testing.assert_allclose(broad[:6], 0.7 * mod.sigma_f[:6])  # the coxa as in eq. (4)
     np.testing.assert_array_equal(broad[6:], 0.0)  # below kappa the femur does not move
     top = phase_control(np.zeros(12), np.full(12, 0.9), np.zeros(6), mod)
     np.testing.assert_allclose(top[6:], 0.5 * mod.sigma_f[6:])  # (0.9 - 0.8) / (1 - 0.8)
-    stacked = Modulation.stack([mod, Modulation.from_robot(load("robot", "phantomx"))])
+    stacked = Modulation.stack([mod, Modulation.from_config(load("modulation", "phantomx"))])
     assert stacked.kappa.shape == (2, 12) and stacked.kappa[0, 6] == 0.8 and not stacked.kappa[1].any()
 
 
 @pytest.mark.parametrize("kappa", [1.0, -0.1])
 def test_kappa_outside_0_1_is_refused_naming_the_field(tmp_path, kappa):
     with pytest.raises(ConfigError) as err:
-        _robot(tmp_path, kappa={"coxa": 0.0, "femur": kappa})
+        _modulation(tmp_path, kappa={"coxa": 0.0, "femur": kappa})
     msg = str(err.value)
-    assert "robot.yaml" in msg and "kappa" in msg and "\n" not in msg
+    assert "modulation.yaml" in msg and "kappa" in msg and "\n" not in msg
 
 
 def test_lift_fraction_widens_the_femur_lift_event_only(tmp_path):
@@ -88,9 +88,9 @@ def test_roll_and_pitch_of_known_rotations():
 def test_theta2_coxa_pulls_only_the_coxa_with_its_own_rate(tmp_path):
     from cpgctl.neuro.modulation import velocity
 
-    paper = Modulation.from_robot(load("robot", "phantomx"))
+    paper = Modulation.from_config(load("modulation", "phantomx"))
     assert np.ndim(paper.theta2) == 0  # one theta2 for all joints: the paper's form
-    mod = Modulation.from_robot(_robot(tmp_path, theta2_coxa=0.008))
+    mod = Modulation.from_config(_modulation(tmp_path, theta2_coxa=0.008))
     p = mod.p_rest + 10.0  # every joint 10 deg past its rest, no activation
     nu = velocity(np.zeros(12), p, mod)
     np.testing.assert_allclose(nu[:6], -0.08)  # theta2_coxa (p_rest - p)
@@ -130,7 +130,7 @@ def test_retract_fraction_shortens_the_power_stroke_around_the_same_centre(tmp_p
 
 
 def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path):
-    mod = Modulation.from_robot(_robot(tmp_path, search=0.3))
+    mod = Modulation.from_config(_modulation(tmp_path, search=0.3))
     a_e, a_f = np.zeros(12), np.zeros(12)
     air = phase_control(a_e, a_f, np.zeros(6), mod)
     ground = phase_control(a_e, a_f, np.ones(6), mod)
@@ -142,9 +142,9 @@ def test_search_pushes_an_airborne_femur_down_and_never_a_touching_one(tmp_path)
 
 
 def test_stance_reflex_retracts_a_stance_coxa_and_cuts_its_protraction_only_on_the_ground(tmp_path):
-    paper = Modulation.from_robot(load("robot", "phantomx"))
+    paper = Modulation.from_config(load("modulation", "phantomx"))
     assert not paper.stance.any() and not paper.cut.any()
-    mod = Modulation.from_robot(_robot(tmp_path, stance_retract=0.4, protract_cut=1.0))
+    mod = Modulation.from_config(_modulation(tmp_path, stance_retract=0.4, protract_cut=1.0))
     a_e, a_f = np.full(12, 0.1), np.full(12, 0.7)
     touch = np.array([1.0, 0, 1, 0, 1, 0])
     a = phase_control(a_e, a_f, touch, mod)
@@ -157,15 +157,15 @@ def test_stance_reflex_retracts_a_stance_coxa_and_cuts_its_protraction_only_on_t
     np.testing.assert_array_equal(both[0], a)
     np.testing.assert_array_equal(both[1], phase_control(a_e, a_f, touch, paper))
     with pytest.raises(ConfigError, match="stance_retract"):
-        _robot(tmp_path, stance_retract=1.5)
-    ends = Modulation.from_robot(_robot(tmp_path, stance_retract={1: 0.4, 2: 0.4, 3: 0.4, 4: 0.4}, protract_cut={5: 1.0}))
+        _modulation(tmp_path, stance_retract=1.5)
+    ends = Modulation.from_config(_modulation(tmp_path, stance_retract={1: 0.4, 2: 0.4, 3: 0.4, 4: 0.4}, protract_cut={5: 1.0}))
     np.testing.assert_array_equal(ends.stance[:6], [0.4, 0.4, 0.4, 0.4, 0.0, 0.0])  # per leg, left out: 0
     np.testing.assert_array_equal(ends.cut[:6], [0, 0, 0, 0, 1, 0])
     for bad in ({7: 1.0}, {1: 1.5}, True):
         with pytest.raises(ConfigError) as err:
-            _robot(tmp_path, protract_cut=bad)
+            _modulation(tmp_path, protract_cut=bad)
         msg = str(err.value)
-        assert "robot.yaml: protract_cut: must be a number in [0, 1], or one per leg" in msg and "\n" not in msg
+        assert "modulation.yaml: protract_cut: must be a number in [0, 1], or one per leg" in msg and "\n" not in msg
 
 
 def test_summary_reports_the_largest_roll_and_pitch_of_the_window():
@@ -202,11 +202,11 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
     add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
     text = report.read_text()
     assert text.startswith("# report\n") and "## Beyond the paper: gaits that walk (issue 15)" in text
-    for gait, robot, network in GAIT_DESIGNS:
-        log = tmp_path / "designs" / f"{gait}-{robot}-{network}-seed0" / "train.h5"
+    for gait, modulation, network in GAIT_DESIGNS:
+        log = tmp_path / "designs" / f"{gait}-phantomx-{modulation}-{network}-seed0" / "train.h5"  # the 0.1 names
         with h5py.File(log) as f:
-            assert json.loads(f.attrs["config"])["robot"] == load("robot", robot).model_dump(mode="json")
-        assert f"- {gait}, {robot} / {network}, seed 0: net " in text
+            assert json.loads(f.attrs["config"])["modulation"] == load("modulation", modulation).model_dump(mode="json")
+        assert f"- {gait}, phantomx-{modulation} / {network}, seed 0: net " in text
         assert f"- {paper_gait(gait)}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
         before = log.stat().st_mtime_ns
         add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
@@ -225,24 +225,24 @@ def test_study_variant_names_say_what_they_change():
     spec.loader.exec_module(study)
     v = study.parse_variant("ripple_e40_kf0.8_tc0.008_lf0.67")
     assert v == {"gait": "ripple", "over": {"network": {"eps_motor": 40.0},
-                                            "robot": {"kappa": {"femur": 0.8}, "theta2_coxa": 0.008},
+                                            "modulation": {"kappa": {"femur": 0.8}, "theta2_coxa": 0.008},
                                             "gait": {"lift_fraction": 0.67}}}
     run = study.variant_run("tripod_kf0.6_rf0", 3, 50.0)
-    design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
-    assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
-    ripple = load("robot", "phantomx-femur-peak-search")  # and the earlier closest ripple is ripple_kf0.8_rf0_sr0.3
-    assert study.variant_run("ripple_kf0.8_rf0_sr0.3", 0, 50.0).robot.model_copy(update={"name": ripple.name}) == ripple
+    design = load("modulation", "femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
+    assert run.modulation.model_copy(update={"name": design.name}) == design and run.training.seed == 3
+    ripple = load("modulation", "femur-peak-search")  # and the earlier closest ripple is ripple_kf0.8_rf0_sr0.3
+    assert study.variant_run("ripple_kf0.8_rf0_sr0.3", 0, 50.0).modulation.model_copy(update={"name": ripple.name}) == ripple
     # the shipped ripple design (robot and gait files) is ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2
     run = study.variant_run("ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2", 0, 50.0)
-    robot, gait = load("robot", "phantomx-coxa-stance"), load("gait", "ripple-short-retraction")
-    assert run.robot.model_copy(update={"name": robot.name}) == robot
+    modulation, gait = load("modulation", "coxa-stance"), load("gait", "ripple-short-retraction")
+    assert run.modulation.model_copy(update={"name": modulation.name}) == modulation
     assert run.gait.model_copy(update={"name": gait.name}) == gait
     assert paper_gait_of(gait.name) == "ripple"
     # the shipped caterpillar design is caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.32_ms2
     run = study.variant_run("caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.32_ms2", 0, 50.0)
-    robot = load("robot", "phantomx-coxa-stance-ends-middle-sweep")
+    modulation = load("modulation", "coxa-stance-ends-middle-sweep")
     gait = load("gait", "caterpillar-middle-early-retraction")
-    assert run.robot.model_copy(update={"name": robot.name}) == robot
+    assert run.modulation.model_copy(update={"name": modulation.name}) == modulation
     assert run.gait.model_copy(update={"name": gait.name}) == gait
     with pytest.raises(SystemExit, match="unknown token"):
         study.parse_variant("tripod_zz1")
@@ -251,7 +251,7 @@ def test_study_variant_names_say_what_they_change():
 def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path):
     """30 s trainings (reduced from the study's 400 s): with the shipped slow ripple's robot most of the coxa's
     protraction happens with the foot on the ground (the near-sinusoid of eq. 6 drags it forward: 0.70 measured);
-    with phantomx-coxa-stance the protraction is cut by touch and happens in the air (0.25 measured, the rest
+    with the modulation coxa-stance the protraction is cut by touch and happens in the air (0.25 measured, the rest
     is contact chatter at touch-down). docs/gait-study.md §5."""
     import h5py
 
@@ -259,26 +259,26 @@ def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path)
     from cpgctl.engine.train import train_many
 
     share = {}
-    for gait, robot in (("ripple", "phantomx-femur-peak-search"), ("ripple-short-retraction", "phantomx-coxa-stance")):
+    for gait, robot in (("ripple", "femur-peak-search"), ("ripple-short-retraction", "coxa-stance")):
         folder = tmp_path / robot
-        train_many([(load_run(gait=gait, robot=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
+        train_many([(load_run(gait=gait, modulation=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
         with h5py.File(folder / "train.h5") as f:
             time, p, contact = f["time"][:], f["control/p"][:, :6], f["robot/contact"][:]
         keep = time >= 10.0
         protraction = np.clip(-np.diff(p[keep], axis=0), 0.0, None)  # coxa p falls: protraction (sigma_f < 0)
         share[robot] = protraction[contact[keep][:-1] > 0].sum() / protraction.sum()
-    assert share["phantomx-femur-peak-search"] > 0.5
-    assert share["phantomx-coxa-stance"] < 0.35
+    assert share["femur-peak-search"] > 0.5
+    assert share["coxa-stance"] < 0.35
 
 
 def test_per_leg_coxa_sweep_and_rest_are_the_papers_by_default_and_only_touch_their_legs(tmp_path):
     """robot.coxa_sweep scales sigma_e, sigma_f of a leg's coxa, robot.coxa_rest moves its p_rest (beyond the paper,
     docs/gait-study.md §6); {} leaves every constant bit for bit, the other legs and the femurs keep theirs."""
-    paper = Modulation.from_robot(load("robot", "phantomx"))
-    same = Modulation.from_robot(_robot(tmp_path, coxa_sweep={}, coxa_rest={}))
+    paper = Modulation.from_config(load("modulation", "phantomx"))
+    same = Modulation.from_config(_modulation(tmp_path, coxa_sweep={}, coxa_rest={}))
     for name in ("sigma_e", "sigma_f", "p_rest"):
         assert getattr(same, name).tobytes() == getattr(paper, name).tobytes()
-    mod = Modulation.from_robot(_robot(tmp_path, coxa_sweep={5: 0.5, 6: 0.0}, coxa_rest={5: -10.0}))
+    mod = Modulation.from_config(_modulation(tmp_path, coxa_sweep={5: 0.5, 6: 0.0}, coxa_rest={5: -10.0}))
     np.testing.assert_array_equal(mod.sigma_e, paper.sigma_e * np.r_[1, 1, 1, 1, 0.5, 0.0, np.ones(6)])
     np.testing.assert_array_equal(mod.sigma_f, paper.sigma_f * np.r_[1, 1, 1, 1, 0.5, 0.0, np.ones(6)])
     np.testing.assert_array_equal(mod.p_rest, np.r_[0, 0, 0, 0, -10, 0, np.full(6, 20.0)])
@@ -289,16 +289,16 @@ def test_per_leg_coxa_sweep_and_rest_are_the_papers_by_default_and_only_touch_th
     for over, field in (({"coxa_sweep": {7: 1.0}}, "coxa_sweep"), ({"coxa_sweep": {5: -1.0}}, "coxa_sweep"),
                         ({"coxa_rest": {5: 200.0}}, "coxa_rest")):
         with pytest.raises(ConfigError) as err:
-            _robot(tmp_path, **over)
+            _modulation(tmp_path, **over)
         msg = str(err.value)
-        assert f"robot.yaml: {field}" in msg and "\n" not in msg, msg
+        assert f"modulation.yaml: {field}" in msg and "\n" not in msg, msg
 
 
 def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_forward(tmp_path):
     """30 s trainings (reduced from the study's 400 s), last 20 s: the earlier closest caterpillar (middle legs
     retracting in the air, braking on the ground) retracts its middle coxae on the ground for only about half of
     their retraction (0.54 measured) and drifts backward (-0.27 cm/s over the last 10 s); the design
-    (caterpillar-middle-early-retraction, phantomx-coxa-stance-ends-middle-sweep) retracts them right after
+    (caterpillar-middle-early-retraction, modulation coxa-stance-ends-middle-sweep) retracts them right after
     touch-down, on the ground (0.94), and walks forward (3.8 cm/s). docs/gait-study.md §7."""
     import h5py
 
@@ -307,12 +307,13 @@ def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_
     from cpgctl.studies.reproduce import GAIT_DESIGNS
     from cpgctl.engine.train import train_many
 
-    design = ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep")
+    design = ("caterpillar-middle-early-retraction", "coxa-stance-ends-middle-sweep")
     assert design + ("paper",) in GAIT_DESIGNS
     share, speed = {}, {}
-    for gait, robot in (("caterpillar-middle-brake", "phantomx-coxa-stance-ends"), design):
-        folder = tmp_path / robot
-        train_many([(load_run(gait=gait, robot=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
+    for gait, modulation in (("caterpillar-middle-brake", "coxa-stance-ends"), design):
+        folder = tmp_path / modulation
+        train_many([(load_run(gait=gait, modulation=modulation, seed=0, duration=30.0), folder)], log="summary",
+                   nthread=1)
         with h5py.File(folder / "train.h5") as f:
             time, p, contact = f["time"][:], f["control/p"][:, 4:6], f["robot/contact"][:, 4:6]
             base, quat = f["robot/base_pos"][:], f["robot/quat"][:]

@@ -131,7 +131,7 @@ def test_command_line_beats_run_file_beats_defaults(tmp_path):
 
 def test_version():
     proc = cpgctl("--version", cwd=ROOT)
-    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.1.0")
+    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.2.0")
 
 
 def test_shell_completion_offers_shipped_names():

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from cpgctl.config import RobotConfig
+from cpgctl.config import PerJoint, RobotConfig
 from cpgctl.robot.hexapod import Hexapod
 
 LEGS = range(6)  # index k-1 of leg k
@@ -19,7 +19,7 @@ def hexapod():
 @pytest.fixture(scope="module")
 def model_pose():
     """The model's own reference pose (tibia 0, femur +40), for its kinematic conventions."""
-    return Hexapod(RobotConfig(tibia_stance=0.0, p_rest={"coxa": 0.0, "femur": 40.0}))
+    return Hexapod(RobotConfig(tibia_stance=0.0), p_rest=PerJoint(coxa=0.0, femur=40.0))
 
 
 def hold(h: Hexapod, p: np.ndarray, seconds: float) -> None:

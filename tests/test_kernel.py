@@ -39,7 +39,7 @@ def test_training_logs_of_both_paths_are_identical(tmp_path, monkeypatch):
     """Closed-loop trainings (3 s, 300 steps each, with learning) as a batch of two members: every dataset of
     the logs byte for byte, the kernel's and the numpy path's."""
     runs = [load_run(duration=3.0), load_run(gait="ripple", architecture="circ-sense", seed=2, duration=3.0),
-            load_run(gait="ripple-short-retraction", robot="phantomx-coxa-stance", duration=3.0)]  # the stance reflex
+            load_run(gait="ripple-short-retraction", modulation="coxa-stance", duration=3.0)]  # the stance reflex
     assert all(PhaseController.from_run(r).compiled for r in runs)
     def train_all(prefix):  # the two paper runs as one batch, the design (another robot) alone
         return [r.path for group in (runs[:2], runs[2:])
@@ -96,7 +96,7 @@ class Wider(Modulation):
 
 
 def test_an_unknown_modulation_option_sends_to_numpy():
-    mod = Modulation.from_robot(load_run().robot)
+    mod = Modulation.from_config(load_run().modulation)
     assert kernel_covers(mod)
     base = {name: getattr(mod, name) for name in controller.KERNEL_MODULATION}
     assert kernel_covers(Wider(**base))  # at its default: the kernel still computes the same

@@ -137,3 +137,20 @@ print(w.close("interrupted"), read_status({str(tmp_path / 'x.h5')!r}))
     assert out.stdout.split() == ["interrupted", "interrupted", "interrupted"]
     with h5py.File(tmp_path / "x.h5") as f:
         assert f["v"].shape == (100, 3) and (f["v"][()] == 1).all()
+
+
+def test_every_log_says_its_layout_and_a_newer_one_is_refused_in_one_line(tmp_path):
+    """schema_version (cpgctl.config.upgrade) in every log; a log of a layout this cpgctl does not know is
+    refused by every reader with one line naming its version."""
+    from cpgctl.config import SCHEMA_VERSION
+    from cpgctl.store.log import load_arrays, open_log
+
+    make_writer(tmp_path / "log.h5").close("complete")
+    with h5py.File(tmp_path / "log.h5", "r+") as f:
+        assert f.attrs["schema_version"] == SCHEMA_VERSION == "0.2"
+        f.attrs["schema_version"] = "0.9"
+    for read in (open_log, load_arrays):
+        with pytest.raises(LogError) as err:
+            read(tmp_path / "log.h5")
+        msg = str(err.value)
+        assert msg.startswith(f"{tmp_path / 'log.h5'}: log: schema version 0.9") and "\n" not in msg, msg

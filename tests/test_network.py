@@ -125,7 +125,7 @@ def test_gait_event_override(tmp_path):
 def reference_step(ctrl, x, d_e, d_f, eta):
     """A plain per-neuron loop of protocol §4 steps 2-4, written independently of the vectorised code."""
     s, net, dt, w = ctrl.state.member(0), ctrl.net, ctrl.net.dt, ctrl.w[0]
-    mod = Modulation.from_robot(load("robot", "phantomx"))
+    mod = Modulation.from_config(load("modulation", "phantomx"))
     a_sens = np.zeros((18, 12))
     for i in range(18):
         for j in range(12):
@@ -211,7 +211,7 @@ def test_weights_move_only_while_learning(eta):
 
 
 def test_touch_inhibits_femur_extension_only():
-    mod = Modulation.from_robot(load("robot", "phantomx"))
+    mod = Modulation.from_config(load("modulation", "phantomx"))
     from cpgctl.neuro.modulation import phase_control
 
     a_e, a_f = np.full(12, 0.8), np.zeros(12)

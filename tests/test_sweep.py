@@ -179,7 +179,7 @@ zip: [[robot.mjcf, robot.flip_tilt]]
     ("axes: {network.matsuoka.lambda3: [0]}", "axes.network.matsuoka.lambda3: unknown field"),
     ("axes: {network.matsuoka.lambda2: [0.1, -1]}", "axes.network.matsuoka.lambda2 = -1"),
     ("axes: {architecture: [proposed, nosuch]}", "architecture 'nosuch'"),
-    ("axes: {scenario.delta: [0.1, 0.2], robot.theta2: [0.1]}\nzip: [[scenario.delta, robot.theta2]]", "zip[0]"),
+    ("axes: {scenario.delta: [0.1, 0.2], modulation.theta2: [0.1]}\nzip: [[scenario.delta, modulation.theta2]]", "zip[0]"),
     ("axes: {scenario.nosuch: [1]}", "axes.scenario.nosuch: unknown scenario field"),
     ("seeds: {start: 3, stop: 3}", "seeds"),
     ("sedes: [0]", "sedes: unknown key"),
@@ -198,15 +198,28 @@ def test_bad_sweep_file_is_one_line_before_anything_runs(tmp_path, text, field):
 
 def test_seeds_as_count_range_and_zip_points(tmp_path):
     path = write(tmp_path / "s.yaml", "axes: {network.matsuoka.lambda1: [0, 0.5], network.matsuoka.lambda2: "
-                 "[0.05, 0.2], robot.theta2: [0.03, 0.04]}\nzip: [[network.matsuoka.lambda1, "
+                 "[0.05, 0.2], modulation.theta2: [0.03, 0.04]}\nzip: [[network.matsuoka.lambda1, "
                  "network.matsuoka.lambda2]]\nseeds: {start: 2, stop: 4}\n")
     points = load_sweep(path).points
     assert len(points) == 2 * 2 * 2
     pairs = {(p.run.network.matsuoka.lambda1, p.run.network.matsuoka.lambda2) for p in points}
     assert pairs == {(0, 0.05), (0.5, 0.2)}
     assert sorted({p.run.training.seed for p in points}) == [2, 3]
+    assert sorted({p.run.modulation.theta2 for p in points}) == [0.03, 0.04]
     write(path, "seeds: 3\n")
     assert [p.run.training.seed for p in load_sweep(path).points] == [0, 1, 2]
+
+
+def test_a_01_sweep_file_reads_as_02(tmp_path, capsys):
+    """A sweep file of 0.1 (a 0.1 robot name, an axis robot.<modulation field>, zipped) gives the points of its
+    0.2 spelling: robot phantomx, modulation femur-peak, axis modulation.theta2; deprecation lines on stderr."""
+    old = write(tmp_path / "old.yaml", "robot: phantomx-femur-peak\naxes: {robot.theta2: [0.03, 0.04], "
+                "scenario.delta: [0.1, 0.2]}\nzip: [[robot.theta2, scenario.delta]]\n")
+    new = write(tmp_path / "new.yaml", "robot: phantomx\nmodulation: femur-peak\naxes: {modulation.theta2: [0.03, "
+                "0.04], scenario.delta: [0.1, 0.2]}\nzip: [[modulation.theta2, scenario.delta]]\n")
+    a, b = load_sweep(old).points, load_sweep(new).points
+    assert [(p.run, p.values, p.folder) for p in a] == [(p.run, p.values, p.folder) for p in b] and len(a) == 2
+    assert a[0].run.modulation.name == "femur-peak" and "deprecated" in capsys.readouterr().err
 
 
 # --------------------------------------------------------------------------- report

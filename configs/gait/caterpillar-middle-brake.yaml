@@ -2,7 +2,7 @@
 # (beyond the paper, issue 15; docs/gait-study.md §6): the middle coxa retracts in the air (d^e in the middle
 # third of its swing) and protracts on the ground (d^f in the middle third of its stance), so that the middle
 # feet are behind the centre of mass while the hind pair is up and in front of it while the front pair is up.
-# With configs/robot/phantomx-coxa-stance-ends.yaml every leg steps once per cycle in order and the torso stays
+# With configs/modulation/coxa-stance-ends.yaml every leg steps once per cycle in order and the torso stays
 # within 4 deg, but the middle legs brake the body: it walks backward at 0.65 cm/s (§7). Kept for the study;
 # the caterpillar design is caterpillar-middle-early-retraction.
 name: caterpillar-middle-brake

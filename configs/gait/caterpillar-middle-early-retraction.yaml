@@ -4,7 +4,7 @@
 # forward, push the body over them before the front pair lifts (at 1/3) and stand ahead of the centre of mass
 # while it is up; the end pairs' retraction d^e 0.15 of the stance earlier (retract_shift); swings of 0.32 of the
 # cycle (protocol §2: 1/3; over seeds 0-6 the fewest double steps). With
-# configs/robot/phantomx-coxa-stance-ends-middle-sweep.yaml every leg steps once per cycle in order on seeds 0-9,
+# configs/modulation/coxa-stance-ends-middle-sweep.yaml every leg steps once per cycle in order on seeds 0-9,
 # 4.2-4.6 cm/s (50-53 % of the tripod design's).
 name: caterpillar-middle-early-retraction
 period: 2.23

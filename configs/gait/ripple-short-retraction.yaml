@@ -3,7 +3,7 @@
 # tripod's length) around protocol §2's centre, instead of its third (5/18 of the cycle). The RBF centroid of the
 # long window lies further inside the CPG's limit cycle, so its peak activation stayed below the paper's overlap
 # bounds (sensory 0.89-0.90, extensor 0.994-0.995); at 0.2: 0.97 / 0.999. With the coxa stance reflex of
-# configs/robot/phantomx-coxa-stance.yaml the stance retraction no longer depends on that event's length.
+# configs/modulation/coxa-stance.yaml the stance retraction no longer depends on that event's length.
 name: ripple-short-retraction
 period: 2.23
 swing_duration: 0.16666666666666666

@@ -50,10 +50,13 @@ def check_version(value, where: str) -> str:
     return version
 
 
-def deprecated(line: str, _said: set = set()) -> None:
+_SAID: set[str] = set()
+
+
+def deprecated(line: str) -> None:
     """One line on stderr, once per process, for a name or layout that goes in the next release."""
-    if line not in _said:
-        _said.add(line)
+    if line not in _SAID:
+        _SAID.add(line)
         sys.stderr.write(f"cpgctl: deprecated: {line}\n")
 
 

@@ -1,5 +1,9 @@
 """The log schema: which series a run log holds, with their row shapes, dtypes and units, at each log level.
 
+Every log says its layout in the attribute ``schema_version`` (``SCHEMA_VERSION``, 0.2 since cpgctl 0.2.0; a log
+without it is 0.1, whose run config ``cpgctl.config.upgrade`` reads in this layout; a newer one is refused in one
+line, ``cpgctl.store.log.open_log``).
+
 A step series has one row per network step t, a state logged as it was at the start of step t
 (protocol §4); the weight series have one row every ``log_every`` steps and one after the final update.
 
@@ -21,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cpgctl.config import ROBUSTNESS_KINDS
+from cpgctl.config import ROBUSTNESS_KINDS, SCHEMA_VERSION  # noqa: F401  (SCHEMA_VERSION: the layout of every log)
 
 F32, F64 = np.float32, np.float64
 
