@@ -57,7 +57,7 @@ def main(duration=400.0, gait="tripod", architecture="proposed", seed=0, robot="
     drive = Drive([gait_events(run.gait)], dt=[run.network.dt], offset=[0], eta0=[eta.eta0],
                   tau=[math.inf if eta.kind == "constant" else eta.tau], n_steps=n)
     twin = Lockstep(run)
-    (out,) = run_loop(physics=HexapodBatch(run.robot, 1), controller=twin, drive=drive,
+    (out,) = run_loop(physics=HexapodBatch(run.robot, 1, p_rest=run.modulation.p_rest), controller=twin, drive=drive,
                       members=[Member(None, {}, n)])
     where = "every step agreed" if twin.first is None else "first difference at step {} after {} in {}".format(*twin.first)
     print(f"{gait} {architecture} {robot} seed {seed}, {out.steps} steps ({out.status}): {where}")

@@ -80,8 +80,8 @@ def test_report_shows_the_gaits_walked_by_the_designs(finished):
     for name in ("fig3", "fig4"):
         assert f"designs/figures/{name}.png" in section and (out / "designs" / "figures" / f"{name}.png").is_file()
     caption = (out / "designs" / "figures" / "fig3.txt").read_text()
-    for gait, robot, network in GAIT_DESIGNS:  # every design seed 0 walked in Fig. 3 and has its video
-        folder = f"{gait}-{robot}-{network}-seed0"
+    for gait, modulation, network in GAIT_DESIGNS:  # every design seed 0 walked in Fig. 3 and has its video
+        folder = f"{gait}-phantomx-{modulation}-{network}-seed0"  # as 0.1 named it
         assert folder in caption and f"designs/{folder}/figures/walk.mp4" in section
         assert (out / "designs" / folder / "figures" / "walk.mp4").stat().st_size > 1000
     assert "tripod-proposed-seed0" in caption  # beside the paper's configs
@@ -215,9 +215,9 @@ def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
             assert logs == set(names), (seed, arch, logs)
     assert (out / "recommended" / "tripod-proposed-seed0" / "phase-shift.h5").is_file()
     assert not (out / "recommended" / "tripod-proposed-seed1").exists()
-    for gait, robot, network in GAIT_DESIGNS:
-        assert (design_folder(out, gait, robot, network, 0) / "train.h5").is_file()
-        assert not design_folder(out, gait, robot, network, 1).exists()
+    for gait, modulation, network in GAIT_DESIGNS:
+        assert (design_folder(out, gait, modulation, network, 0) / "train.h5").is_file()
+        assert not design_folder(out, gait, modulation, network, 1).exists()
     table = pd.read_csv(out / "compare.csv")
     paper = table["scenario_name"].isin(SCENARIOS)
     assert set(table[paper]["seed"]) == {0, 1} and set(table[~paper]["seed"]) == {0}
