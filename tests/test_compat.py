@@ -50,6 +50,15 @@ def test_a_01_config_reads_as_the_same_run_in_this_layout():
     assert load_run(config=V01 / "run" / "config.yaml") == run  # its config.yaml, as a run file
 
 
+def test_a_01_training_summary_reads_whole():
+    """0.1 wrote every field of the training summary (the stepping metrics included): no reader needs a branch."""
+    from cpgctl.analysis.summary import TrainSummary
+
+    text = read_attrs(V01 / "run" / "train.h5")["summary"]
+    s = TrainSummary.from_json(text)
+    assert len(s.steps_per_cycle) == 6 and s.roll_max >= 0 and json.loads(s.to_json()) == json.loads(text)
+
+
 def test_plot_evaluate_and_sweep_report_open_01_data(v01):
     plot = cli("plot", v01 / "run", "--figure", "3", "--figure", "8", cwd=v01)
     assert plot.returncode == 0, plot.stderr

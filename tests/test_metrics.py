@@ -508,19 +508,6 @@ def test_train_summary_of_a_hand_made_log_round_trips_json():
     assert "steps cleanly (0.9..1.1 steps per cycle, R >= 0.9): no (leg 3: 2.00 steps/cycle, R 0.59)" in lines
 
 
-def test_a_summary_from_before_the_stepping_metrics_still_reads():
-    from cpgctl.analysis.summary import TrainSummary
-
-    old = {"duration": 400.0, "net_speed": 0.08, "forward_speed": 0.08, "straightness": 1.0, "heading_change": 4.0,
-           "final_heading": 10.0, "torso_height": 0.1, "contact_phases": [0, 180, 339, 171, 180, 0],
-           "gait_phase_error": 5.0, "duty_factor": [0.5] * 6, "tripod_spread": 21.0, "tripod_antiphase": 176.0,
-           **{f"overlap_{k}_{m}": 0.99 for k in ("sensory", "extensor", "flexor") for m in ("min", "max")}}
-    s = TrainSummary.from_json(json.dumps(old))
-    assert s.gait_phase_error_all_legs == 5.0 and np.isnan(s.gait_phase_error)  # its error was over every leg
-    assert np.isnan(s.steps_per_cycle).all() and np.isnan(s.phase_concentration).all()
-    assert not s.steps_cleanly and s.clean_legs == [False] * 6
-
-
 # --------------------------------------------------------------------------- the report's rows
 def test_claims_over_seeds_and_their_table():
     from cpgctl.studies.reproduce import Claim, aggregate, claims_table
