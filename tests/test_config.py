@@ -17,9 +17,43 @@ def test_every_shipped_config_validates(kind):
 
 
 def test_shipped_names():
-    assert shipped("gait") == ["caterpillar", "caterpillar-middle-brake", "caterpillar-middle-early-retraction", "ripple", "ripple-short-retraction", "tripod", "tripod-1p6", "tripod-2p0", "tripod-2p8", "tripod-3p2"]
+    assert shipped("gait") == ["caterpillar", "caterpillar-middle-early-retraction", "ripple", "ripple-short-retraction", "tripod", "tripod-1p6", "tripod-2p0", "tripod-2p8", "tripod-3p2"]
     assert shipped("architecture") == ["circ-sense", "proposed", "self-sense"]
     assert {"phase-shift", "sensory-cut"} <= set(shipped("scenario"))
+    assert shipped("network") == ["adaptive", "adaptive-drive", "paper", "recommended"]  # names say what, not values
+
+
+OLD_RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
+
+
+def test_the_renamed_network_loads_by_its_old_name_with_one_line(capsys):
+    """network/recommended.yaml was shipped as threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3: the old
+    name loads the same file for one release and says so once, one line on stderr."""
+    from cpgctl.config import files
+
+    files._warned.clear()
+    assert load("network", OLD_RECOMMENDED) == load("network", "recommended")
+    assert load_run(network=OLD_RECOMMENDED) == load_run(network="recommended")
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"network '{OLD_RECOMMENDED}' is now called 'recommended'" in err, err
+    assert OLD_RECOMMENDED not in shipped("network")
+    with pytest.raises(ConfigError, match="not a shipped network"):
+        load("network", "threshold-per-activation")  # only the old name itself is an alias
+
+
+def test_cpgctl_train_takes_the_old_network_name(tmp_path):
+    from typer.testing import CliRunner
+
+    from cpgctl.cli.app import app
+    from cpgctl.config import files
+
+    files._warned.clear()
+    res = CliRunner().invoke(app, ["train", "--network", OLD_RECOMMENDED, "--duration", "3", "--log", "summary",
+                                   "--out", str(tmp_path / "run")])
+    assert res.exit_code == 0, res.output
+    assert [line for line in res.stderr.splitlines() if "is now called 'recommended'" in line] == [
+        f"cpgctl: network '{OLD_RECOMMENDED}' is now called 'recommended'; the old name will be removed in the next release"]
+    assert (tmp_path / "run" / "train.h5").is_file()
 
 
 def test_paper_values():

@@ -277,7 +277,7 @@ def test_fig11_from_a_study_table():
 
     rows = []
     for arch, network, speed in (("proposed", "paper", 0.9), ("self-sense", "paper", 0.5),
-                                 ("proposed", "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3", 1.0)):
+                                 ("proposed", "recommended", 1.0)):
         for seed in range(4):
             fell = arch == "self-sense" and seed == 0
             rows.append({"point": len(rows), "seed": seed, "architecture": arch, "network": network,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import sys
 from collections.abc import Hashable
 from pathlib import Path
 
@@ -19,8 +20,26 @@ def shipped(kind: str) -> list[str]:
     return sorted(p.stem for p in (_config_root() / kind).glob("*.yaml"))
 
 
+RENAMED = {("network", "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"): "recommended"}
+"""Old shipped names (kind, name) -> their new name, accepted until the next release, with one line on stderr."""
+_warned: set[tuple[str, str]] = set()
+
+
+def _renamed(kind: str, text: str) -> str:
+    """The current shipped name of ``text``, saying once per process on stderr when ``text`` is an old one."""
+    new = RENAMED.get((kind, text))
+    if new is None:
+        return text
+    if (kind, text) not in _warned:
+        _warned.add((kind, text))
+        print(f"cpgctl: {kind} '{text}' is now called '{new}'; the old name will be removed in the next release",
+              file=sys.stderr)
+    return new
+
+
 def resolve_path(kind: str, name_or_path: str | Path) -> Path:
-    """A shipped name or a path to a YAML file, as a path; ConfigError if neither exists."""
+    """A shipped name or a path to a YAML file, as a path; ConfigError if neither exists. An old shipped name
+    (``RENAMED``) gives the renamed file."""
     text = str(name_or_path)
     path = Path(text)
     has_shipped = (_config_root() / kind).is_dir()  # a run file is always a path
@@ -30,6 +49,7 @@ def resolve_path(kind: str, name_or_path: str | Path) -> Path:
             allowed = f"a {kind} is a shipped name or a YAML file" if has_shipped else f"a {kind} file is YAML"
             raise ConfigError(f"{path}: {what} ({allowed})")
         return path
+    text = _renamed(kind, text)
     shipped_path = _config_root() / kind / f"{text}.yaml"
     if not _NAME.fullmatch(text) or not shipped_path.is_file():
         raise ConfigError(f"{kind} '{text}': not a file and not a shipped {kind} (one of: {', '.join(shipped(kind))})")

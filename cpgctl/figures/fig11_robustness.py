@@ -23,7 +23,6 @@ from cpgctl.config import architecture_order
 from cpgctl.figures.common import new_figure, panel, save, set_caption, styled
 from cpgctl.analysis.statistics import bootstrap_ci
 
-RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 KEEP = ["point", "seed", "architecture", "network", "scenario", "scenario_kind", "status",
         "robustness_net_speed", "robustness_reference_net_speed", "robustness_progress_speed", "robustness_speed_retained",
         "robustness_straightness", "robustness_heading_drift", "robustness_torso_height",

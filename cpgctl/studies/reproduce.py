@@ -676,7 +676,7 @@ def check_recommended(items: list[tuple], duration: float | None, force: bool) -
 
 # --------------------------------------------------------------------------- beyond the paper: issue 12
 #: The network config the synchronisation search recommends (docs/synchronisation-search.md, issue 12).
-RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
+RECOMMENDED = "recommended"
 
 
 def add_recommended_section(out: Path, report: Path, seeds: int, duration: float | None,

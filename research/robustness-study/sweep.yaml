@@ -1,5 +1,5 @@
 # The robustness study of issue 13 (README "Robustness scenarios (beyond the paper)"): the three architectures
-# of the paper and the recommended network of issue 12 (configs/network/threshold-per-activation-...yaml, with
+# of the paper and the recommended network of issue 12 (configs/network/recommended.yaml, with
 # the proposed architecture) as a 4th controller, x every robustness scenario shipped (60 s each: rough
 # terrain at 4 amplitudes, slopes up / down / steep, a limp / locked / short-tibia leg 3, sensor flips and
 # delay, payloads of 0.5 and 2 kg), x seeds 0-4: the seed of each training is also the seed of the random
@@ -17,6 +17,6 @@ scenarios: [rough-terrain-low, rough-terrain, rough-terrain-high, rough-terrain-
             payload, payload-heavy]
 axes:
   architecture: [self-sense, circ-sense, proposed, proposed]
-  network: [paper, paper, paper, threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3]
+  network: [paper, paper, paper, recommended]
 zip: [[architecture, network]]
 seeds: 5
