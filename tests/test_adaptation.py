@@ -227,7 +227,7 @@ def test_fig12_follow_ratio_and_stats(tmp_path):
 
 
 def test_plot_draws_fig12_from_the_committed_table(tmp_path):
-    """The committed frequency study (results/frequency-adaptation.csv, configs/sweep/frequency.yaml): what the
+    """The committed frequency study (research/frequency/frequency-adaptation.csv, research/frequency/sweep.yaml): what the
     README says of it holds, and `cpgctl plot TABLE` tells it from Fig. 10 / 11 tables and draws Fig. 12 beside it."""
     import shutil
 

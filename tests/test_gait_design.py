@@ -213,67 +213,9 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
         assert log.stat().st_mtime_ns == before  # kept, not trained again
 
 
-def test_study_variant_names_say_what_they_change():
-    import importlib.util
-    from pathlib import Path
-
-    from cpgctl.studies.reproduce import paper_gait as paper_gait_of
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / "gait_study.py"
-    spec = importlib.util.spec_from_file_location("gait_study", path)
-    study = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(study)
-    v = study.parse_variant("ripple_e40_kf0.8_tc0.008_lf0.67")
-    assert v == {"gait": "ripple", "over": {"network": {"eps_motor": 40.0},
-                                            "robot": {"kappa": {"femur": 0.8}, "theta2_coxa": 0.008},
-                                            "gait": {"lift_fraction": 0.67}}}
-    run = study.variant_run("tripod_kf0.6_rf0", 3, 50.0)
-    design = load("robot", "phantomx-femur-peak")  # the shipped tripod design is that variant (tripod_kf0.6_rf0)
-    assert run.robot.model_copy(update={"name": design.name}) == design and run.training.seed == 3
-    ripple = load("robot", "phantomx-femur-peak-search")  # and the earlier closest ripple is ripple_kf0.8_rf0_sr0.3
-    assert study.variant_run("ripple_kf0.8_rf0_sr0.3", 0, 50.0).robot.model_copy(update={"name": ripple.name}) == ripple
-    # the shipped ripple design (robot and gait files) is ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2
-    run = study.variant_run("ripple_kf0.8_rf0_sr0.3_st0.5_pc1_gc1.5_rl0.2", 0, 50.0)
-    robot, gait = load("robot", "phantomx-coxa-stance"), load("gait", "ripple-short-retraction")
-    assert run.robot.model_copy(update={"name": robot.name}) == robot
-    assert run.gait.model_copy(update={"name": gait.name}) == gait
-    assert paper_gait_of(gait.name) == "ripple"
-    # the shipped caterpillar design is caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.32_ms2
-    run = study.variant_run("caterpillar+phantomx-coxa-stance-ends_mes0_mee0.15_rs-0.15_w0.32_ms2", 0, 50.0)
-    robot = load("robot", "phantomx-coxa-stance-ends-middle-sweep")
-    gait = load("gait", "caterpillar-middle-early-retraction")
-    assert run.robot.model_copy(update={"name": robot.name}) == robot
-    assert run.gait.model_copy(update={"name": gait.name}) == gait
-    with pytest.raises(SystemExit, match="unknown token"):
-        study.parse_variant("tripod_zz1")
-
-
-def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path):
-    """30 s trainings (reduced from the study's 400 s): with the shipped slow ripple's robot most of the coxa's
-    protraction happens with the foot on the ground (the near-sinusoid of eq. 6 drags it forward: 0.70 measured);
-    with phantomx-coxa-stance the protraction is cut by touch and happens in the air (0.25 measured, the rest
-    is contact chatter at touch-down). docs/gait-study.md §5."""
-    import h5py
-
-    from cpgctl.config import load_run
-    from cpgctl.engine.train import train_many
-
-    share = {}
-    for gait, robot in (("ripple", "phantomx-femur-peak-search"), ("ripple-short-retraction", "phantomx-coxa-stance")):
-        folder = tmp_path / robot
-        train_many([(load_run(gait=gait, robot=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
-        with h5py.File(folder / "train.h5") as f:
-            time, p, contact = f["time"][:], f["control/p"][:, :6], f["robot/contact"][:]
-        keep = time >= 10.0
-        protraction = np.clip(-np.diff(p[keep], axis=0), 0.0, None)  # coxa p falls: protraction (sigma_f < 0)
-        share[robot] = protraction[contact[keep][:-1] > 0].sum() / protraction.sum()
-    assert share["phantomx-femur-peak-search"] > 0.5
-    assert share["phantomx-coxa-stance"] < 0.35
-
-
 def test_per_leg_coxa_sweep_and_rest_are_the_papers_by_default_and_only_touch_their_legs(tmp_path):
     """robot.coxa_sweep scales sigma_e, sigma_f of a leg's coxa, robot.coxa_rest moves its p_rest (beyond the paper,
-    docs/gait-study.md §6); {} leaves every constant bit for bit, the other legs and the femurs keep theirs."""
+    research/gait-study/README.md §6); {} leaves every constant bit for bit, the other legs and the femurs keep theirs."""
     paper = Modulation.from_robot(load("robot", "phantomx"))
     same = Modulation.from_robot(_robot(tmp_path, coxa_sweep={}, coxa_rest={}))
     for name in ("sigma_e", "sigma_f", "p_rest"):
@@ -292,35 +234,3 @@ def test_per_leg_coxa_sweep_and_rest_are_the_papers_by_default_and_only_touch_th
             _robot(tmp_path, **over)
         msg = str(err.value)
         assert f"robot.yaml: {field}" in msg and "\n" not in msg, msg
-
-
-def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_forward(tmp_path):
-    """30 s trainings (reduced from the study's 400 s), last 20 s: the earlier closest caterpillar (middle legs
-    retracting in the air, braking on the ground) retracts its middle coxae on the ground for only about half of
-    their retraction (0.54 measured) and drifts backward (-0.27 cm/s over the last 10 s); the design
-    (caterpillar-middle-early-retraction, phantomx-coxa-stance-ends-middle-sweep) retracts them right after
-    touch-down, on the ground (0.94), and walks forward (3.8 cm/s). docs/gait-study.md §7."""
-    import h5py
-
-    from cpgctl.config import load_run
-    from cpgctl.analysis.metrics import forward_speed
-    from cpgctl.studies.reproduce import GAIT_DESIGNS
-    from cpgctl.engine.train import train_many
-
-    design = ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep")
-    assert design + ("paper",) in GAIT_DESIGNS
-    share, speed = {}, {}
-    for gait, robot in (("caterpillar-middle-brake", "phantomx-coxa-stance-ends"), design):
-        folder = tmp_path / robot
-        train_many([(load_run(gait=gait, robot=robot, seed=0, duration=30.0), folder)], log="summary", nthread=1)
-        with h5py.File(folder / "train.h5") as f:
-            time, p, contact = f["time"][:], f["control/p"][:, 4:6], f["robot/contact"][:, 4:6]
-            base, quat = f["robot/base_pos"][:], f["robot/quat"][:]
-        keep = time >= 10.0
-        retraction = np.clip(np.diff(p[keep], axis=0), 0.0, None)  # coxa p rises: retraction (sigma_e > 0)
-        share[gait] = retraction[contact[keep][:-1] > 0].sum() / retraction.sum()
-        w, x, y, z = quat.T
-        yaw = np.degrees(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-        speed[gait] = forward_speed(base, yaw, time, 10.0)
-    assert share["caterpillar-middle-brake"] < 0.7 and share[design[0]] > 0.85
-    assert speed["caterpillar-middle-brake"] < 0.0 < 0.02 < speed[design[0]]

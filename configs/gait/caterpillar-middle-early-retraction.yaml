@@ -1,5 +1,5 @@
 # Caterpillar gait (Fig. 3b, protocol §2; pairs {3,4}, {1,2}, {5,6}) with the middle pair's coxa retraction moved
-# to right after its touch-down (beyond the paper, issue 15; docs/gait-study.md §7): d^e of coxa(5), coxa(6) on
+# to right after its touch-down (beyond the paper, issue 15; research/gait-study/README.md §7): d^e of coxa(5), coxa(6) on
 # [0, 0.15) instead of protocol §2's middle third of the stance [2/9, 4/9), so that the middle feet, set down far
 # forward, push the body over them before the front pair lifts (at 1/3) and stand ahead of the centre of mass
 # while it is up; the end pairs' retraction d^e 0.15 of the stance earlier (retract_shift); swings of 0.32 of the

@@ -1,5 +1,5 @@
 # Ripple gait (Fig. 3c, protocol §2) with a shorter coxa retraction event (beyond the paper, issue 15; README
-# "Gaits that walk"; docs/gait-study.md §5): d^e of the coxa spans 0.2 of the 5/6 stance (1/6 of the cycle, the
+# "Gaits that walk"; research/gait-study/README.md §5): d^e of the coxa spans 0.2 of the 5/6 stance (1/6 of the cycle, the
 # tripod's length) around protocol §2's centre, instead of its third (5/18 of the cycle). The RBF centroid of the
 # long window lies further inside the CPG's limit cycle, so its peak activation stayed below the paper's overlap
 # bounds (sensory 0.89-0.90, extensor 0.994-0.995); at 0.2: 0.97 / 0.999. With the coxa stance reflex of

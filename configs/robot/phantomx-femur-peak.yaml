@@ -3,7 +3,7 @@
 # above kappa = 0.6, so the second, lower bump that the broad flexor activation (eps_motor = 4) has in the stance
 # no longer lifts the foot a second time (the tripod's hind-left leg double-stepped on seeds 0 and 2); with the
 # flexor tail gone the femur sits at its rest in stance, so the rest is lowered from +20 to 0 deg to keep the
-# stance posture (torso 10.6 cm, phantomx 10.3; 12.4 with the rest at +20) and the speed (docs/gait-study.md: 400 s,
+# stance posture (torso 10.6 cm, phantomx 10.3; 12.4 with the rest at +20) and the speed (research/gait-study/README.md: 400 s,
 # seeds 0-6, every leg once per cycle at R = 1.00, 8.5-8.8 cm/s against phantomx's 8.1). Everything else is
 # phantomx.yaml.
 name: phantomx-femur-peak

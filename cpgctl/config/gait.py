@@ -63,7 +63,7 @@ class GaitConfig(_Model):
     """Length of the coxa's retraction event d^e in fractions of the stance, centred where protocol §2 puts it
     (beyond the paper): None is protocol §2's third. The ripple's third of a 5/6 stance (5/18 of the cycle) is
     longer than the tripod's (1/6): the RBF centroid of a long window lies further inside the CPG's limit cycle,
-    so its peak activation (the overlap) stays lower (docs/gait-study.md §5)."""
+    so its peak activation (the overlap) stays lower (research/gait-study/README.md §5)."""
 
     @field_validator("swing_start")
     @classmethod

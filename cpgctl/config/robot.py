@@ -61,7 +61,7 @@ class RobotConfig(_Model):
     """Scale of the coxa's gains sigma_e, sigma_f of eq. (4) per leg ({leg: scale}, legs left out 1; beyond the
     paper): eq. (6) drives the coxa toward p_rest + sigma a / theta2, so a scale s makes that leg's sweep s times
     its own without changing its speed (the time constant 1 / (G theta2) stays); {} is the paper's eq. (4). The
-    caterpillar design doubles its middle legs' sweep (docs/gait-study.md §7)."""
+    caterpillar design doubles its middle legs' sweep (research/gait-study/README.md §7)."""
     coxa_rest: dict[LegKey, between(-180, 180)] = {}
     """The coxa's resting position p_rest of eq. (6) per leg, degrees ({leg: angle}, legs left out ``p_rest.coxa``;
     beyond the paper): where a leg's coxa relaxes to between its events (the standing pose at the start and the

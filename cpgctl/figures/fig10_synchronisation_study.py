@@ -1,7 +1,7 @@
 """Fig. 10 (beyond the paper): the synchronisation study of issue 12, drawn from its sweep table alone.
 
-The table (``results.parquet`` of ``cpgctl sweep run configs/sweep/synchronisation.yaml``, or its CSV,
-``results/synchronisation-study.csv``) holds one row per (motor-layer lambda1, lambda2 of eq. 10,
+The table (``results.parquet`` of ``cpgctl sweep run research/synchronisation-study/sweep.yaml``, or its CSV,
+``research/synchronisation-study/synchronisation-study.csv``) holds one row per (motor-layer lambda1, lambda2 of eq. 10,
 shift Delta, architecture, seed, scenario). One row of panels per shift: (a-d) over the (lambda1,
 lambda2) grid, the rate at which the study's claims (``cpgctl.analysis.claims.STUDY``) hold over the seeds, and
 all three with the proposed training within the paper's overlap bounds and walking; (e, f) the final
@@ -53,7 +53,7 @@ def read_table(path: Path) -> pd.DataFrame:
     missing = [c for c in NEEDED if c not in table]
     if missing:
         raise LogError(f"{path}: has no column '{missing[0]}' (figure 10 needs a sweep over {L1}, {L2} and {DELTA}, "
-                       f"e.g. configs/sweep/synchronisation.yaml)")
+                       f"e.g. research/synchronisation-study/sweep.yaml)")
     return table
 
 

@@ -1,14 +1,14 @@
 """Fig. 11 (beyond the paper, issue 13): the controllers on every robustness scenario, mean and 95 % CI over seeds.
 
-Drawn from a robustness table: the sweep table of ``configs/sweep/robustness.yaml`` (``results.csv``) or its
-reduction committed as ``results/robustness-study.csv`` (:func:`reduce_table`). A controller is the
+Drawn from a robustness table: the sweep table of ``research/robustness-study/sweep.yaml`` (``results.csv``) or its
+reduction committed as ``research/robustness-study/robustness-study.csv`` (:func:`reduce_table`). A controller is the
 architecture with its network (``proposed + issue-12 network`` for the recommended one). Panels: (a) speed
 retained (net speed / the undisturbed run's; a fallen run counts 0), (b) falls (fraction of seeds whose robot
 flipped, with a 95 % Wilson interval), (c) gait phase error over all legs, (d) the motor CPGs' phase coherence
 over the last 30 s. Bars: the mean over seeds; whiskers: the 95 % percentile-bootstrap CI of the mean
 (``analysis.statistics.bootstrap_ci``).
 
-    python -m cpgctl.figures.fig11_robustness results/robustness-study.csv results/figures   # fig11.png + fig11.txt
+    python -m cpgctl.figures.fig11_robustness research/robustness-study/robustness-study.csv research/robustness-study/figures   # fig11.png + fig11.txt
 """
 
 from __future__ import annotations
@@ -135,7 +135,7 @@ def is_robustness_table(path) -> bool:
 
 
 def draw_table(table_file, fmt: str = "png") -> Path:
-    """Fig. 11 from a robustness sweep table (or its reduced form, results/robustness-study.csv) into
+    """Fig. 11 from a robustness sweep table (or its reduced form, research/robustness-study/robustness-study.csv) into
     ``figures/`` beside it."""
     from cpgctl.store.log import LogError
     from cpgctl.store.runfolder import FolderLock
@@ -145,7 +145,7 @@ def draw_table(table_file, fmt: str = "png") -> Path:
     missing = [c for c in ("architecture", "scenario", "seed", "robustness_speed_retained") if c not in table]
     if missing:
         raise LogError(f"{table_file}: has no column '{missing[0]}' (figure 11 needs a robustness sweep table, "
-                       "e.g. of configs/sweep/robustness.yaml)")
+                       "e.g. of research/robustness-study/sweep.yaml)")
     if "controller" not in table:
         table = reduce_table(table)
     out = table_file.parent / "figures"

@@ -10,9 +10,9 @@ the error at 150 s as a tick.
 Drawn from logs and a sweep table alone (nothing simulates), by ``cpgctl plot`` (cpgctl.cli.app):
 
     cpgctl plot SWEEP_DIR [--train RUN_DIR ...] [--scenario-log LOG]    # SWEEP_DIR/figures/fig12.png, fig12.csv
-    cpgctl plot results/frequency-adaptation.csv [--train ...] [--scenario-log ...]   # the committed table
+    cpgctl plot research/frequency/frequency-adaptation.csv [--train ...] [--scenario-log ...]   # the committed table
 
-From a sweep folder (of configs/sweep/frequency.yaml) the table is reduced from its results and logs
+From a sweep folder (of research/frequency/sweep.yaml) the table is reduced from its results and logs
 (:func:`sweep_table`, written as figures/fig12.csv); (a) and (b) default to the proposed seed-0 training
 and its free period-change-faster20 log there.
 """
@@ -308,7 +308,7 @@ def _found(sweep: Path, table: pd.DataFrame) -> tuple[list[Path], Path | None]:
 
 def draw_table(path, fmt: str = "png", trains: list[Path] = (), scenario: Path | None = None) -> Path:
     """Fig. 12 from a frequency sweep folder (or its results.parquet), or from the figure's table
-    (results/frequency-adaptation.csv), into ``figures/`` beside the table; from a sweep, the figure's
+    (research/frequency/frequency-adaptation.csv), into ``figures/`` beside the table; from a sweep, the figure's
     table goes there too (fig12.csv). LogError naming the file for a table the figure cannot use."""
     from cpgctl.figures.fig10_synchronisation_study import table_path
     from cpgctl.store.log import LogError
@@ -321,7 +321,7 @@ def draw_table(path, fmt: str = "png", trains: list[Path] = (), scenario: Path |
     missing = [c for c in NEEDS if c not in raw]
     if missing:
         raise LogError(f"{table_file}: has no column '{missing[0]}' (figure 12 needs a frequency study table, "
-                       "e.g. of configs/sweep/frequency.yaml)")
+                       "e.g. of research/frequency/sweep.yaml)")
     out = table_file.parent / "figures"
     reduced = None
     if "follow_ratio" not in raw:  # a sweep's own table: the follow ratios etc. come from its logs

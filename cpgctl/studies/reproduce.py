@@ -454,7 +454,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra:
 
 # --------------------------------------------------------------------------- beyond the paper: gaits that walk
 #: Issue 15: (gait, robot, network) of each gait design trained beside the paper's configs (README, "Gaits that
-#: walk (beyond the paper)"; docs/gait-study.md); a design's gait file is named after the paper's gait it
+#: walk (beyond the paper)"; research/gait-study/README.md); a design's gait file is named after the paper's gait it
 #: changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
 GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
                 ("ripple-short-retraction", "phantomx-coxa-stance", "paper"),
@@ -478,7 +478,7 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
     from cpgctl.engine.train import train_many
 
     lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
-             "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
+             "Each gait design (README, \"Gaits that walk\"; research/gait-study/README.md) beside the paper's configs, over "
              "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", ""]
     for gait, robot, network in GAIT_DESIGNS:
         folders = [design_folder(out, gait, robot, network, seed) for seed in range(seeds)]
@@ -675,7 +675,7 @@ def check_recommended(items: list[tuple], duration: float | None, force: bool) -
 
 
 # --------------------------------------------------------------------------- beyond the paper: issue 12
-#: The network config the synchronisation search recommends (docs/synchronisation-search.md, issue 12).
+#: The network config the synchronisation search recommends (research/synchronisation-search/README.md, issue 12).
 RECOMMENDED = "recommended"
 
 
@@ -721,7 +721,7 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
     finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in done]
               for a in ARCHITECTURES for kind in SCENARIOS}
     lines = ["", f"## Beyond the paper: the recommended controller (`configs/network/{RECOMMENDED}.yaml`)", "",
-             "Issue 12 / docs/synchronisation-search.md: the paper's network with the threshold of eq. (10) moved onto "
+             "Issue 12 / research/synchronisation-search/README.md: the paper's network with the threshold of eq. (10) moved onto "
              "each sensory RBF activation (theta 0.5), the motor CPGs coupled linearly and more strongly (lambda1 0, "
              "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3). The tripod's three architectures are "
              "trained with it (the paper's training) and run through the same two scenarios as the paper's "

@@ -202,7 +202,7 @@ def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Pa
         figures.append(save(lines_figure(table, by[0], name, "final_error"), out / "figures", "sweep-lines", fmt))
     from cpgctl.figures import fig10_synchronisation_study as fig10
 
-    if all(c in table for c in fig10.NEEDED):  # a synchronisation study (configs/sweep/synchronisation.yaml)
+    if all(c in table for c in fig10.NEEDED):  # a synchronisation study (research/synchronisation-study/sweep.yaml)
         figures.append(save(fig10.figure_10(table, f"sweep {name}"), out / "figures", "fig10", fmt))
     if figures:
         lines += ["", "## Figures", ""]

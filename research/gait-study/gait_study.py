@@ -1,12 +1,13 @@
 """The gait study of issue 15: train design variants of the three gaits over seeds, tabulate how they step.
 
-    python scripts/gait_study.py train VARIANT... --seeds 0,1,2 --duration 200 --out /work/runs/i15/study
-    python scripts/gait_study.py table [VARIANT...] --out /work/runs/i15/study [--markdown TABLE.md]
-    python scripts/gait_study.py phases FOLDER... --out /work/runs/i15/study   (speed, coxa, pitch per 1/12 cycle)
+    python research/gait-study/gait_study.py train VARIANT... --seeds 0,1,2 --duration 200 --out runs/gait-study
+    python research/gait-study/gait_study.py table [VARIANT...] --out runs/gait-study [--markdown TABLE.md]
+    python research/gait-study/gait_study.py phases FOLDER... --out runs/gait-study   (speed, coxa, pitch per 1/12 cycle)
 
 A variant is a gait with overrides of its gait, network and robot configs (``TOKENS`` below); the gait may
 name a robot config too, GAIT+ROBOT (caterpillar-middle-brake+phantomx-coxa-stance-ends_ms0.5), each a
-shipped name or a YAML file of the folder ``--cfg``; its
+shipped name, a study config of this folder (``configs/<gait|robot>/<name>.yaml``: the study's leftovers,
+not shipped) or a YAML file of the folder ``--cfg``; its
 trainings are run folders ``OUT/<variant>-seed<k>`` (log level ``summary``), the variants of one robot
 config batched together. ``table`` reads every run folder's training summary (the stepping metrics of
 issue 15) and the torso's roll and pitch over the last 50 s, and prints one row per variant and seed.
@@ -45,8 +46,10 @@ TOKENS = {
     "mes": ("gait", "middle_retraction", "start"), "mee": ("gait", "middle_retraction", "end"),  # the middle
     # legs' coxa d^e on [mes, mee) (gait events of coxa(5), coxa(6)), as configs/gait/caterpillar-middle-early-retraction
 }
+STUDY_CONFIGS = Path(__file__).resolve().parent / "configs"
+"""The study's own gait and robot configs (``configs/gait/``, ``configs/robot/``), not shipped in the wheel."""
 CFG: Path | None = None
-"""Folder of unshipped gait and robot YAML files that variant names may name (``--cfg``)."""
+"""Folder of further unshipped gait and robot YAML files that variant names may name (``--cfg``)."""
 
 
 def parse_variant(name: str) -> dict:
@@ -71,9 +74,11 @@ def parse_variant(name: str) -> dict:
 
 
 def _config(part: str, name: str) -> str:
-    """A config name, or the YAML file CFG/<name>.yaml where that exists."""
-    path = CFG / f"{name}.yaml" if CFG is not None else None
-    return str(path) if path is not None and path.exists() else name
+    """A config name, or the YAML file CFG/<name>.yaml or STUDY_CONFIGS/<part>/<name>.yaml where that exists."""
+    for path in ([CFG / f"{name}.yaml"] if CFG is not None else []) + [STUDY_CONFIGS / part / f"{name}.yaml"]:
+        if path.exists():
+            return str(path)
+    return name
 
 
 def _merge(base: dict, over: dict) -> dict:
