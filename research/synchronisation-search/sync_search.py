@@ -6,8 +6,13 @@ the front legs: lag T/4 (Delta 0.5575 s), lag T/8 (0.27875 s), lead T/4 (Delta =
 One JSON line per scenario run is appended to ``OUT/rows.jsonl`` as soon as it is done (partial
 results survive); scenario logs are deleted after their numbers are read unless ``--keep-logs``.
 
-    nice -n 19 python scripts/sync_search.py run OUT --network NET.yaml [...] --seeds 0 1 --jobs 2
-    python scripts/sync_search.py report OUT [OUT ...] [--markdown] [--csv results/synchronisation-search.csv]
+    N=research/synchronisation-search/networks
+    nice -n 19 python research/synchronisation-search/sync_search.py run runs/sync-search --network $N/paper.yaml [...] --seeds 0 1 --jobs 2
+    python research/synchronisation-search/sync_search.py report runs/sync-search [OUT ...] [--markdown] \
+        [--csv research/synchronisation-search/synchronisation-search.csv]
+
+``--training-duration`` and ``--t-shift`` shorten the protocol (400 s trainings, shift at 44.6 s) for a smoke
+test; the search itself used the defaults.
 
 Claims per (network, seed, shift), final error = mean pose error (legs 3-6) over the last 20 s:
 (a) self-sense fails the phase shift (>= 5 deg), (b) circ-sense recovers it (< 5 deg), (c) proposed
@@ -32,8 +37,17 @@ SHIFTS = {"lag4": 0.5575, "lag8": 0.27875, "lead4": 1.6725}
 KINDS = ("phase-shift", "sensory-cut")
 ARCHS = ("self-sense", "circ-sense", "proposed")
 THRESHOLD = 5.0
+T_SHIFT = 44.6
+"""Protocol §7's shift onset, s."""
 TRAIN_KEYS = ("overlap_sensory_min", "overlap_extensor_min", "overlap_flexor_min", "net_speed", "straightness",
               "tripod_spread", "tripod_antiphase", "torso_height")
+
+
+def train_numbers(s) -> dict:
+    """The TRAIN_KEYS of a training summary (``cpgctl.analysis.summary.TrainSummary``) as one flat mapping."""
+    return {"overlap_sensory_min": s.overlap["sensory"].min, "overlap_extensor_min": s.overlap["extensor"].min,
+            "overlap_flexor_min": s.overlap["flexor"].min, "net_speed": s.net_speed, "straightness": s.straightness,
+            "tripod_spread": s.tripod_spread, "tripod_antiphase": s.tripod_antiphase, "torso_height": s.torso_height}
 
 
 def training_ok(t: dict) -> bool:
@@ -44,64 +58,66 @@ def training_ok(t: dict) -> bool:
                                  t["net_speed"], t["straightness"], t["tripod_spread"], t["tripod_antiphase"])
 
 
-def scenario_file(out: Path, kind: str, shift: str, duration: float = 150.0) -> Path:
+def scenario_file(out: Path, kind: str, shift: str, duration: float = 150.0, t_shift: float = T_SHIFT) -> Path:
     import yaml
 
-    name = f"{kind}-{shift}" + ("" if duration == 150.0 else f"-{duration:g}s")
+    name = (f"{kind}-{shift}" + ("" if duration == 150.0 else f"-{duration:g}s")
+            + ("" if t_shift == T_SHIFT else f"-at{t_shift:g}s"))
     path = out / "scenarios" / f"{name}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     if not path.exists():
-        data = dict(name=name, kind=kind, duration=float(duration), t_shift=44.6, delta=SHIFTS[shift],
+        data = dict(name=name, kind=kind, duration=float(duration), t_shift=float(t_shift), delta=SHIFTS[shift],
                     forced_legs=[1, 2], cut_legs=[6] if kind == "sensory-cut" else [], error_legs=[3, 4, 5, 6],
                     recovery_threshold=THRESHOLD)
         path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
 
-def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duration: float = 150.0) -> list[dict]:
+def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duration: float = 150.0,
+        training_duration: float | None = None, t_shift: float = T_SHIFT) -> list[dict]:
     """Train one controller and run its six scenarios; append one row per scenario to rows.jsonl."""
     from cpgctl.analysis import metrics
     from cpgctl.config import load_run
     from cpgctl.engine.evaluate import evaluate, leg_joints
+    from cpgctl.analysis.summary import TrainSummary
+    from cpgctl.engine.train import train
     from cpgctl.store.log import read_status
-    from cpgctl.engine.train import summarise, train
 
     label = network.stem
     folder = out / label / f"tripod-{arch}-seed{seed}"
-    run = load_run(gait="tripod", architecture=arch, network=network, seed=seed)
+    run = load_run(gait="tripod", architecture=arch, network=network, seed=seed, duration=training_duration)
     if read_status(folder / "train.h5") == "complete":
         with h5py.File(folder / "train.h5") as f:
-            tsum = json.loads(f.attrs["summary"]) if "summary" in f.attrs else None
-        tsum = tsum or summarise(folder / "train.h5")
+            tsum = train_numbers(TrainSummary.from_json(f.attrs["summary"]))
     else:
         result = train(run, folder, force=True)
         if result.status != "complete":
             row = dict(network=label, seed=seed, arch=arch, status=f"training {result.status}")
             _append(out, row)
             return [row]
-        tsum = result.summary
+        tsum = train_numbers(result.summary)
     rows = []
     for shift in SHIFTS:
         for kind in KINDS:
-            r = evaluate(folder, kind, scenario=scenario_file(out, kind, shift, duration), force=True)
+            r = evaluate(folder, kind, scenario=scenario_file(out, kind, shift, duration, t_shift), force=True)
             s = r.summary
             with h5py.File(r.path) as f:
                 p = f["control/p"][()].astype(np.float64)
                 pref = f["evaluation/p_ref_shifted"][()]
                 time = f["time"][()]
                 err = f["evaluation/error"][()]
-            after = time >= 44.6 - 1e-9
+            after = time >= t_shift - 1e-9
             e345 = metrics.pose_error(p, pref, leg_joints([3, 4, 5]))
             e6 = metrics.pose_error(p, pref, leg_joints([6]))
             row = dict(network=label, seed=seed, arch=arch, shift=shift, delta=SHIFTS[shift], scenario=kind,
                        duration=duration,
-                       status=s["status"], final_error=s["final_error"],
+                       status=s.status, final_error=s.final_error,
                        final_error_legs345=metrics.mean_last(e345[after], time[after], metrics.FINAL_WINDOW),
                        final_error_leg6=metrics.mean_last(e6[after], time[after], metrics.FINAL_WINDOW),
-                       recovery_cycle=s["recovery_time"],
-                       recovery_cycle_legs345=metrics.cycle_recovery_time(e345, time, 44.6, THRESHOLD, 2.23),
-                       recovery_per_step=metrics.recovery_time(err, time, 44.6, THRESHOLD),
-                       peak_error=s["peak_error"], pre_shift_error=s["pre_shift_error"],
+                       recovery_cycle=s.recovery_time,
+                       recovery_cycle_legs345=metrics.cycle_recovery_time(e345, time, t_shift, THRESHOLD, 2.23),
+                       recovery_per_step=metrics.recovery_time(err, time, t_shift, THRESHOLD),
+                       peak_error=s.peak_error, pre_shift_error=s.pre_shift_error,
                        **{f"train_{k}": tsum[k] for k in TRAIN_KEYS}, train_ok=training_ok(tsum))
             _append(out, row)
             rows.append(row)
@@ -133,20 +149,25 @@ def cmd_run(args) -> None:
     out.mkdir(parents=True, exist_ok=True)
     for kind in KINDS:
         for shift in SHIFTS:
-            scenario_file(out, kind, shift, args.duration)
+            scenario_file(out, kind, shift, args.duration, args.t_shift)
     done = done_jobs(out)
     todo = [(Path(n).resolve(), s, a) for s in args.seeds for n in args.network for a in ARCHS
             if (Path(n).stem, s, a) not in done]
     print(f"{len(todo)} jobs ({len(done)} already done)", flush=True)
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        futs = {pool.submit(job, out, n, s, a, args.keep_logs, args.duration): (n.stem, s, a) for n, s, a in todo}
+        futs = {pool.submit(job, out, n, s, a, args.keep_logs, args.duration, args.training_duration, args.t_shift):
+                (n.stem, s, a) for n, s, a in todo}
+        failed = 0
         for fut in as_completed(futs):
             try:
                 rows = fut.result()
                 print(futs[fut], " ".join(f"{r.get('shift')}/{r.get('scenario', '')[:2]} {r.get('final_error', float('nan')):.1f}"
                                           for r in rows), flush=True)
             except Exception as err:  # noqa: BLE001 - report and go on with the other jobs
+                failed += 1
                 print(futs[fut], "failed:", err, flush=True)
+    if failed:
+        raise SystemExit(f"{failed} of {len(todo)} jobs failed (their rows are missing; run again to retry them)")
 
 
 def load_rows(outs: list[Path]):
@@ -253,6 +274,8 @@ def main(argv=None) -> None:
     r.add_argument("--duration", type=float, default=150.0,
                    help="scenario length, s (150: the paper's protocol; use another OUT, e.g. one whose network "
                         "folders link to the 150 s one's trainings)")
+    r.add_argument("--training-duration", type=float, help="training seconds (default the paper's 400)")
+    r.add_argument("--t-shift", type=float, default=T_SHIFT, help="shift onset, s (default protocol §7's 44.6)")
     r.set_defaults(func=cmd_run)
     p = sub.add_parser("report")
     p.add_argument("out", nargs="+", help="one or more OUT folders of `run`")
