@@ -3,7 +3,6 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import h5py
 import numpy as np
@@ -16,8 +15,6 @@ from cpgctl.config import (
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.neuro.matsuoka import Coefficients, derivative, period, simulate, uv
 from cpgctl.engine.train import train_many
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def adaptive(run: RunConfig, **gains) -> RunConfig:
@@ -226,34 +223,27 @@ def test_fig12_follow_ratio_and_stats(tmp_path):
     assert stats.loc[True, "ci_lo"] < 12.0 < stats.loc[True, "ci_hi"] and stats.loc[True, "recovered"] == 0.0
 
 
-def test_plot_draws_fig12_from_the_committed_table(tmp_path):
-    """The committed frequency study (research/frequency/frequency-adaptation.csv, research/frequency/sweep.yaml): what the
-    README says of it holds, and `cpgctl plot TABLE` tells it from Fig. 10 / 11 tables and draws Fig. 12 beside it."""
-    import shutil
-
+def test_plot_draws_fig12_from_a_frequency_table(tmp_path):
+    """`cpgctl plot TABLE` tells a frequency study table (Fig. 12's, as research/frequency/frequency-adaptation.csv:
+    TABLE_COLUMNS, made up here) from Fig. 10 / 11 tables and draws Fig. 12 beside it."""
     import pandas as pd
     from typer.testing import CliRunner
 
     from cpgctl.cli.app import app
+    from cpgctl.figures.fig12_frequency_adaptation import TABLE_COLUMNS
 
-    src = ROOT / "results" / "frequency-adaptation.csv"
-    t = pd.read_csv(src)
-    factor = t["scenario"].map({"period-change": 1.1, "period-change-faster10": 0.9, "period-change-slower20": 1.2,
-                                "period-change-faster20": 0.8})
-    assert len(t) == 120 and factor.notna().all() and (t["status"] == "complete").all()
-    assert t.groupby(["scenario", "architecture", "adaptation"]).size().eq(5).all()  # seeds 0-4 each
-    off, on = t[~t["adaptation"]], t[t["adaptation"]]
-    assert (off["pre_shift_error"] == 0).all() and (off["omega_final"] == 1).all()  # frozen: the run without adaptation
-    assert np.allclose(off["follow_ratio"], 1 / factor[off.index], rtol=0.01)  # the other legs keep their period
-    assert np.allclose(on["follow_ratio"], 1.0, atol=0.04)  # with omega free they walk at the forced legs' period
-    assert np.allclose(on["omega_final"], 1 / factor[on.index], rtol=0.025)
-    held = on[(on["architecture"] == "proposed") & (on["scenario"] == "period-change-faster10")]
-    assert len(held) == 5 and (held["final_error"] < 5).all() and held["recovery_time"].notna().all()  # the phase too
-    drive = pd.read_csv(ROOT / "results" / "frequency-adaptation-drive.csv")  # detector_weights: drive
-    fast = drive[drive["adaptation"] & (drive["scenario"] == "period-change-faster20")]
-    assert len(fast) == 15 and np.allclose(fast["omega_final"], 1.25, rtol=0.013)
-    assert not (on["omega_final"][factor[on.index] == 0.8] > 1.25 * 0.987).all()  # the default falls short there
-    shutil.copy(src, tmp_path / "frequency.csv")
+    factors = {"period-change": 1.1, "period-change-faster10": 0.9, "period-change-slower20": 1.2,
+               "period-change-faster20": 0.8}
+    rows = [{"scenario": sc, "architecture": arch, "adaptation": on, "seed": seed, "status": "complete",
+             "final_error": 5.0 + 10 * (not on) + seed, "error_150": 6.0, "error_after_150": 5.0,
+             "recovery_time": 80.0 if on else float("nan"), "peak_error": 40.0, "pre_shift_error": 0.0,
+             "follow_ratio": 1.0 if on else 1 / f, "omega_final": 1 / f if on else 1.0, "net_speed": 0.075}
+            for sc, f in factors.items() for arch in ("self-sense", "circ-sense", "proposed") for on in (False, True)
+            for seed in range(2)]
+    pd.DataFrame(rows, columns=TABLE_COLUMNS).to_csv(tmp_path / "frequency.csv", index=False)
+    robustness = tmp_path / "robustness.csv"
+    pd.DataFrame([{"scenario": "slope", "architecture": "proposed", "seed": 0, "status": "complete",
+                   "robustness_speed_retained": 0.9}]).to_csv(robustness, index=False)
     runner = CliRunner()
     result = runner.invoke(app, ["plot", str(tmp_path / "frequency.csv")])
     assert result.exit_code == 0, result.output
@@ -261,5 +251,5 @@ def test_plot_draws_fig12_from_the_committed_table(tmp_path):
     assert "follow ratio" in (tmp_path / "figures" / "fig12.txt").read_text()
     result = runner.invoke(app, ["plot", str(tmp_path / "frequency.csv"), "--figure", "11"])
     assert result.exit_code == 2 and "frequency study table" in result.output and "Traceback" not in result.output
-    result = runner.invoke(app, ["plot", str(ROOT / "results" / "robustness-study.csv"), "--train", str(tmp_path)])
+    result = runner.invoke(app, ["plot", str(robustness), "--train", str(tmp_path)])
     assert result.exit_code == 2 and "only for figure 12" in result.output

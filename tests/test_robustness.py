@@ -271,20 +271,27 @@ def test_render_shows_the_world_and_the_damage(run_dir):
     assert np.degrees(2 * np.arccos(tilt[0])) == pytest.approx(10.0, abs=1e-3)
 
 
+def _study_rows(scenarios=("payload",)) -> list[dict]:
+    """A robustness sweep table's rows, made up: three controllers x 4 seeds per scenario, self-sense falls on seed 0."""
+    rows = []
+    for scenario in scenarios:
+        for arch, network, speed in (("proposed", "paper", 0.9), ("self-sense", "paper", 0.5),
+                                     ("proposed", "recommended", 1.0)):
+            for seed in range(4):
+                fell = arch == "self-sense" and seed == 0
+                rows.append({"point": len(rows), "seed": seed, "architecture": arch, "network": network,
+                             "scenario": scenario, "scenario_kind": scenario.split("-")[0],
+                             "status": "diverged" if fell else "complete",
+                             "robustness_speed_retained": np.nan if fell else speed + 0.01 * seed, "robustness_fell": fell,
+                             "robustness_gait_phase_error_all_legs": 10.0, "robustness_coherence": 0.99})
+    return rows
+
+
 def test_fig11_from_a_study_table():
     from cpgctl.figures.common import caption_of
     from cpgctl.figures.fig11_robustness import figure_11, reduce_table, stats, wilson
 
-    rows = []
-    for arch, network, speed in (("proposed", "paper", 0.9), ("self-sense", "paper", 0.5),
-                                 ("proposed", "recommended", 1.0)):
-        for seed in range(4):
-            fell = arch == "self-sense" and seed == 0
-            rows.append({"point": len(rows), "seed": seed, "architecture": arch, "network": network,
-                         "scenario": "payload", "scenario_kind": "payload", "status": "diverged" if fell else "complete",
-                         "robustness_speed_retained": np.nan if fell else speed + 0.01 * seed, "robustness_fell": fell,
-                         "robustness_gait_phase_error_all_legs": 10.0, "robustness_coherence": 0.99})
-    table = reduce_table(pd.DataFrame(rows))
+    table = reduce_table(pd.DataFrame(_study_rows()))
     assert "proposed + issue-12 network" in set(table["controller"])
     s = stats(table).set_index("controller")
     assert s.loc["self-sense", "speed"] == pytest.approx((0 + 0.51 + 0.52 + 0.53) / 4)  # a fall counts 0
@@ -294,18 +301,15 @@ def test_fig11_from_a_study_table():
     assert "95 %" in caption_of(figure_11(table))
 
 
-def test_plot_draws_fig11_from_the_committed_study_table(tmp_path):
-    """`cpgctl plot TABLE` tells a robustness study table from a synchronisation one and draws Fig. 11 beside it;
-    asking a robustness table for figure 10 is one line, exit 2."""
-    import shutil
-    from pathlib import Path
-
+def test_plot_draws_fig11_from_a_study_table(tmp_path):
+    """`cpgctl plot TABLE` tells a robustness study table (reduced as the study's, research/robustness-study) from a
+    synchronisation one and draws Fig. 11 beside it; asking a robustness table for figure 10 is one line, exit 2."""
     from typer.testing import CliRunner
 
     from cpgctl.cli.app import app
+    from cpgctl.figures.fig11_robustness import reduce_table
 
-    src = Path(__file__).resolve().parents[1] / "results" / "robustness-study.csv"
-    shutil.copy(src, tmp_path / "robustness.csv")
+    reduce_table(pd.DataFrame(_study_rows(("payload", "slope")))).to_csv(tmp_path / "robustness.csv", index=False)
     runner = CliRunner()
     result = runner.invoke(app, ["plot", str(tmp_path / "robustness.csv")])
     assert result.exit_code == 0, result.output
