@@ -1,8 +1,8 @@
-# The frequency study of frequency.yaml (issue 14, README "Frequency adaptation (beyond the paper)") with
+# The frequency study of sweep.yaml (issue 14, README.md of this folder) with
 # `network: adaptive-drive` ((A4) weighted by the drive's power): 15 trainings of 400 s (float for float
-# those of frequency.yaml), 120 rows of 300 s (the frozen ones are frequency.yaml's). Made with
-#   cpgctl sweep run frequency-drive --out SWEEP
-#   cpgctl plot SWEEP          # SWEEP/figures/fig12.csv, committed as results/frequency-adaptation-drive.csv
+# those of sweep.yaml), 120 rows of 300 s (the frozen ones are sweep.yaml's). Made with
+#   cpgctl sweep run research/frequency/sweep-drive.yaml --out runs/frequency-drive
+#   cpgctl plot runs/frequency-drive   # runs/frequency-drive/figures/fig12.csv, committed as research/frequency/frequency-adaptation-drive.csv
 name: frequency-drive
 gait: tripod
 network: adaptive-drive

@@ -1,5 +1,5 @@
 # Caterpillar gait (Fig. 3b, protocol §2; pairs {3,4}, {1,2}, {5,6}) with the middle pair's coxa events swapped
-# (beyond the paper, issue 15; docs/gait-study.md §6): the middle coxa retracts in the air (d^e in the middle
+# (beyond the paper, issue 15; research/gait-study/README.md §6): the middle coxa retracts in the air (d^e in the middle
 # third of its swing) and protracts on the ground (d^f in the middle third of its stance), so that the middle
 # feet are behind the centre of mass while the hind pair is up and in front of it while the front pair is up.
 # With configs/robot/phantomx-coxa-stance-ends.yaml every leg steps once per cycle in order and the torso stays

@@ -1,5 +1,5 @@
 # phantomx-coxa-stance.yaml with the coxa stance reflex on the front and hind legs only (beyond the paper, issue 15;
-# docs/gait-study.md §6): for the caterpillar-middle-brake gait, whose middle legs protract on the ground. The
+# research/gait-study/README.md §6): for the caterpillar-middle-brake gait, whose middle legs protract on the ground. The
 # earlier closest caterpillar (it walks backward at 0.65 cm/s, §7). Everything else is phantomx-coxa-stance.yaml.
 name: phantomx-coxa-stance-ends
 mjcf: phantomx.xml

@@ -1,5 +1,5 @@
 # PhantomX calibration of configs/robot/phantomx.yaml for the ripple (beyond the paper, issue 15; README "Gaits that
-# walk"; docs/gait-study.md): femur peak threshold kappa 0.8 (only the peak of a femur activation moves it, so
+# walk"; research/gait-study/README.md): femur peak threshold kappa 0.8 (only the peak of a femur activation moves it, so
 # the ripple's lift and descend, 1/18 of a cycle apart, no longer cancel in the air), femur rest 0 deg (the
 # stance posture without the flexor's tail), and a search level rho = 0.3 (eq. 5 as h(max(a^e, rho) - touch):
 # an airborne foot outside its lift is pushed down, so that a stance foot the rocking unloads does not count
