@@ -162,6 +162,10 @@ def test_wheel_installs_and_runs_from_any_folder(tmp_path):
     shipped = {f"cpgctl/configs/{p.relative_to(ROOT / 'configs')}" for p in (ROOT / "configs").rglob("*.yaml")}
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "cpgctl").rglob("*.py")}
     assert shipped | modules | {"cpgctl/robot/models/phantomx.xml"} <= names
+    studies_only = {"robot/phantomx-femur-peak-search.yaml", "robot/phantomx-coxa-stance-ends.yaml",
+                    "gait/caterpillar-middle-brake.yaml", "sweep/synchronisation.yaml", "sweep/robustness.yaml",
+                    "sweep/frequency.yaml"}  # research/<study>/ holds them; the wheel ships what a user needs
+    assert not {f"cpgctl/configs/{n}" for n in studies_only} & names and not any(n.startswith("research/") for n in names)
 
     env = tmp_path / "env"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", env], check=True)

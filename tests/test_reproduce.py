@@ -58,7 +58,7 @@ def test_report_has_the_recommended_controller_section(finished):
 
     out, report = finished
     head, section = report.read_text().split("## Beyond the paper: the recommended controller", 1)
-    assert "## The paper's claims" in head and RECOMMENDED in section
+    assert "## The paper's claims" in head and f"configs/network/{RECOMMENDED}.yaml" in section
     rows = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| claim")]
     for claim in ("final sensory overlap", "walks the tripod gait", "phase-shift: self-sense fails",
                   "phase-shift: circ-sense recovers", "sensory-cut: proposed ends with the lowest"):
