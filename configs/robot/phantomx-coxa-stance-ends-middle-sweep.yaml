@@ -1,8 +1,8 @@
-# phantomx-coxa-stance-ends.yaml (the coxa stance reflex on the front and hind legs only) with the middle legs'
+# phantomx-coxa-stance.yaml with the coxa stance reflex on the front and hind legs only (the study's
+# research/gait-study/configs/robot/phantomx-coxa-stance-ends.yaml, not shipped) and the middle legs'
 # coxa sweep doubled (coxa_sweep: sigma_e, sigma_f of coxa(5), coxa(6) x 2; beyond the paper, issue 15;
-# research/gait-study/README.md §7): for the caterpillar-middle-early-retraction gait, whose middle legs touch down at about
-# -33 deg (far ahead of the centre of mass) and push to +33 deg right after. Everything else is
-# phantomx-coxa-stance-ends.yaml.
+# research/gait-study/README.md §7): for the caterpillar-middle-early-retraction gait, whose middle legs touch
+# down at about -33 deg (far ahead of the centre of mass) and push to +33 deg right after.
 name: phantomx-coxa-stance-ends-middle-sweep
 mjcf: phantomx.xml
 timestep: 0.002          # physics step, seconds

@@ -1,5 +1,5 @@
 # PhantomX calibration for the ripple with a coxa stance reflex (beyond the paper, issue 15; README "Gaits that
-# walk"; research/gait-study/README.md §5), on top of phantomx-femur-peak-search.yaml (femur kappa 0.8, femur rest 0 deg,
+# walk"; research/gait-study/README.md §5), on top of the study's phantomx-femur-peak-search.yaml (research/gait-study/configs/robot/; femur kappa 0.8, femur rest 0 deg,
 # search 0.3). Through eq. (6) the coxa follows its activations as a near-sinusoid: in the ripple's 5/6 stance the
 # foot was protracted on the ground for about a third of the cycle (1.9 cm/s). Here the coxa of a foot on the
 # ground is not protracted (protract_cut 1: eq. 5's touch inhibition applied to the coxa flexor) and retracts at
