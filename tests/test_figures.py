@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from cpgctl.config import ARCHITECTURES, ConfigError, RobotConfig, joint_names, load, load_run
-from cpgctl.figures import FIGURES, draw
+from cpgctl.figures import FIGURES, REGISTRY, SWEEP_FIGURES, _module, draw
 from cpgctl.figures import common
 from cpgctl.figures.fig1_architecture import plot_architecture, plot_target_pattern
 from cpgctl.figures.fig2_robot import model_geometry, plot_frame, plot_leg, plot_top_view
@@ -297,11 +297,16 @@ def test_folder_without_logs(tmp_path):
 def test_user_mistakes(tmp_path):
     with pytest.raises(LogError, match="no such run folder"):
         draw([tmp_path / "missing"])
-    with pytest.raises(ConfigError, match="unknown figure '10'"):
+    with pytest.raises(ConfigError, match="unknown figure '13'"):
+        draw([tmp_path], figures=["13"])
+    with pytest.raises(ConfigError, match="unknown figure '10'"):  # 10-12: from sweeps (figures.plot)
         draw([tmp_path], figures=["10"])
     with pytest.raises(ConfigError, match="--format"):
         draw([tmp_path], fmt="jpg")
     assert FIGURES == tuple(str(k) for k in range(1, 10))
+    assert list(REGISTRY) == [str(k) for k in range(1, 13)] and SWEEP_FIGURES == ("10", "11", "12")
+    for n in REGISTRY:  # every entry names a module with its builder
+        assert callable(getattr(_module(n), f"figure_{n}"))
 
 
 def test_output_folder(tmp_path):

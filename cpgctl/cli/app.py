@@ -259,41 +259,11 @@ def plot(
     """Draw the paper's figures from the logs in DIR (never simulates) into DIR/figures/; from a sweep
     folder or table, Fig. 10 (a synchronisation study), 11 (a robustness study) or 12 (a frequency study)
     into figures/ beside the table."""
-    from cpgctl.figures import draw, figure_number as number
-    from cpgctl.figures.fig10_synchronisation_study import draw_table, table_path
+    from cpgctl.figures import plot as draw
 
     if fmt not in ("png", "pdf", "svg"):
         fail(f"--format: must be png, pdf or svg, got '{fmt}'")
-    from cpgctl.figures import fig11_robustness, fig12_frequency_adaptation as fig12
-
-    tables = [d for d in dirs if table_path(d) is not None]
-    wants_table = [f for f in figure if number(f) in ("10", "11", "12")]
-    for given in [*train, *([scenario_log] if scenario_log else [])]:
-        if not given.exists():
-            fail(f"{given}: no such file or folder (--train / --scenario-log: a log of frequency adaptation)")
-    if tables or wants_table:
-        if len(tables) != len(dirs):
-            where = next(d for d in dirs if table_path(d) is None)
-            fail(f"{where}: figure 10, 11 or 12 is drawn from a sweep folder (with results.parquet) or its .csv / "
-                 f".parquet table; give only those (figures 1 to 9: run folders)")
-        if len(wants_table) != len(figure) or video:
-            fail("--figure: a sweep folder or table draws figure 10 (a synchronisation study), 11 (a robustness "
-                 "study) or 12 (a frequency study) only" + (" (no --video)" if video else ""))
-        for d in tables:
-            kind = (("12", "frequency") if fig12.is_frequency_table(table_path(d)) else ("11", "robustness")
-                    if fig11_robustness.is_robustness_table(table_path(d)) else ("10", "synchronisation"))
-            if figure and {number(f) for f in figure} != {kind[0]}:
-                fail(f"--figure: {d} is a {kind[1]} study table: it draws figure {kind[0]}")
-            if (train or scenario_log) and kind[0] != "12":
-                fail(f"--train, --scenario-log: only for figure 12; {d} is a {kind[1]} study table")
-            drawn = {"12": lambda: fig12.draw_table(d, fmt, train, scenario_log),
-                     "11": lambda: fig11_robustness.draw_table(table_path(d), fmt),
-                     "10": lambda: draw_table(d, fmt)}[kind[0]]()
-            typer.echo(f"wrote {drawn}")
-        return
-    if train or scenario_log:
-        fail("--train, --scenario-log: only for figure 12, drawn from a frequency sweep folder or table")
-    for path in draw(dirs, figures=figure or None, fmt=fmt, video=video):
+    for path in draw(dirs, figure, fmt=fmt, video=video, train=train, scenario_log=scenario_log):
         typer.echo(f"wrote {path}")
 
 

@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 from cpgctl.store import runfolder
 from cpgctl.config import SCENARIO_KINDS
 from cpgctl.store.log import LogError, decode_attrs, open_log, read_dataset
+from cpgctl.store.table import RESULTS
 
 #: Log name of each kind inside a run folder (``<name>.h5``; a partial ``<name>.<status>.h5`` when
 #: no complete one is there, drawn with its status in the caption).
@@ -215,3 +216,14 @@ def status_note(attrs: dict) -> str:
     status = attrs.get("status", "complete")
     status = "interrupted" if status == "running" else status
     return "" if status == "complete" else f" (log status: {status})"
+
+
+def table_path(path) -> Path | None:
+    """The sweep table that ``path`` names (a .csv / .parquet file, or a folder holding results.parquet),
+    or None when it names none (a run folder)."""
+    path = Path(path)
+    if path.is_file() and path.suffix in (".csv", ".parquet"):
+        return path
+    if path.is_dir() and (path / f"{RESULTS}.parquet").is_file():
+        return path / f"{RESULTS}.parquet"
+    return None

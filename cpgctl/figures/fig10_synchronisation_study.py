@@ -19,7 +19,7 @@ from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
 from cpgctl.analysis import claims
 from cpgctl.config import architecture_order, load
-from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, set_caption, styled
+from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, set_caption, styled, table_path
 from cpgctl.store.log import LogError
 
 L1, L2, DELTA = "network.motor_coupling.lambda1", "network.motor_coupling.lambda2", "scenario.delta"
@@ -28,19 +28,6 @@ TRAIN_OK = "train_ok"
 ALL = ("all", "all three, proposed training in bounds and walking")
 TITLES = {"a": "(a) self-sense\nfails the shift", "b": "(b) circ-sense\nrecovers the shift",
           "c": "(c) proposed lowest\nin shift and cut", "all": "all three, and\nproposed training ok"}
-
-
-def table_path(path) -> Path | None:
-    """The sweep table that ``path`` names (a .csv / .parquet file, or a folder holding results.parquet),
-    or None when it names none (a run folder)."""
-    from cpgctl.store.table import RESULTS
-
-    path = Path(path)
-    if path.is_file() and path.suffix in (".csv", ".parquet"):
-        return path
-    if path.is_dir() and (path / f"{RESULTS}.parquet").is_file():
-        return path / f"{RESULTS}.parquet"
-    return None
 
 
 def read_table(path: Path) -> pd.DataFrame:

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from cpgctl.config import architecture_order
-from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled
+from cpgctl.figures.common import table_path, ARCH_COLOURS, new_figure, panel, save, set_caption, styled
 from cpgctl.store.log import open_log, read_dataset
 from cpgctl.neuro.matsuoka import period
 from cpgctl.analysis.statistics import bootstrap_ci
@@ -310,7 +310,6 @@ def draw_table(path, fmt: str = "png", trains: list[Path] = (), scenario: Path |
     """Fig. 12 from a frequency sweep folder (or its results.parquet), or from the figure's table
     (results/frequency-adaptation.csv), into ``figures/`` beside the table; from a sweep, the figure's
     table goes there too (fig12.csv). LogError naming the file for a table the figure cannot use."""
-    from cpgctl.figures.fig10_synchronisation_study import table_path
     from cpgctl.store.log import LogError
     from cpgctl.store.runfolder import FolderLock, write_text
 
