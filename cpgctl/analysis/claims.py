@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import math
 
+from cpgctl.analysis.summary import PAPER_OVERLAP
+
 PS, SC = "phase-shift", "sensory-cut"
 OTHERS = ("self-sense", "circ-sense")
 
@@ -75,8 +77,6 @@ def training_ok(sensory_min: float, extensor_min: float, flexor_min: float, net_
     overlap bounds (the minima over the last 50 s at least the lower bounds of ``summary.PAPER_OVERLAP``)
     that :func:`walks` as the paper's does, without issue 15's clean stepping (the paper's own tripod
     steps cleanly on 1 of 5 seeds)."""
-    from cpgctl.analysis.summary import PAPER_OVERLAP
-
     minima = {"sensory": sensory_min, "extensor": extensor_min, "flexor": flexor_min}
     return bool(all(minima[k] >= lo for k, (lo, _) in PAPER_OVERLAP.items())
                 and walks(net_speed, straightness, tripod_spread, tripod_antiphase))

@@ -31,6 +31,8 @@ import json
 import numpy as np
 
 from cpgctl.analysis import metrics
+from cpgctl.engine.disturbance import RobustnessDisturbance, cut_sensor_indices, leg_joints, shift_start
+from cpgctl.robot.world import TERRAIN_DATASET, World, changes_model
 
 WINDOW = 30.0
 """Seconds at the end of a run over which the measures are taken."""
@@ -196,9 +198,6 @@ class Setup:
     the log attributes that describe them, and the measures at the end (:meth:`finish`)."""
 
     def __init__(self, sc, run, time: np.ndarray):
-        from cpgctl.engine.disturbance import RobustnessDisturbance, cut_sensor_indices, leg_joints, shift_start
-        from cpgctl.robot.world import World, changes_model
-
         self.sc, self.run = sc, run
         self.onset = onset_of(sc)
         d, nz = sc.damage, sc.noise
@@ -226,8 +225,6 @@ class Setup:
 
     def finish(self, writer, status: str, reference: dict) -> dict:
         """The measures of the finished run (read back from its log) against ``reference``; writes C(t)."""
-        from cpgctl.robot.world import TERRAIN_DATASET
-
         run = {name: writer.file[name][()] for name in SERIES if name in writer.file}
         gait = self.run.gait
         m, c = measures(run, reference, self.onset, status, gait.period, {int(k): v for k, v in gait.swing_start.items()})

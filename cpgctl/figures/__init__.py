@@ -20,12 +20,15 @@ from __future__ import annotations
 
 from contextlib import ExitStack
 from dataclasses import dataclass
+from importlib import import_module
 from pathlib import Path
 
 from cpgctl.config import ConfigError
 from cpgctl.figures.common import Run, find_runs, output_folder, save, table_path, with_log
 from cpgctl.store.log import LogError
+from cpgctl.store.runfolder import FolderLock
 from cpgctl.store.schema import FIGURE_LEVELS
+
 
 @dataclass(frozen=True)
 class Figure:
@@ -62,8 +65,6 @@ SWEEP_FIGURES = tuple(n for n, f in REGISTRY.items() if f.source == "sweep")
 
 def _module(n: str):
     """The module of figure n (imported on demand: rendering loads MuJoCo's GL)."""
-    from importlib import import_module
-
     return import_module(f"cpgctl.figures.{REGISTRY[n].module}")
 
 
@@ -180,8 +181,6 @@ def draw(dirs, figures=None, fmt: str = "png", video: bool = False, into: Path |
 
 
 def _locking(stack: ExitStack):
-    from cpgctl.store.runfolder import FolderLock
-
     held: set[Path] = set()
 
     def out(folder: Path) -> Path:

@@ -15,12 +15,15 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.patches import Rectangle
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
 from cpgctl.analysis import claims
+from cpgctl.analysis.statistics import N_BOOT, claim_groups, metric_stats
 from cpgctl.config import architecture_order, load
-from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, set_caption, styled, table_path
+from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled, table_path
 from cpgctl.store.log import LogError
+from cpgctl.store.runfolder import FolderLock
 
 L1, L2, DELTA = "network.motor_coupling.lambda1", "network.motor_coupling.lambda2", "scenario.delta"
 NEEDED = (L1, L2, DELTA, "architecture", "seed", "scenario_kind", "status", "final_error", "recovery_threshold")
@@ -57,8 +60,6 @@ def _training_ok(table: pd.DataFrame) -> pd.Series:
 def study_groups(table: pd.DataFrame) -> pd.DataFrame:
     """One row per (lambda1, lambda2, Delta, seed): the study's claims (a), (b), (c) and ``all``
     (1.0 / 0.0, NaN where a run a claim needs is missing or did not complete)."""
-    from cpgctl.analysis.statistics import claim_groups
-
     keys = [L1, L2, DELTA, "seed"]
     groups = claim_groups(table, [L1, L2, DELTA, "architecture"]).set_index(keys)
     out = pd.DataFrame(index=groups.index)
@@ -105,8 +106,6 @@ def _heatmap(ax, rates: pd.DataFrame, col: str, l1s, l2s, paper: tuple[float, fl
 
 
 def _box(x: float, y: float):
-    from matplotlib.patches import Rectangle
-
     return Rectangle((x - 0.48, y - 0.48), 0.96, 0.96, fill=False, ec="red", lw=1.6)
 
 
@@ -143,8 +142,6 @@ def _errors(ax, stats: pd.DataFrame, kind: str, l1s, l2s, paper, threshold: floa
 @styled
 def figure_10(table: pd.DataFrame, source: str = "the sweep table"):
     """Fig. 10 from a sweep table (a DataFrame with the columns ``NEEDED``)."""
-    from cpgctl.analysis.statistics import N_BOOT, metric_stats
-
     missing = [c for c in NEEDED if c not in table]
     if missing:
         raise LogError(f"{source}: has no column '{missing[0]}'")
@@ -219,9 +216,6 @@ def figure_10(table: pd.DataFrame, source: str = "the sweep table"):
 
 def draw_table(path, fmt: str = "png") -> Path:
     """Fig. 10 from the sweep table ``path`` (or a sweep folder) into ``figures/`` beside it."""
-    from cpgctl.figures.common import save
-    from cpgctl.store.runfolder import FolderLock
-
     table_file = table_path(path)
     if table_file is None:
         raise LogError(f"{path}: not a sweep folder (no results.parquet) nor a .csv / .parquet sweep table")

@@ -19,9 +19,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from cpgctl.analysis.statistics import bootstrap_ci
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import new_figure, panel, save, set_caption, styled
-from cpgctl.analysis.statistics import bootstrap_ci
+from cpgctl.store.log import LogError
+from cpgctl.store.runfolder import FolderLock
 
 RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 KEEP = ["point", "seed", "architecture", "network", "scenario", "scenario_kind", "status",
@@ -138,9 +140,6 @@ def is_robustness_table(path) -> bool:
 def draw_table(table_file, fmt: str = "png") -> Path:
     """Fig. 11 from a robustness sweep table (or its reduced form, results/robustness-study.csv) into
     ``figures/`` beside it."""
-    from cpgctl.store.log import LogError
-    from cpgctl.store.runfolder import FolderLock
-
     table_file = Path(table_file)
     table = pd.read_parquet(table_file) if table_file.suffix == ".parquet" else pd.read_csv(table_file)
     missing = [c for c in ("architecture", "scenario", "seed", "robustness_speed_retained") if c not in table]

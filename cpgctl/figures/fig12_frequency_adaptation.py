@@ -25,11 +25,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cpgctl.config import architecture_order
-from cpgctl.figures.common import table_path, ARCH_COLOURS, new_figure, panel, save, set_caption, styled
-from cpgctl.store.log import open_log, read_dataset
-from cpgctl.neuro.matsuoka import period
 from cpgctl.analysis.statistics import bootstrap_ci
+from cpgctl.config import architecture_order
+from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled, table_path
+from cpgctl.neuro.matsuoka import period
+from cpgctl.store.log import LogError, open_log, read_dataset
+from cpgctl.store.runfolder import FolderLock, write_text
+from cpgctl.store.table import RESULTS
 
 ENABLED = "network.adaptation.enabled"
 OMEGA = "scenario.omega"
@@ -286,8 +288,6 @@ def _read(path: Path) -> pd.DataFrame:
 def sweep_table(sweep: Path) -> pd.DataFrame:
     """The figure's table from a sweep folder: its results rows with the follow ratio, the error at 150 s
     and the final omega of each scenario log, and the ADAPTATION column."""
-    from cpgctl.store.table import RESULTS
-
     raw = _read(Path(sweep) / f"{RESULTS}.parquet")
     table = add_follow(raw, Path(sweep)).assign(**{ADAPTATION: adaptation_on(raw)})
     return table[[c for c in TABLE_COLUMNS if c in table]]
@@ -310,9 +310,6 @@ def draw_table(path, fmt: str = "png", trains: list[Path] = (), scenario: Path |
     """Fig. 12 from a frequency sweep folder (or its results.parquet), or from the figure's table
     (results/frequency-adaptation.csv), into ``figures/`` beside the table; from a sweep, the figure's
     table goes there too (fig12.csv). LogError naming the file for a table the figure cannot use."""
-    from cpgctl.store.log import LogError
-    from cpgctl.store.runfolder import FolderLock, write_text
-
     table_file = table_path(path)
     if table_file is None:
         raise LogError(f"{path}: not a sweep folder (no results.parquet) nor a .csv / .parquet table")

@@ -12,11 +12,15 @@ import copy
 import json
 from pathlib import Path
 
+import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from cpgctl.config import LEGS
 from cpgctl.analysis.metrics import yaw_deg
+from cpgctl.config import LEGS, ROBUSTNESS_KINDS, load
+from cpgctl.robot.hexapod import Hexapod
+from cpgctl.robot.world import model_from_log
+from cpgctl.store.log import LogError, load_arrays, open_log
 
 #: Frames per second of ``walk.mp4``; log rows are sampled every 1 / (fps * dt) steps.
 VIDEO_FPS = 25
@@ -31,9 +35,6 @@ def model_from_attrs(attrs: dict) -> mujoco.MjModel:
     xml = attrs.get("mjcf")
     if xml:
         return mujoco.MjModel.from_xml_string(xml)
-    from cpgctl.config import load
-    from cpgctl.robot.hexapod import Hexapod
-
     return Hexapod(load("robot", "phantomx")).model
 
 
@@ -143,8 +144,6 @@ def render_log_frames(model: mujoco.MjModel, base_pos: np.ndarray, quat: np.ndar
 
 def write_video(path: Path, frames: list[np.ndarray], fps: int = VIDEO_FPS) -> Path:
     """An H.264 MP4 of the frames (imageio with imageio-ffmpeg)."""
-    import imageio.v2 as imageio
-
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with imageio.get_writer(path, fps=fps, codec="libx264", quality=7, macro_block_size=8) as w:
@@ -161,8 +160,6 @@ DAMAGED_RGBA = (0.9, 0.1, 0.1, 1.0)
 def scenario_model(attrs: dict, terrain: np.ndarray | None = None, damaged: bool = False) -> mujoco.MjModel:
     """The model a robustness scenario log ran on (``cpgctl.robot.world``): its world, its terrain restored from the
     log's ``world/terrain``, and with ``damaged`` the damaged model, the damaged leg drawn red."""
-    from cpgctl.robot.world import model_from_log
-
     model = model_from_log(attrs, terrain, damaged and "mjcf_damaged" in attrs)
     scenario = json.loads(attrs.get("scenario", "{}"))
     leg = (scenario.get("damage") or {}).get("leg")
@@ -245,9 +242,6 @@ def _render_tilted(fr: FrameRenderer, qpos, lookat, azimuth, tilt, trail) -> np.
 def scenario_videos(folder: Path, out: Path, seconds: float = 8.0) -> list[Path]:
     """``out/<scenario>.mp4`` for every robustness scenario log of a run folder that holds the joint angles
     (``--log full``): 8 s in real time from 2 s before the onset (a damage, the noise), or the last 8 s (a world)."""
-    from cpgctl.config import ROBUSTNESS_KINDS
-    from cpgctl.store.log import LogError, load_arrays, open_log
-
     written = []
     for path in sorted(Path(folder).glob("*.h5")):
         try:

@@ -27,7 +27,7 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from cpgctl.config import RESERVED_NAMES
+from cpgctl.config import ALL_SCENARIO_KINDS, RESERVED_NAMES
 from cpgctl.neuro.controller import ControllerState
 from cpgctl.store.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 
@@ -174,8 +174,6 @@ def check_free(path: Path, force: bool) -> None:
 def check_scenario_target(folder: Path, name: str) -> Path:
     """The path of scenario log ``name``; LogError if it would replace a log that is not a scenario log
     of that name (train.h5, reference.h5, any other file), with or without --force."""
-    from cpgctl.config import ALL_SCENARIO_KINDS
-
     path = log_path(folder, name)
     if name.split(".")[0] in RESERVED_NAMES or path.parent != Path(folder) or is_partial(path):
         raise LogError(f"scenario name '{name}': would overwrite {path}, which is not a scenario log; rename the scenario")
