@@ -46,6 +46,7 @@ nav:
       - reference/guarantees.md
       - reference/log-schema.md
       - reference/config.md
+      - reference/shipped-configs.md
       - reference/cli.md
       - reference/code.md
       - protocol.md

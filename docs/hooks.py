@@ -4,6 +4,7 @@ cannot go stale.
 - ``reference/config.md``: every field of every config model (``cpgctl.config``, and the sweep file), from
   the pydantic models themselves: type, default, allowed values (the validators' bounds and messages) and
   description (the field's docstring).
+- ``reference/shipped-configs.md``: every YAML of ``configs/`` with the comment at its top.
 - ``reference/cli.md``: every command and option of ``cpgctl``, from the Typer app through click's
   introspection, as ``--help`` shows them.
 - ``studies/``: every ``research/<study>/README.md`` present at build time (with the other files of its
@@ -39,7 +40,7 @@ def _oneline(text: str | None) -> str:
     text = text.replace("``", "`")
     parts = text.split("`")
     for i in range(0, len(parts), 2):  # outside code spans: keep _ and * literal (eq. subscripts, products)
-        parts[i] = re.sub(r"([_*<>\[\]])", r"\\\1", parts[i])
+        parts[i] = re.sub(r"([_*\[\]])", r"\\\1", parts[i]).replace("<", "&lt;")
     return "`".join(parts).replace("|", "\\|")
 
 
@@ -262,6 +263,31 @@ def config_reference() -> str:
     return "\n".join(out)
 
 
+def _leading_comment(path: Path) -> str:
+    lines = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line.lstrip("#").strip())
+    return " ".join(lines)
+
+
+def shipped_configs(root: Path) -> str:
+    """Every YAML of the shipped configs folder, by kind, with the comment at its top."""
+    out = ["# Shipped configs", "",
+           "Every config that ships with cpgctl (the repository's `configs/`, installed as the package "
+           "`cpgctl.configs`), listed from the folder when the site is built (`docs/hooks.py`), each with the "
+           "comment at its top. An option that takes a gait, an architecture, a scenario, a robot, a network or a "
+           "training takes the name (the file name without `.yaml`) or a path to a YAML file of your own. The "
+           "fields: [Configuration reference](config.md).", ""]
+    for folder in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))):
+        out += [f"## {folder.name}", "", "| name | what |", "|---|---|"]
+        for path in sorted(folder.glob("*.yaml")):
+            out.append(f"| `{path.stem}` | {_oneline(_leading_comment(path))} |")
+        out.append("")
+    return "\n".join(out)
+
+
 # --------------------------------------------------------------------------- CLI reference
 def _commands(command, ctx, path):
     yield path, command, ctx
@@ -382,6 +408,7 @@ def on_files(files, config):
     repo = Path(config["config_file_path"]).parent
     files.append(File.generated(config, "reference/config.md", content=config_reference()))
     files.append(File.generated(config, "reference/cli.md", content=cli_reference()))
+    files.append(File.generated(config, "reference/shipped-configs.md", content=shipped_configs(repo / "configs")))
     readmes = studies(repo / "research")
     files.append(File.generated(config, "studies/index.md", content=studies_index(readmes)))
     for readme in readmes:

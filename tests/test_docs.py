@@ -39,7 +39,7 @@ def test_config_reference_has_every_field_of_every_model():
         for name in model.model_fields:
             assert f"| `{name}` |" in section, (model.__name__, name)
     robot = page.split("## RobotConfig ", 1)[1].split("\n## ", 1)[0]
-    assert "| `servo_kp` | float | `15` | 0 < x ≤ 1000 |" in robot.replace("\\<", "<")
+    assert "| `servo_kp` | float | `15` | 0 &lt; x ≤ 1000 |" in robot
     assert "sigma\\_e must be positive" in robot  # a check across fields, from the validator's message
 
 
@@ -87,7 +87,8 @@ def _copy_site(tmp_path: Path) -> Path:
     site = tmp_path / "repo"
     site.mkdir()
     shutil.copy(ROOT / "mkdocs.yml", site / "mkdocs.yml")
-    shutil.copytree(ROOT / "docs", site / "docs", ignore=shutil.ignore_patterns("__pycache__"))
+    for folder in ("docs", "configs"):
+        shutil.copytree(ROOT / folder, site / folder, ignore=shutil.ignore_patterns("__pycache__"))
     return site
 
 
@@ -99,12 +100,10 @@ def _build(repo: Path) -> subprocess.CompletedProcess:
 
 
 def test_site_builds_strict_with_the_studies_there_are(tmp_path):
-    """Two studies in a temporary research/ become pages under Studies with their figure; none is fine too;
-    a study that links to a page the site does not have fails the strict build."""
+    """Two studies in a temporary research/ become pages under Studies with their figure (none gives an index
+    that says so); a study that links to a page the site does not have fails the strict build."""
+    assert "No study is in this checkout" in _hooks().studies_index([])
     repo = _copy_site(tmp_path)
-    done = _build(repo)
-    assert done.returncode == 0, done.stderr
-    assert "No study is in this checkout" in (repo / "site" / "studies" / "index.html").read_text()
 
     for name, title in (("sync-demo", "A synchronisation demo"), ("gait-demo", "A gait demo")):
         study = repo / "research" / name
@@ -123,7 +122,9 @@ def test_site_builds_strict_with_the_studies_there_are(tmp_path):
     page = (site / "studies" / "sync-demo" / "index.html").read_text()
     assert 'src="result.png"' in page and (site / "studies" / "sync-demo" / "result.png").is_file()
     assert "A gait demo" in (site / "index.html").read_text()  # in the nav of every page
-    assert (site / "reference" / "config" / "index.html").is_file() and (site / "reference" / "cli" / "index.html").is_file()
+    for page in ("config", "cli", "shipped-configs"):
+        assert (site / "reference" / page / "index.html").is_file()
+    assert "phantomx" in (site / "reference" / "shipped-configs" / "index.html").read_text()
 
     (repo / "research" / "gait-demo" / "README.md").write_text("# A gait demo\n\n[missing](notes.md)\n")
     done = _build(repo)
