@@ -18,6 +18,7 @@ import inspect
 import json
 import re
 import textwrap
+import types
 import typing
 from pathlib import Path, PurePosixPath
 
@@ -149,7 +150,7 @@ def _type(annotation, models: dict[type, str]) -> tuple[str, list[str]]:
     origin, args = typing.get_origin(annotation), typing.get_args(annotation)
     if origin is typing.Literal:
         return "one of " + ", ".join(_code(json.dumps(a)) for a in args), rules
-    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+    if origin in (typing.Union, types.UnionType):
         words = []
         for a in args:
             if a is type(None):
@@ -310,7 +311,7 @@ def cli_reference() -> str:
         level = "#" * min(len(path) + 1, 4)
         out += [f"{level} {' '.join(path)}", "", "```text", command.get_usage(ctx).replace("Usage: ", ""), "```", ""]
         if command.help:
-            out += [inspect.cleandoc(command.help).replace("\n\n", "\n\n").replace("\n", " ").strip(), ""]
+            out += [_oneline(par) + "\n" for par in inspect.cleandoc(command.help).split("\n\n")]
         records = [(p, p.get_help_record(ctx)) for p in command.params if not getattr(p, "hidden", False)]
         for kind in ("argument", "option"):
             rows = [r for p, r in records if r and p.param_type_name == kind]
@@ -401,6 +402,10 @@ def rewrite_links(markdown: str, source: Path, repo: Path, docs: Path, page_uri:
 
 
 # --------------------------------------------------------------------------- mkdocs events
+_SOURCES: dict[str, Path] = {}
+"""The study pages of this build: site path -> the research/<study>/README.md it is."""
+
+
 def on_files(files, config):
     from mkdocs.structure.files import File, InclusionLevel
 
@@ -424,13 +429,14 @@ def on_files(files, config):
     for entry in config["nav"] or []:
         if isinstance(entry, dict) and STUDIES in entry:
             entry[STUDIES] = pages
-    config["extra"]["cpgctl_studies"] = {f"studies/{r.parent.name}/README.md": str(r) for r in readmes}
+    _SOURCES.clear()
+    _SOURCES.update({f"studies/{r.parent.name}/README.md": r for r in readmes})
     return files
 
 
 def on_page_markdown(markdown, page, config, files):
-    source = config["extra"].get("cpgctl_studies", {}).get(page.file.src_uri)
+    source = _SOURCES.get(page.file.src_uri)
     if source is None:
         return markdown
     repo = Path(config["config_file_path"]).parent
-    return rewrite_links(markdown, Path(source), repo, Path(config["docs_dir"]), page.file.src_uri)
+    return rewrite_links(markdown, source, repo, Path(config["docs_dir"]), page.file.src_uri)
