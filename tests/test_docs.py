@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -129,3 +130,12 @@ def test_site_builds_strict_with_the_studies_there_are(tmp_path):
     (repo / "research" / "gait-demo" / "README.md").write_text("# A gait demo\n\n[missing](notes.md)\n")
     done = _build(repo)
     assert done.returncode != 0 and "notes.md" in done.stderr and "gait-demo/README.md" in done.stderr
+
+
+def test_readme_is_a_short_guide_whose_links_resolve():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert len(readme.splitlines()) <= 200
+    links = re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", readme)
+    local = [link for link in links if not re.match(r"^[a-z]+:", link)]
+    assert len(local) > 10
+    assert [link for link in local if not (ROOT / link).exists()] == []
