@@ -63,23 +63,6 @@ def shipped_names(kind: str):
     return complete
 
 
-class Progress:
-    """A progress bar over network steps (tqdm on stderr)."""
-
-    def __init__(self, total: int, desc: str):
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=total, desc=desc, unit="step", unit_scale=True, file=sys.stderr, mininterval=0.5)
-        self.done = 0
-
-    def __call__(self, t: int) -> None:
-        self.bar.update(t + 1 - self.done)
-        self.done = t + 1
-
-    def close(self) -> None:
-        self.bar.close()
-
-
 # --------------------------------------------------------------------------- train
 @app.command()
 @user_errors
@@ -104,34 +87,14 @@ def train(
     log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs)."),
 ) -> None:
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
-    from cpgctl.config import load_run
-    from cpgctl.analysis.summary import format_train_summary
-    from cpgctl.engine.train import default_folder, train as run_training
+    from cpgctl import api
 
-    _check_log(log)
-    run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
-    folder = out or default_folder(run)
-    steps = int(round(run.training.duration / run.network.dt))
-    bar = Progress(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}")
-    try:
-        result = run_training(run, folder, force=force, progress=bar, log=log)
-    finally:
-        bar.close()
+    result = api.train(gait, architecture, robot=robot, network=network, config=config, seed=seed, duration=duration,
+                       out=out, force=force, log=log)
     if result.status != "complete":
-        fail(f"run {result.status} after {result.steps} steps ({result.steps * run.network.dt:.1f} s); log kept at {result.path}", 1)
+        fail(f"run {result.status} after {result.steps} steps ({result.seconds:.1f} s); log kept at {result.path}", 1)
     typer.echo(f"wrote {result.path} ({result.status}, {result.steps} steps)")
-    for line in format_train_summary(result.summary, run.gait.name):
-        typer.echo(line)
-    _adaptation_line(result.path)
-
-
-def _adaptation_line(path: Path) -> None:
-    """The frequency adaptation's line (omega, its period, a clipping warning) of a log that has one."""
-    from cpgctl.neuro.adaptation import summary_line
-    from cpgctl.store.runfolder import read_attrs
-
-    line = summary_line(read_attrs(path))
-    if line is not None:
+    for line in result.lines():
         typer.echo(line)
 
 
@@ -145,17 +108,13 @@ def _check_log(log: str) -> None:
 # --------------------------------------------------------------------------- evaluate
 def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool,
               log: str = "full") -> None:
-    from cpgctl.engine.evaluate import evaluate, format_scenario_summary
+    from cpgctl import api
 
-    _check_log(log)
-    result = evaluate(
-        run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration, force=force,
-        progress_factory=Progress, log=log,
-    )
+    result = api.evaluate(run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration,
+                          force=force, log=log)
     typer.echo(f"wrote {result.path}")
-    for line in format_scenario_summary(result.summary):
+    for line in result.lines():
         typer.echo(line)
-    _adaptation_line(result.path)
 
 
 _RUN = typer.Option(..., "--run", help="Run folder holding train.h5.")
@@ -238,6 +197,25 @@ def compare(
         fail(f"--csv: cannot write {csv} ({err.strerror})")
     typer.echo(table.to_string(index=False))
     typer.echo(f"wrote {csv}")
+
+
+# --------------------------------------------------------------------------- export
+@app.command()
+@user_errors
+def export(
+    run: Path = typer.Argument(..., help="Run folder holding the logs (train.h5, reference.h5, scenario logs)."),
+    fmt: str = typer.Option("netcdf", "--format", help="netcdf (one .nc per log), parquet or csv (one table per "
+                                                        "row dimension, time and weight_time, and the attributes as JSON)."),
+    out: Optional[Path] = typer.Option(None, help="Folder to write into (default RUN/export)."),
+    name: list[str] = typer.Option([], "--name", help="A log to export by name: train, reference, a scenario name "
+                                                      "(repeat; default: every complete log)."),
+    force: bool = typer.Option(False, "--force", help="Replace files already there."),
+) -> None:
+    """Write a run folder's logs as labelled arrays for tools that do not read HDF5 (netCDF, Parquet, CSV)."""
+    from cpgctl import api
+
+    for path in api.export(run, out, fmt=fmt, names=name or None, force=force):
+        typer.echo(f"wrote {path}")
 
 
 # --------------------------------------------------------------------------- plot, reproduce, bench

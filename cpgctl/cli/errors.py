@@ -41,15 +41,13 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
     def decorate(func):
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
-            from cpgctl.config import ConfigError
-            from cpgctl.store.log import LogError
-            from cpgctl.store.runfolder import RunExists
+            from cpgctl.config import CpgctlError  # the base of ConfigError, LogError, RunExists, SweepError
 
             signal.signal(signal.SIGTERM, _sigterm)
             sys.unraisablehook = redeliver_interrupt
             try:
                 return func(*args, **kwargs)
-            except (ConfigError, LogError, RunExists, *extra()) as err:
+            except (CpgctlError, *extra()) as err:
                 fail(str(err))
             except KeyboardInterrupt:
                 fail(interrupted, 130)

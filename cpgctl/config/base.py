@@ -39,7 +39,13 @@ MAX_DURATION = 1e5
 MAX_SEED = 2**32 - 1
 
 
-class ConfigError(ValueError):
+class CpgctlError(Exception):
+    """Every mistake a user can make (a bad config, a missing run folder, an impossible value, a result that is
+    already there): the message is the one line the command line prints after ``error:``. The base of
+    ConfigError, LogError (with RunExists, FolderBusy, DiskFull) and SweepError; exported as ``cpgctl.CpgctlError``."""
+
+
+class ConfigError(CpgctlError, ValueError):
     """A config that cannot be used; the message is one line for the user."""
 
 

@@ -18,10 +18,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-import cpgctl
 from cpgctl.config import RunConfig
 from cpgctl.neuro.controller import ControllerState
 from cpgctl.store.log import LogError, load_arrays, open_log, read_status
+from cpgctl.version import PACKAGE_DIR, __version__
 
 REFERENCE_LOG = "reference.h5"
 
@@ -41,7 +41,7 @@ def _strip_docstrings(tree: ast.AST) -> ast.AST:
 def code_hash() -> str:
     """sha256 of the syntax tree of every module of the package, docstrings and comments left out:
     any change to what runs (in any module, new ones included) changes it, a docstring edit does not."""
-    root = Path(cpgctl.__file__).resolve().parent
+    root = PACKAGE_DIR
     h = hashlib.sha256()
     for src in sorted(root.rglob("*.py")):
         h.update(src.relative_to(root).as_posix().encode())
@@ -59,7 +59,7 @@ def fingerprint(run: RunConfig, state: ControllerState, mjcf: str) -> str:
         h.update(str(a.shape).encode())
         h.update(a.tobytes())
     h.update(mjcf.encode())
-    for version in (cpgctl.__version__, mujoco.__version__, np.__version__):
+    for version in (__version__, mujoco.__version__, np.__version__):
         h.update(version.encode())
     h.update(code_hash().encode())
     return h.hexdigest()

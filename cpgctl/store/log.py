@@ -37,7 +37,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-import cpgctl
+from cpgctl.config import CpgctlError
+from cpgctl.version import __version__
 
 STATUSES = ("running", "complete", "interrupted", "diverged", "failed")
 # Deflate level 1, the fastest: its flushes take ~0.25 s more than LZF's per 100 s trained (~4 % of
@@ -90,7 +91,7 @@ def filtered_chunk(rows: np.ndarray) -> bytes:
     return packed + fletcher32(packed).to_bytes(4, "little")
 
 
-class LogError(RuntimeError):
+class LogError(CpgctlError, RuntimeError):
     """A log that cannot be read or written; the message is one line for the user."""
 
 
@@ -211,7 +212,7 @@ class LogWriter:
         try:
             self._file.attrs["kind"] = kind
             self._file.attrs["status"] = "running"
-            self._file.attrs["cpgctl_version"] = cpgctl.__version__
+            self._file.attrs["cpgctl_version"] = __version__
             # microseconds: scenario logs name their training by it (train_created), and two trainings of one
             # folder may start within the same second
             self._file.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")

@@ -120,3 +120,29 @@ def weight_every(level: str, log_every: int | None, n_steps: int) -> int | None:
     if log_every is None:
         return None
     return max(n_steps, 1) if check_level(level) == "summary" else log_every
+
+
+#: The axes of each series past its first (rows): the dimension names of its labelled arrays
+#: (cpgctl.store.labelled). ``sensor``: touch(1..6), desc(1..6), back(1..6); ``joint``: coxa(1..6), femur(1..6)
+#: (the motor CPGs, the motor RBF neurons, and the sensory RBF neuron j of each sensor); ``cpg_state``: a
+#: Matsuoka CPG's (u1, u2, v1, v2) (eq. 7-10), also the axis of an RBF weight m; ``leg``: 1..6.
+AXES: dict[str, tuple[str, ...]] = {
+    "time": (),
+    "sensors/x": ("sensor",),
+    "sensory_cpg/y": ("sensor", "cpg_state"),
+    "sensory_rbf/a": ("sensor", "joint"),
+    "motor_cpg/c": ("joint",),
+    "motor_cpg/y": ("joint", "cpg_state"),
+    **{name: ("joint",) for name in ("motor_rbf/a_e", "motor_rbf/a_f", "targets/d_e", "targets/d_f", "control/a",
+                                     "control/nu", "control/p", "robot/q", "evaluation/p_ref_shifted")},
+    "robot/contact": ("leg",),
+    "robot/base_pos": ("position",),
+    "robot/quat": ("quaternion",),
+    "weights/step": (),
+    "weights/sensory_m": ("sensor", "joint", "cpg_state"),
+    "weights/motor_m_e": ("joint", "cpg_state"),
+    "weights/motor_m_f": ("joint", "cpg_state"),
+    "adaptation/omega": (),
+    "evaluation/error": (),
+    "evaluation/coherence": (),
+}

@@ -43,7 +43,7 @@ import pandas as pd
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+from cpgctl.config import ConfigError, CpgctlError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
 from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "network", "training")
@@ -54,7 +54,7 @@ STOP_POLL = 1.0
 """Seconds (wall) between two looks of a running task at the sweep's stop event."""
 
 
-class SweepError(RuntimeError):
+class SweepError(CpgctlError, RuntimeError):
     """A sweep that cannot run (e.g. no scheduler at the address); one line for the user."""
 
 

@@ -1,0 +1,382 @@
+"""cpgctl from Python: train, evaluate, sweep, open and export runs, with the command line's configs and guarantees.
+
+Every public name is exported from ``cpgctl`` itself (``cpgctl.train``, ``cpgctl.open_run`` ...), loaded when first
+used, so ``import cpgctl`` stays light. The command line is a thin layer over these functions: a bad input raises
+:class:`CpgctlError` whose message is the line the command line prints after ``error:`` (it names the option as
+the command line spells it: ``--duration`` is ``duration=``); nothing is written or replaced then, and an
+existing result is only replaced with ``force=True``. A run that stops (diverged, interrupted) keeps its log as
+``<name>.<status>.h5`` and is returned with that status; Ctrl-C raises KeyboardInterrupt after marking the log
+interrupted. ``progress=True`` shows a bar on stderr, ``False`` nothing; a callable ``progress(total, description)``
+returning ``update(step)`` (with an optional ``close()``) gets the steps instead.
+
+The simulation, Dask and numba are imported by the functions that need them (``train``, ``evaluate``, ``sweep``),
+not by this module: opening and exporting runs reads HDF5 only.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Union
+
+from cpgctl.config import ALL_SCENARIO_KINDS, ConfigError, CpgctlError, RunConfig, load_run
+from cpgctl.store import runfolder
+from cpgctl.store.labelled import export_paths, open_dataset, write_netcdf, write_tables
+from cpgctl.store.log import LogError, read_status
+from cpgctl.store.runfolder import RunExists
+from cpgctl.store.schema import LEVELS
+from cpgctl.store.table import read_table
+
+__all__ = ["CpgctlError", "SCENARIO_KINDS", "EXPORT_FORMATS", "load_config", "train", "evaluate", "sweep",
+           "open_run", "open_sweep", "export", "Run", "SweepFolder", "TrainResult", "ScenarioResult"]
+
+SCENARIO_KINDS = ALL_SCENARIO_KINDS
+"""The kinds ``evaluate`` runs: phase-shift, sensory-cut (the paper's, Sec. V-C), period-change and the
+robustness kinds (rough-terrain, slope, leg-damage, sensor-noise, payload)."""
+EXPORT_FORMATS = ("netcdf", "parquet", "csv")
+"""What ``export`` writes: one netCDF-4 file per log, or flat tables (one per row dimension) and the attributes."""
+
+Progress = Union[bool, Callable[[int, str], Callable[[int], None]]]
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+# --------------------------------------------------------------------------- progress
+class _Bar:
+    """A progress bar over network steps (tqdm on stderr)."""
+
+    def __init__(self, total: int, desc: str):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total, desc=desc, unit="step", unit_scale=True, file=sys.stderr, mininterval=0.5)
+        self.done = 0
+
+    def __call__(self, t: int) -> None:
+        self.bar.update(t + 1 - self.done)
+        self.done = t + 1
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _factory(progress: Progress):
+    if progress is True:
+        return _Bar
+    if progress is False or progress is None:
+        return None
+    if not callable(progress):
+        raise ConfigError(f"progress: must be True, False or a callable (total, description), got {progress!r}")
+    return progress
+
+
+def _check_log(log: str) -> None:
+    if log not in LEVELS:
+        raise ConfigError(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
+
+
+# --------------------------------------------------------------------------- results
+@dataclass(frozen=True)
+class TrainResult:
+    """What :func:`train` did: the run folder, the log written (``train.h5``, or ``train.<status>.h5`` when the run
+    stopped), its status (complete, diverged, interrupted, failed), the network steps and simulated seconds run,
+    the training summary (``None`` unless complete) and the resolved run config."""
+
+    folder: Path
+    path: Path
+    status: str
+    steps: int
+    seconds: float
+    summary: object | None
+    config: RunConfig
+
+    @property
+    def run(self) -> "Run":
+        """The run folder, opened (:func:`open_run`)."""
+        return open_run(self.folder)
+
+    def lines(self) -> list[str]:
+        """The summary as the command line prints it (overlaps, walking, contacts; frequency adaptation)."""
+        from cpgctl.analysis.summary import format_train_summary
+
+        lines = [] if self.summary is None else list(format_train_summary(self.summary, self.config.gait.name))
+        return lines + _adaptation_lines(self.path)
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """What :func:`evaluate` did: the run folder, the scenario log written, its status and steps, the scenario
+    summary (pose error in degrees, recovery time in seconds: ``docs/protocol.md``) and whether the folder's
+    ``reference.h5`` was reused."""
+
+    folder: Path
+    path: Path
+    status: str
+    steps: int
+    summary: object
+    reference_reused: bool
+
+    @property
+    def run(self) -> "Run":
+        """The run folder, opened (:func:`open_run`)."""
+        return open_run(self.folder)
+
+    def lines(self) -> list[str]:
+        """The summary as the command line prints it."""
+        from cpgctl.engine.evaluate import format_scenario_summary
+
+        return list(format_scenario_summary(self.summary)) + _adaptation_lines(self.path)
+
+
+def _adaptation_lines(path: Path) -> list[str]:
+    from cpgctl.neuro.adaptation import summary_line
+
+    try:
+        line = summary_line(runfolder.read_attrs(path))
+    except LogError:
+        return []
+    return [] if line is None else [line]
+
+
+# --------------------------------------------------------------------------- configs, train, evaluate
+def load_config(gait: str | PathLike | None = None, architecture: str | PathLike | None = None, *,
+                robot: str | PathLike | None = None, network: str | PathLike | None = None,
+                training: str | PathLike | None = None, config: str | PathLike | None = None,
+                seed: int | None = None, duration: float | None = None) -> RunConfig:
+    """The resolved run config, as ``cpgctl train`` resolves it: each part a shipped name or a YAML path, ``config``
+    a run file naming or inlining the parts; an argument given beats the run file, which beats the defaults
+    (tripod, proposed, phantomx, paper). ``seed`` 0..2^32-1, ``duration`` in seconds."""
+    return load_run(gait, architecture, robot, network, training, config=config, seed=seed, duration=duration)
+
+
+def train(gait: str | PathLike | None = None, architecture: str | PathLike | None = None, *,
+          robot: str | PathLike | None = None, network: str | PathLike | None = None,
+          config: str | PathLike | RunConfig | None = None, seed: int | None = None, duration: float | None = None,
+          out: PathLike | None = None, force: bool = False, log: str = "full", progress: Progress = True) -> TrainResult:
+    """Train the phase controller in closed loop on the hexapod (Sec. V-B) into ``out/train.h5`` (default
+    ``results/<gait>-<architecture>-seed<N>``), like ``cpgctl train``. ``config``: a run file, or a RunConfig from
+    :func:`load_config` (then no other part may be given). ``log``: full, compact or summary. An existing
+    ``train.h5`` is replaced only with ``force``; a run that stops early keeps its log and is returned with its status."""
+    from cpgctl.engine.train import default_folder, train as run_training
+
+    _check_log(log)
+    factory = _factory(progress)
+    if isinstance(config, RunConfig):
+        given = [k for k, v in dict(gait=gait, architecture=architecture, robot=robot, network=network, seed=seed,
+                                     duration=duration).items() if v is not None]
+        if given:
+            raise ConfigError(f"config: a RunConfig is resolved already; give {', '.join(given)} to load_config")
+        run = config
+    else:
+        run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
+    folder = Path(out) if out is not None else default_folder(run)
+    steps = int(round(run.training.duration / run.network.dt))
+    bar = factory(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}") if factory else None
+    try:
+        result = run_training(run, folder, force=force, progress=bar, log=log)
+    finally:
+        if bar is not None and hasattr(bar, "close"):
+            bar.close()
+    return TrainResult(folder, Path(result.path), result.status, result.steps, result.steps * run.network.dt,
+                       result.summary, run)
+
+
+def _folder_of(run) -> Path:
+    if isinstance(run, (Run, TrainResult, ScenarioResult)):
+        return Path(run.folder)
+    if isinstance(run, (str, os.PathLike)):
+        return Path(run)
+    raise ConfigError(f"run: must be a run folder (a path, a Run or a TrainResult), got {type(run).__name__}")
+
+
+def evaluate(run: "Run | TrainResult | PathLike", kind: str, *, scenario: str | PathLike | None = None,
+             delta: float | None = None, t_shift: float | None = None, duration: float | None = None,
+             force: bool = False, log: str = "full", progress: Progress = True) -> ScenarioResult:
+    """Run one scenario (``kind``, one of SCENARIO_KINDS) on a trained run folder with frozen weights, like
+    ``cpgctl evaluate KIND --run DIR``; writes ``DIR/<scenario name>.h5`` (``phase-shift.h5`` for the shipped one)
+    and, when needed, the undisturbed ``DIR/reference.h5``. ``scenario``: a shipped name or YAML file of that kind;
+    ``delta`` (s, 0 <= Delta < T), ``t_shift`` (s) and ``duration`` (s) override it. An existing scenario log is
+    replaced only with ``force``."""
+    from cpgctl.engine.evaluate import evaluate as run_scenario
+
+    _check_log(log)
+    factory = _factory(progress)
+    folder = _folder_of(run)
+    result = run_scenario(folder, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration,
+                          force=force, progress_factory=factory, log=log)
+    return ScenarioResult(folder, Path(result.path), result.status, result.steps, result.summary,
+                          result.reference_reused)
+
+
+# --------------------------------------------------------------------------- sweeps
+def sweep(spec: str | PathLike, out: PathLike | None = None, *, scheduler: str | None = None,
+          workers: int | None = None, log: str = "summary", force: bool = False, progress: bool = True) -> "SweepFolder":
+    """Train and evaluate every point of the sweep file ``spec`` (a YAML path or a shipped name) on Dask into
+    ``out`` (default ``results/sweep/<sweep name>``), like ``cpgctl sweep run``; returns the folder, whose
+    ``table`` has one row per point and scenario (a point that failed says why in its ``reason``). ``scheduler``:
+    an existing Dask scheduler (tcp://HOST:PORT); ``workers``: processes of the local cluster (default one per
+    core). A folder holding another sweep's table is refused unless ``force``."""
+    from cpgctl.studies.sweep import check_folder, load_sweep, run_sweep
+
+    _check_log(log)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ConfigError(f"--workers: must be >= 1, got {workers}")
+    if workers is not None and scheduler is not None:
+        raise ConfigError("--workers: sizes the local cluster only; with --scheduler the cluster's own workers run the points")
+    loaded = load_sweep(spec)
+    folder = Path(out) if out is not None else Path("results/sweep") / loaded.name
+    check_folder(loaded, folder, force)
+    run_sweep(loaded, folder, scheduler=scheduler, workers=workers, force=force, log=log, progress=bool(progress))
+    return SweepFolder(folder)
+
+
+class SweepFolder:
+    """A sweep folder opened for reading: its table (``results.parquet``) as a typed pandas DataFrame, and the run
+    folder of each row. LogError (a CpgctlError) when the folder has no table."""
+
+    def __init__(self, folder: PathLike):
+        self.folder = Path(folder)
+        if not self.folder.is_dir():
+            raise LogError(f"{self.folder}: no such sweep folder")
+        read_table(self.folder)  # one line now, not at first use, when the table is missing
+
+    @property
+    def table(self):
+        """One row per point and scenario (columns: README, "The table"): text as ``string`` (gait, architecture,
+        scenario, status ... as ``category``), true/false as ``boolean``, numbers as ``float64``/``int64``."""
+        return read_table(self.folder)
+
+    def run(self, row) -> "Run":
+        """The run folder of a table row (a row, or its index in ``table``)."""
+        value = row["run"] if hasattr(row, "__getitem__") and not isinstance(row, int) else self.table["run"].iloc[row]
+        return open_run(self.folder / str(value))
+
+    def __repr__(self) -> str:
+        return f"SweepFolder('{self.folder}')"
+
+
+def open_sweep(folder: PathLike) -> SweepFolder:
+    """A sweep folder (:class:`SweepFolder`): ``open_sweep(dir).table`` is its results table as a DataFrame."""
+    return SweepFolder(folder)
+
+
+# --------------------------------------------------------------------------- run folders
+class Run:
+    """A run folder opened for reading. ``run.train``, ``run["phase-shift"]``, ``run["reference"]``: a log as an
+    ``xarray.Dataset`` over its HDF5 file (dimensions time in seconds, sensor, joint, leg, cpg_state ...:
+    ``cpgctl.store.labelled``), read lazily; ``run.logs``: the names of its logs; ``run.config``: its RunConfig."""
+
+    def __init__(self, folder: PathLike):
+        self.folder = Path(folder)
+        if not self.folder.exists():
+            raise LogError(f"{self.folder}: no such run folder")
+        if not self.folder.is_dir():
+            raise LogError(f"{self.folder}: is a file, not a run folder")
+        if not self.logs:
+            raise LogError(f"{self.folder}: not a run folder (no log in it; train one: cpgctl train --out {self.folder})")
+        self._open: dict[str, tuple] = {}
+
+    @property
+    def logs(self) -> list[str]:
+        """The logs of the folder by name: ``train``, ``reference``, scenario names; a log that did not complete
+        as ``<name>.<status>`` (``train.diverged``)."""
+        return sorted(p.name.removesuffix(runfolder.SUFFIX) for p in self.folder.glob(f"*{runfolder.SUFFIX}")
+                      if not p.name.startswith("."))
+
+    def path(self, name: str) -> Path:
+        """The file of log ``name``; LogError naming the logs there when there is none."""
+        path = self.folder / f"{name}{runfolder.SUFFIX}"
+        if not path.is_file():
+            raise LogError(f"{path}: no such log (logs in {self.folder}: {', '.join(self.logs) or 'none'})")
+        return path
+
+    def __getitem__(self, name: str):
+        """Log ``name`` as an ``xarray.Dataset`` (opened once per file version)."""
+        path = self.path(name)
+        stat = path.stat()
+        key = (stat.st_ino, stat.st_mtime_ns)
+        held = self._open.get(name)
+        if held is None or held[0] != key:
+            self._open[name] = (key, open_dataset(path, name))
+        return self._open[name][1]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.logs
+
+    @property
+    def train(self):
+        """The training log ``train.h5`` as an ``xarray.Dataset``."""
+        return self["train"]
+
+    @property
+    def config(self) -> RunConfig:
+        """The resolved run config of its training (``train.h5``'s, else the newest partial training log's)."""
+        path = runfolder.find_log(self.folder, runfolder.TRAIN)
+        if path is None:
+            raise LogError(f"{self.folder / 'train.h5'}: no such log (the folder's config travels with its training)")
+        try:
+            return RunConfig.from_json(runfolder.read_attrs(path)["config"])
+        except (KeyError, ValueError):
+            raise LogError(f"{path}: has no valid 'config' attribute") from None
+
+    def status(self, name: str = "train") -> str | None:
+        """The status of log ``name`` (complete, diverged, interrupted, failed), None if there is none."""
+        return read_status(self.folder / f"{name}{runfolder.SUFFIX}")
+
+    def summary(self, name: str = "train"):
+        """The summary a complete log carries: a TrainSummary for ``train``, a ScenarioSummary for a scenario."""
+        from cpgctl.analysis.summary import TrainSummary
+        from cpgctl.engine.evaluate import ScenarioSummary
+
+        path = self.path(name)
+        text = runfolder.read_attrs(path).get("summary")
+        if text is None:
+            raise LogError(f"{path}: has no summary (status '{read_status(path)}')")
+        return TrainSummary.from_json(text) if name == runfolder.TRAIN else ScenarioSummary.from_json(text, path)
+
+    def close(self) -> None:
+        """Close the HDF5 files of the Datasets handed out."""
+        for _, dataset in self._open.values():
+            dataset.close()
+        self._open.clear()
+
+    def __repr__(self) -> str:
+        return f"Run('{self.folder}', logs={self.logs})"
+
+
+def open_run(folder: PathLike) -> Run:
+    """A run folder (:class:`Run`) for reading: ``open_run(dir).train`` is its training log as an xarray.Dataset."""
+    return Run(folder)
+
+
+# --------------------------------------------------------------------------- export
+def export(run: "Run | TrainResult | PathLike", out: PathLike | None = None, *, fmt: str = "netcdf",
+           names: list[str] | None = None, force: bool = False) -> list[Path]:
+    """Write the logs of a run folder for tools that do not read HDF5, like ``cpgctl export``: ``netcdf``, one
+    ``<log>.nc`` per log (every variable, dimension and attribute of its Dataset); ``parquet`` or ``csv``, one
+    ``<log>.<dimension>.<fmt>`` table per row dimension (``time``, ``weight_time``; a column per element) and the
+    attributes as ``<log>.attrs.json``. ``out``: a folder (default ``DIR/export``); ``names``: the logs (default
+    every complete one). Nothing is written when a file is there already, unless ``force``. Returns the files."""
+    if fmt not in EXPORT_FORMATS:
+        raise ConfigError(f"--format: must be one of {', '.join(EXPORT_FORMATS)}, got '{fmt}'")
+    opened = run if isinstance(run, Run) else open_run(_folder_of(run))
+    chosen = list(names) if names else [n for n in opened.logs if not runfolder.is_partial(Path(n + runfolder.SUFFIX))]
+    for name in chosen:
+        opened.path(name)  # every name is checked before anything is written
+    target = Path(out) if out is not None else opened.folder / "export"
+    if target.exists() and not target.is_dir():
+        raise LogError(f"{target}: is a file, not a folder (--out: the folder to export into)")
+    plans = [(name, target / name) for name in chosen]
+    datasets = {name: opened[name] for name in chosen}
+    existing = [p for name, stem in plans for p in export_paths(stem, fmt, datasets[name]) if p.exists()]
+    if existing and not force:
+        raise RunExists(f"{existing[0]} exists; use --force to replace it")
+    runfolder.ensure_folder(target)
+    written: list[Path] = []
+    for name, stem in plans:
+        if fmt == "netcdf":
+            write_netcdf(datasets[name], export_paths(stem, fmt, datasets[name])[0])
+            written.append(export_paths(stem, fmt, datasets[name])[0])
+        else:
+            written += write_tables(datasets[name], stem, fmt)
+    return written
