@@ -1,0 +1,250 @@
+"""The public API (cpgctl.api, exported from cpgctl): light import, labelled arrays, the CLI's messages and guarantees."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+import cpgctl
+from cpgctl import api
+from cpgctl.cli.app import app
+from cpgctl.config import ConfigError, LEGS, joint_names, sensor_names
+from cpgctl.store.log import LogError
+from cpgctl.store.runfolder import RunExists
+from cpgctl.store.table import write_table
+
+ROOT = Path(__file__).resolve().parents[1]
+T_SHIFT, DURATION = 2.0, 5.0
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    result = cpgctl.train(seed=0, duration=4, out=tmp_path_factory.mktemp("api") / "run", progress=False)
+    assert result.status == "complete"
+    return result
+
+
+@pytest.fixture(scope="module")
+def shifted(trained):
+    return cpgctl.evaluate(trained, "phase-shift", t_shift=T_SHIFT, duration=DURATION, progress=False)
+
+
+def cli_error(args: list[str]) -> str:
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 2, res.output
+    return res.stderr.strip()
+
+
+def test_import_is_light_and_exports_are_lazy():
+    code = ("import sys, cpgctl; heavy = [m for m in ('mujoco', 'numba', 'xarray', 'dask', 'h5py') if m in sys.modules]; "
+            "assert not heavy, heavy; assert cpgctl.__version__; assert 'open_run' in dir(cpgctl); "
+            "cpgctl.open_run; assert 'mujoco' not in sys.modules and 'numba' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+    with pytest.raises(AttributeError):
+        cpgctl.no_such_name  # noqa: B018
+    from cpgctl import compiled  # a subpackage is still found by name
+
+    assert compiled.__name__ == "cpgctl.compiled"
+
+
+def test_every_public_name_has_a_docstring_and_a_line_in_docs():
+    page = (ROOT / "docs" / "api.md").read_text()
+    assert set(cpgctl._API) == set(api.__all__)
+    for name in api.__all__:
+        obj = getattr(cpgctl, name)
+        assert obj is getattr(api, name)
+        if callable(obj):
+            assert obj.__doc__ and obj.__doc__.strip(), name
+        assert f"`{name}" in page, f"docs/api.md does not list {name}"
+    for cls in (api.Run, api.SweepFolder, api.TrainResult, api.ScenarioResult):
+        for member, value in vars(cls).items():
+            if not member.startswith("_") and (callable(value) or isinstance(value, property)):
+                assert value.__doc__, f"{cls.__name__}.{member}"
+
+
+def test_one_exception_type_for_every_user_error():
+    for error in (ConfigError, LogError, RunExists):
+        assert issubclass(error, cpgctl.CpgctlError)
+    from cpgctl.studies.sweep import SweepError
+
+    assert issubclass(SweepError, cpgctl.CpgctlError)
+
+
+def test_train_result_and_run(trained):
+    assert trained.path == trained.folder / "train.h5" and trained.steps == 400 and trained.seconds == pytest.approx(4.0)
+    assert trained.summary is not None and trained.config.gait.name == "tripod"
+    run = trained.run
+    assert run.logs == ["train"] and "train" in run and run.status() == "complete"
+    assert run.config == trained.config
+    assert run.summary().to_json() == trained.summary.to_json()
+
+
+def test_train_dataset_is_labelled_and_lazy(trained):
+    import dask.array as da
+
+    ds = cpgctl.open_run(trained.folder).train
+    with h5py.File(trained.path) as f:
+        time, p, y, contact = f["time"][:], f["control/p"][:], f["sensory_cpg/y"][:], f["robot/contact"][:]
+        steps, sensory_m = f["weights/step"][:], f["weights/sensory_m"][:]
+    assert isinstance(ds.control_p.data, da.Array)  # nothing read until asked for
+    np.testing.assert_array_equal(ds.time.values, time)
+    assert ds.time.attrs["units"] == "s" and ds.time.values[1] == pytest.approx(0.01)
+    assert list(ds.joint.values) == joint_names() and list(ds.sensor.values) == sensor_names()
+    assert list(ds.leg.values) == list(LEGS) and list(ds.cpg_state.values) == ["u1", "u2", "v1", "v2"]
+    assert list(ds.joint_index.values) == list(range(12)) and list(ds.sensor_index.values) == list(range(18))
+    # labels pick the schema's index order: femur(3) is joint 8, desc(2) sensor 7, v1 the CPG's third state
+    np.testing.assert_array_equal(ds.control_p.sel(joint="femur(3)").values, p[:, 8])
+    np.testing.assert_array_equal(ds.sensory_cpg_y.sel(sensor="desc(2)", cpg_state="v1").values, y[:, 7, 2])
+    np.testing.assert_array_equal(ds.robot_contact.sel(leg=5).values, contact[:, 4])
+    np.testing.assert_array_equal(ds.weight_step.values, steps)
+    np.testing.assert_allclose(ds.weight_time.values, steps * 0.01)
+    np.testing.assert_array_equal(ds.weights_sensory_m.sel(sensor="back(6)", joint="coxa(2)").values, sensory_m[:, 17, 1])
+    assert ds.control_p.attrs["units"] == "deg" and ds.control_p.attrs["log_name"] == "control/p"
+    assert ds.control_p.sel(time=slice(1.0, 1.995)).shape == (100, 12)
+    assert ds.attrs["kind"] == "train" and ds.attrs["seed"] == 0 and ds.attrs["name"] == "train"
+
+
+def test_scenario_dataset_has_the_onset(trained, shifted):
+    assert shifted.status == "complete" and shifted.path == trained.folder / "phase-shift.h5"
+    run = cpgctl.open_run(trained.folder)
+    assert run.logs == ["phase-shift", "reference", "train"]
+    ds = run["phase-shift"]
+    assert ds.attrs["onset"] == T_SHIFT and ds.sizes["time"] == 500
+    with h5py.File(shifted.path) as f:
+        error = f["evaluation/error"][:]
+    np.testing.assert_array_equal(ds.evaluation_error.values, error)
+    assert float(ds.evaluation_error.sel(time=slice(0, T_SHIFT - 0.01)).max()) == 0.0  # the replay equals the run
+    assert run.summary("phase-shift").final_error == shifted.summary.final_error
+    assert "onset" not in run["reference"].attrs
+    assert run["phase-shift"] is ds  # opened once per file version
+
+
+def test_cli_prints_what_the_api_returns(trained, shifted, tmp_path):
+    res = CliRunner().invoke(app, ["train", "--seed", "0", "--duration", "4", "--out", str(tmp_path / "cli")])
+    assert res.exit_code == 0, res.output
+    assert res.stdout.splitlines() == [f"wrote {tmp_path / 'cli' / 'train.h5'} (complete, 400 steps)", *trained.lines()]
+    res = CliRunner().invoke(app, ["evaluate", "phase-shift", "--run", str(tmp_path / "cli"), "--t-shift", str(T_SHIFT),
+                                   "--duration", str(DURATION)])
+    assert res.exit_code == 0, res.output
+    assert res.stdout.splitlines()[1:] == shifted.lines()
+
+
+def _same_file(path: Path):
+    stat = path.stat()
+    return stat.st_ino, stat.st_mtime_ns, stat.st_size
+
+
+@pytest.mark.parametrize("call, args", [
+    (lambda tmp: cpgctl.train(gait="no-such-gait", out=tmp / "x", progress=False), ["train", "--gait", "no-such-gait"]),
+    (lambda tmp: cpgctl.train(duration=-1, out=tmp / "x", progress=False), ["train", "--duration", "-1"]),
+    (lambda tmp: cpgctl.train(log="most", out=tmp / "x", progress=False), ["train", "--log", "most"]),
+    (lambda tmp: cpgctl.evaluate(tmp / "missing", "phase-shift", progress=False),
+     ["evaluate", "phase-shift", "--run", "{tmp}/missing"]),
+    (lambda tmp: cpgctl.export(tmp / "missing"), ["export", "{tmp}/missing"]),
+])
+def test_bad_input_raises_the_cli_line(tmp_path, call, args):
+    with pytest.raises(cpgctl.CpgctlError) as err:
+        call(tmp_path)
+    message = str(err.value)
+    assert "\n" not in message
+    assert cli_error([a.format(tmp=tmp_path) for a in args]) == f"error: {message}"
+    assert not (tmp_path / "x").exists() and not (tmp_path / "missing").exists()  # nothing written
+
+
+def test_impossible_scenario_value_and_existing_results_are_refused(trained, shifted):
+    logs = {p: _same_file(p) for p in trained.folder.glob("*.h5")}
+    with pytest.raises(cpgctl.CpgctlError) as err:
+        cpgctl.evaluate(trained, "phase-shift", delta=99.0, progress=False)
+    assert "delta: must be in [0, 2.23) s" in str(err.value)
+    assert cli_error(["evaluate", "phase-shift", "--run", str(trained.folder), "--delta", "99"]) == f"error: {err.value}"
+    with pytest.raises(RunExists) as err:
+        cpgctl.train(seed=0, duration=4, out=trained.folder, progress=False)
+    assert str(err.value) == f"{trained.path} exists (status complete); use --force to replace it"
+    with pytest.raises(RunExists):
+        cpgctl.evaluate(trained.folder, "phase-shift", t_shift=T_SHIFT, duration=DURATION, progress=False)
+    with pytest.raises(cpgctl.CpgctlError, match="kind 'sideways'"):
+        cpgctl.evaluate(trained.folder, "sideways", progress=False)
+    with pytest.raises(cpgctl.CpgctlError, match="RunConfig is resolved already; give seed"):
+        cpgctl.train(config=trained.config, seed=1, out=trained.folder / "other", progress=False)
+    assert {p: _same_file(p) for p in trained.folder.glob("*.h5")} == logs  # nothing replaced, nothing added
+
+
+def test_open_run_errors_are_one_line(tmp_path, trained):
+    with pytest.raises(cpgctl.CpgctlError, match="no such run folder"):
+        cpgctl.open_run(tmp_path / "nope")
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(cpgctl.CpgctlError, match="is a file, not a run folder"):
+        cpgctl.open_run(tmp_path / "file")
+    with pytest.raises(cpgctl.CpgctlError, match="no log in it"):
+        cpgctl.open_run(tmp_path)
+    with pytest.raises(cpgctl.CpgctlError, match=r"sensory-cut.h5: no such log \(logs in .*: phase-shift, reference, train\)"):
+        cpgctl.open_run(trained.folder)["sensory-cut"]
+
+
+def test_progress_callable_gets_the_steps(tmp_path):
+    seen = []
+
+    def factory(total, desc):
+        seen.append((total, desc))
+        return lambda t: seen.append(t)
+
+    result = cpgctl.train(seed=1, duration=2.5, out=tmp_path / "p", progress=factory, log="summary")
+    assert result.status == "complete"
+    assert seen[0] == (250, "train tripod/proposed seed 1") and seen[-1] == 249
+    with pytest.raises(cpgctl.CpgctlError, match="progress: must be"):
+        cpgctl.train(seed=1, duration=2.5, out=tmp_path / "q", progress="yes")
+    assert not (tmp_path / "q").exists()
+
+
+def test_sweep_table_opens_typed(tmp_path):
+    rows = [{"point": 0, "run": "runs/a", "gait": "tripod", "architecture": "proposed", "scenario": "phase-shift",
+             "status": "complete", "reason": None, "final_error": 1.5, "recovery_time": None, "steps_cleanly": True,
+             "scenario.delta": 0.5575, "host": "h"},
+            {"point": 1, "run": "runs/b", "gait": "tripod", "architecture": "self-sense", "scenario": "phase-shift",
+             "status": "failed", "reason": "robot model missing", "final_error": float("nan"), "recovery_time": 3.0,
+             "steps_cleanly": None, "scenario.delta": 0.279, "host": None}]
+    write_table(rows, tmp_path)
+    table = cpgctl.open_sweep(tmp_path).table
+    assert table["point"].dtype == np.int64 and table["final_error"].dtype == np.float64
+    assert table["recovery_time"].dtype == np.float64 and np.isnan(table["recovery_time"][0])
+    assert table["steps_cleanly"].dtype == "boolean" and table["steps_cleanly"].isna()[1]
+    assert table["reason"].dtype == "string" and table["run"].dtype == "string"
+    assert isinstance(table["status"].dtype, pd.CategoricalDtype) and set(table["status"].cat.categories) == {"complete", "failed"}
+    assert table["host"].isna()[1]
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(cpgctl.CpgctlError, match="results.parquet: no such table"):
+        cpgctl.open_sweep(tmp_path / "empty")
+    with pytest.raises(cpgctl.CpgctlError, match="no such sweep folder"):
+        cpgctl.open_sweep(tmp_path / "nope")
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"workers": 0}, "--workers: must be >= 1, got 0"),
+    ({"log": "most"}, "--log: must be one of full, compact, summary, got 'most'"),
+    ({"workers": 1, "scheduler": "tcp://127.0.0.1:1"}, "--workers: sizes the local cluster only"),
+])
+def test_sweep_bad_options_write_nothing(tmp_path, kwargs, message):
+    spec = tmp_path / "s.yaml"
+    spec.write_text("training: {duration: 2}\nscenarios: [phase-shift]\nseeds: [0]\n")
+    with pytest.raises(cpgctl.CpgctlError) as err:
+        cpgctl.sweep(spec, tmp_path / "out", progress=False, **kwargs)
+    assert str(err.value).startswith(message)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_sweep_runs_and_opens(tmp_path):
+    spec = tmp_path / "s.yaml"
+    spec.write_text("training: {duration: 3}\nscenarios: [phase-shift]\n"
+                    "axes: {scenario.duration: [4], scenario.t_shift: [2]}\nseeds: [0]\n")
+    folder = cpgctl.sweep(spec, tmp_path / "out", workers=1, progress=False)
+    table = folder.table
+    assert len(table) == 1 and table["status"][0] == "complete" and table["final_error"].dtype == np.float64
+    run = folder.run(0)
+    assert run["train"].sizes["time"] == 300
+    assert folder.run(table.iloc[0]).folder == run.folder
