@@ -91,7 +91,7 @@ class TrainResult:
     config: RunConfig
 
     @property
-    def run(self) -> "Run":
+    def run(self) -> Run:
         """The run folder, opened (:func:`open_run`)."""
         return open_run(self.folder)
 
@@ -117,7 +117,7 @@ class ScenarioResult:
     reference_reused: bool
 
     @property
-    def run(self) -> "Run":
+    def run(self) -> Run:
         """The run folder, opened (:func:`open_run`)."""
         return open_run(self.folder)
 
@@ -189,7 +189,7 @@ def _folder_of(run) -> Path:
     raise ConfigError(f"run: must be a run folder (a path, a Run or a TrainResult), got {type(run).__name__}")
 
 
-def evaluate(run: "Run | TrainResult | PathLike", kind: str, *, scenario: str | PathLike | None = None,
+def evaluate(run: Run | TrainResult | PathLike, kind: str, *, scenario: str | PathLike | None = None,
              delta: float | None = None, t_shift: float | None = None, duration: float | None = None,
              force: bool = False, log: str = "full", progress: Progress = True) -> ScenarioResult:
     """Run one scenario (``kind``, one of SCENARIO_KINDS) on a trained run folder with frozen weights, like
@@ -210,7 +210,7 @@ def evaluate(run: "Run | TrainResult | PathLike", kind: str, *, scenario: str | 
 
 # --------------------------------------------------------------------------- sweeps
 def sweep(spec: str | PathLike, out: PathLike | None = None, *, scheduler: str | None = None,
-          workers: int | None = None, log: str = "summary", force: bool = False, progress: bool = True) -> "SweepFolder":
+          workers: int | None = None, log: str = "summary", force: bool = False, progress: bool = True) -> SweepFolder:
     """Train and evaluate every point of the sweep file ``spec`` (a YAML path or a shipped name) on Dask into
     ``out`` (default ``results/sweep/<sweep name>``), like ``cpgctl sweep run``; returns the folder, whose
     ``table`` has one row per point and scenario (a point that failed says why in its ``reason``). ``scheduler``:
@@ -246,7 +246,7 @@ class SweepFolder:
         scenario, status ... as ``category``), true/false as ``boolean``, numbers as ``float64``/``int64``."""
         return read_table(self.folder)
 
-    def run(self, row) -> "Run":
+    def run(self, row) -> Run:
         """The run folder of a table row (a row, or its index in ``table``)."""
         value = row["run"] if hasattr(row, "__getitem__") and not isinstance(row, int) else self.table["run"].iloc[row]
         return open_run(self.folder / str(value))
@@ -350,7 +350,7 @@ def open_run(folder: PathLike) -> Run:
 
 
 # --------------------------------------------------------------------------- export
-def export(run: "Run | TrainResult | PathLike", out: PathLike | None = None, *, fmt: str = "netcdf",
+def export(run: Run | TrainResult | PathLike, out: PathLike | None = None, *, fmt: str = "netcdf",
            names: list[str] | None = None, force: bool = False) -> list[Path]:
     """Write the logs of a run folder for tools that do not read HDF5, like ``cpgctl export``: ``netcdf``, one
     ``<log>.nc`` per log (every variable, dimension and attribute of its Dataset); ``parquet`` or ``csv``, one

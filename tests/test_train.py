@@ -157,7 +157,7 @@ def help_rows(args):
 
 
 def test_cli_help_lists_commands():
-    assert help_rows(["--help"]) == {"train", "evaluate", "plot", "reproduce", "bench", "sweep"}
+    assert help_rows(["--help"]) == {"train", "evaluate", "export", "plot", "reproduce", "bench", "sweep"}
     from cpgctl.config import ROBUSTNESS_KINDS
 
     assert help_rows(["evaluate", "--help"]) == {"phase-shift", "sensory-cut", "period-change", "compare",
