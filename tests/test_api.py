@@ -248,3 +248,26 @@ def test_sweep_runs_and_opens(tmp_path):
     run = folder.run(0)
     assert run["train"].sizes["time"] == 300
     assert folder.run(table.iloc[0]).folder == run.folder
+
+
+def test_interrupted_training_keeps_its_log_and_the_earlier_result(trained):
+    """Ctrl-C in a notebook (KeyboardInterrupt, here raised by the progress callback): the log so far is kept as
+    train.interrupted.h5, readable as a Dataset, and the complete train.h5 beside it is left as it was."""
+    before = _same_file(trained.path)
+
+    def factory(total, desc):
+        def update(t):
+            if t >= 150:
+                raise KeyboardInterrupt
+
+        return update
+
+    with pytest.raises(KeyboardInterrupt):
+        cpgctl.train(seed=0, duration=4, out=trained.folder, force=True, progress=factory)
+    assert _same_file(trained.path) == before
+    run = cpgctl.open_run(trained.folder)
+    assert "train.interrupted" in run.logs and run.status("train.interrupted") == "interrupted"
+    partial = run["train.interrupted"]
+    assert partial.attrs["status"] == "interrupted" and 0 < partial.sizes["time"] < 400
+    assert np.isfinite(partial.control_p.values).all()
+    (trained.folder / "train.interrupted.h5").unlink()  # the module's other tests see the folder as it was
