@@ -245,6 +245,7 @@ def test_sweep_runs_and_opens(tmp_path):
     folder = cpgctl.sweep(spec, tmp_path / "out", workers=1, progress=False)
     table = folder.table
     assert len(table) == 1 and table["status"][0] == "complete" and table["final_error"].dtype == np.float64
+    assert table["reason"].dtype == "string" and table["reason"].isna().all()  # no point failed: text all the same
     run = folder.run(0)
     assert run["train"].sizes["time"] == 300
     assert folder.run(table.iloc[0]).folder == run.folder

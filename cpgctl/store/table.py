@@ -41,19 +41,23 @@ def comparable(table: pd.DataFrame) -> pd.DataFrame:
 #: Text columns of a few values each (the table's identity of a row): pandas categories.
 CATEGORY_COLUMNS = ("gait", "architecture", "scenario", "scenario_kind", "scenario_log", "status", "train_status",
                     "host", "train_host")
+#: Text columns that may be empty in every row (no point failed): ``string`` all the same.
+TEXT_COLUMNS = ("run", "reason")
 
 
 def typed(table: pd.DataFrame) -> pd.DataFrame:
-    """The table with a type per column: text as pandas ``string`` (CATEGORY_COLUMNS as ``category``), true/false
-    as ``boolean``, numbers as ``int64`` or ``float64`` (NaN where a point has none); a missing value is NA, not
-    ``None`` in an ``object`` column."""
+    """The table with a type per column: text as pandas ``string`` (TEXT_COLUMNS even when empty, CATEGORY_COLUMNS
+    as ``category``), true/false as ``boolean``, numbers as ``int64`` or ``float64`` (NaN where a point has none);
+    a missing value is NA, not ``None`` in an ``object`` column."""
     out = table.copy()
     for col in out.columns:
         values = out[col]
         if pd.api.types.is_bool_dtype(values) or pd.api.types.is_numeric_dtype(values):
             continue
         present = values.dropna()
-        if present.empty:
+        if col in TEXT_COLUMNS + CATEGORY_COLUMNS and present.map(lambda v: isinstance(v, str)).all():
+            out[col] = values.astype("string")
+        elif present.empty:
             out[col] = values.astype("float64")
         elif present.map(lambda v: isinstance(v, (bool, np.bool_))).all():
             out[col] = values.astype("boolean")
