@@ -8,6 +8,12 @@ exclude_docs: |
   hooks.py
 hooks:
   - docs/hooks.py
+plugins:
+  - search
+  - mkdocs-jupyter:
+      include: ["examples/*.ipynb"]
+      execute: false
+      include_source: true
 theme:
   name: material
   font: false          # no web fonts fetched when a page is opened
@@ -48,8 +54,11 @@ nav:
       - reference/config.md
       - reference/shipped-configs.md
       - reference/cli.md
+      - api.md
       - reference/code.md
       - protocol.md
+  - Examples:
+      - examples/quickstart.ipynb
   - Results: results.md
   - Performance: performance.md
   - Studies:
