@@ -19,9 +19,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from cpgctl.analysis.statistics import bootstrap_ci
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import new_figure, panel, save, set_caption, styled
-from cpgctl.analysis.statistics import bootstrap_ci
+from cpgctl.store.log import LogError
+from cpgctl.store.runfolder import FolderLock
 
 KEEP = ["point", "seed", "architecture", "network", "scenario", "scenario_kind", "status",
         "robustness_net_speed", "robustness_reference_net_speed", "robustness_progress_speed", "robustness_speed_retained",
@@ -137,9 +139,6 @@ def is_robustness_table(path) -> bool:
 def draw_table(table_file, fmt: str = "png") -> Path:
     """Fig. 11 from a robustness sweep table (or its reduced form, research/robustness-study/robustness-study.csv) into
     ``figures/`` beside it."""
-    from cpgctl.store.log import LogError
-    from cpgctl.store.runfolder import FolderLock
-
     table_file = Path(table_file)
     table = pd.read_parquet(table_file) if table_file.suffix == ".parquet" else pd.read_csv(table_file)
     missing = [c for c in ("architecture", "scenario", "seed", "robustness_speed_retained") if c not in table]
