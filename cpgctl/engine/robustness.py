@@ -240,7 +240,8 @@ def report_lines(table) -> list[str]:
     head = ["", "## Beyond the paper: robustness scenarios", ""]
     if "robustness_fell" not in table or table["robustness_fell"].isna().all():
         return head + ["No robustness scenario logs in these run folders. Run them with `cpgctl evaluate <kind> --run "
-                       "DIR` (README, Robustness scenarios) or the study `cpgctl sweep run robustness`."]
+                       "DIR` (README, Robustness scenarios) or the study "
+                       "`cpgctl sweep run research/robustness-study/sweep.yaml`."]
     t = table[table["robustness_fell"].notna()].copy()
     fell = t["robustness_fell"].astype(bool)
     t["kept"] = np.where(fell, 0.0, t["robustness_speed_retained"].astype(float))
