@@ -1,6 +1,6 @@
 """Search for a network config for which the synchronisation claims of Fig. 8 hold (issue 12, item 5).
 
-For each network config, seed and architecture: a 400 s tripod training (``cpgctl.engine.train.train``),
+For each network config, seed and architecture: a 400 s tripod training (``cpgctl.train``),
 then the 150 s phase-shift and sensory-cut scenarios of protocol §7 (t_shift 44.6 s) for three shifts of
 the front legs: lag T/4 (Delta 0.5575 s), lag T/8 (0.27875 s), lead T/4 (Delta = 3T/4 = 1.6725 s).
 One JSON line per scenario run is appended to ``OUT/rows.jsonl`` as soon as it is done (partial
@@ -76,21 +76,20 @@ def scenario_file(out: Path, kind: str, shift: str, duration: float = 150.0, t_s
 def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duration: float = 150.0,
         training_duration: float | None = None, t_shift: float = T_SHIFT) -> list[dict]:
     """Train one controller and run its six scenarios; append one row per scenario to rows.jsonl."""
+    import cpgctl
     from cpgctl.analysis import metrics
-    from cpgctl.config import load_run
-    from cpgctl.engine.evaluate import evaluate, leg_joints
     from cpgctl.analysis.summary import TrainSummary
-    from cpgctl.engine.train import train
+    from cpgctl.engine.evaluate import leg_joints
     from cpgctl.store.log import read_status
 
     label = network.stem
     folder = out / label / f"tripod-{arch}-seed{seed}"
-    run = load_run(gait="tripod", architecture=arch, network=network, seed=seed, duration=training_duration)
     if read_status(folder / "train.h5") == "complete":
         with h5py.File(folder / "train.h5") as f:
             tsum = train_numbers(TrainSummary.from_json(f.attrs["summary"]))
     else:
-        result = train(run, folder, force=True)
+        result = cpgctl.train("tripod", arch, network=network, seed=seed, duration=training_duration, out=folder,
+                              force=True, progress=False)
         if result.status != "complete":
             row = dict(network=label, seed=seed, arch=arch, status=f"training {result.status}")
             _append(out, row)
@@ -99,7 +98,8 @@ def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duratio
     rows = []
     for shift in SHIFTS:
         for kind in KINDS:
-            r = evaluate(folder, kind, scenario=scenario_file(out, kind, shift, duration, t_shift), force=True)
+            r = cpgctl.evaluate(folder, kind, scenario=scenario_file(out, kind, shift, duration, t_shift), force=True,
+                                progress=False)
             s = r.summary
             with h5py.File(r.path) as f:
                 p = f["control/p"][()].astype(np.float64)
