@@ -1,8 +1,8 @@
-# coxa-stance-ends.yaml (the coxa stance reflex on the front and hind legs only) with the middle legs'
+# coxa-stance.yaml with the coxa stance reflex on the front and hind legs only (the study's
+# research/gait-study/configs/modulation/coxa-stance-ends.yaml, not shipped) and the middle legs'
 # coxa sweep doubled (coxa_sweep: sigma_e, sigma_f of coxa(5), coxa(6) x 2; beyond the paper, issue 15;
-# docs/gait-study.md §7): for the caterpillar-middle-early-retraction gait, whose middle legs touch down at about
-# -33 deg (far ahead of the centre of mass) and push to +33 deg right after. Everything else is
-# coxa-stance-ends.yaml.
+# research/gait-study/README.md §7): for the caterpillar-middle-early-retraction gait, whose middle legs touch
+# down at about -33 deg (far ahead of the centre of mass) and push to +33 deg right after.
 # Until 0.2 the robot config phantomx-coxa-stance-ends-middle-sweep (robot and modulation together); --robot phantomx-coxa-stance-ends-middle-sweep still names
 # robot phantomx with this modulation, with a deprecation line, until 0.3.
 name: coxa-stance-ends-middle-sweep

@@ -63,23 +63,6 @@ def shipped_names(kind: str):
     return complete
 
 
-class Progress:
-    """A progress bar over network steps (tqdm on stderr)."""
-
-    def __init__(self, total: int, desc: str):
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=total, desc=desc, unit="step", unit_scale=True, file=sys.stderr, mininterval=0.5)
-        self.done = 0
-
-    def __call__(self, t: int) -> None:
-        self.bar.update(t + 1 - self.done)
-        self.done = t + 1
-
-    def close(self) -> None:
-        self.bar.close()
-
-
 # --------------------------------------------------------------------------- train
 @app.command()
 @user_errors
@@ -107,35 +90,14 @@ def train(
     log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs)."),
 ) -> None:
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
-    from cpgctl.config import load_run
-    from cpgctl.analysis.summary import format_train_summary
-    from cpgctl.engine.train import default_folder, train as run_training
+    from cpgctl import api
 
-    _check_log(log)
-    run = load_run(gait, architecture, robot, network, config=config, modulation=modulation, seed=seed,
-                   duration=duration)
-    folder = out or default_folder(run)
-    steps = int(round(run.training.duration / run.network.dt))
-    bar = Progress(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}")
-    try:
-        result = run_training(run, folder, force=force, progress=bar, log=log)
-    finally:
-        bar.close()
+    result = api.train(gait, architecture, robot=robot, modulation=modulation, network=network, config=config,
+                       seed=seed, duration=duration, out=out, force=force, log=log)
     if result.status != "complete":
-        fail(f"run {result.status} after {result.steps} steps ({result.steps * run.network.dt:.1f} s); log kept at {result.path}", 1)
+        fail(f"run {result.status} after {result.steps} steps ({result.seconds:.1f} s); log kept at {result.path}", 1)
     typer.echo(f"wrote {result.path} ({result.status}, {result.steps} steps)")
-    for line in format_train_summary(result.summary, run.gait.name):
-        typer.echo(line)
-    _adaptation_line(result.path)
-
-
-def _adaptation_line(path: Path) -> None:
-    """The frequency adaptation's line (omega, its period, a clipping warning) of a log that has one."""
-    from cpgctl.neuro.adaptation import summary_line
-    from cpgctl.store.runfolder import read_attrs
-
-    line = summary_line(read_attrs(path))
-    if line is not None:
+    for line in result.lines():
         typer.echo(line)
 
 
@@ -149,17 +111,13 @@ def _check_log(log: str) -> None:
 # --------------------------------------------------------------------------- evaluate
 def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool,
               log: str = "full") -> None:
-    from cpgctl.engine.evaluate import evaluate, format_scenario_summary
+    from cpgctl import api
 
-    _check_log(log)
-    result = evaluate(
-        run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration, force=force,
-        progress_factory=Progress, log=log,
-    )
+    result = api.evaluate(run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration,
+                          force=force, log=log)
     typer.echo(f"wrote {result.path}")
-    for line in format_scenario_summary(result.summary):
+    for line in result.lines():
         typer.echo(line)
-    _adaptation_line(result.path)
 
 
 _RUN = typer.Option(..., "--run", help="Run folder holding train.h5.")
@@ -244,6 +202,25 @@ def compare(
     typer.echo(f"wrote {csv}")
 
 
+# --------------------------------------------------------------------------- export
+@app.command()
+@user_errors
+def export(
+    run: Path = typer.Argument(..., help="Run folder holding the logs (train.h5, reference.h5, scenario logs)."),
+    fmt: str = typer.Option("netcdf", "--format", help="netcdf (one .nc per log), parquet or csv (one table per "
+                                                        "row dimension, time and weight_time, and the attributes as JSON)."),
+    out: Optional[Path] = typer.Option(None, help="Folder to write into (default RUN/export)."),
+    name: list[str] = typer.Option([], "--name", help="A log to export by name: train, reference, a scenario name "
+                                                      "(repeat; default: every complete log)."),
+    force: bool = typer.Option(False, "--force", help="Replace files already there."),
+) -> None:
+    """Write a run folder's logs as labelled arrays for tools that do not read HDF5 (netCDF, Parquet, CSV)."""
+    from cpgctl import api
+
+    for path in api.export(run, out, fmt=fmt, names=name or None, force=force):
+        typer.echo(f"wrote {path}")
+
+
 # --------------------------------------------------------------------------- plot, reproduce, bench
 @app.command()
 @user_errors
@@ -263,41 +240,11 @@ def plot(
     """Draw the paper's figures from the logs in DIR (never simulates) into DIR/figures/; from a sweep
     folder or table, Fig. 10 (a synchronisation study), 11 (a robustness study) or 12 (a frequency study)
     into figures/ beside the table."""
-    from cpgctl.figures import draw, figure_number as number
-    from cpgctl.figures.fig10_synchronisation_study import draw_table, table_path
+    from cpgctl.figures import plot as draw
 
     if fmt not in ("png", "pdf", "svg"):
         fail(f"--format: must be png, pdf or svg, got '{fmt}'")
-    from cpgctl.figures import fig11_robustness, fig12_frequency_adaptation as fig12
-
-    tables = [d for d in dirs if table_path(d) is not None]
-    wants_table = [f for f in figure if number(f) in ("10", "11", "12")]
-    for given in [*train, *([scenario_log] if scenario_log else [])]:
-        if not given.exists():
-            fail(f"{given}: no such file or folder (--train / --scenario-log: a log of frequency adaptation)")
-    if tables or wants_table:
-        if len(tables) != len(dirs):
-            where = next(d for d in dirs if table_path(d) is None)
-            fail(f"{where}: figure 10, 11 or 12 is drawn from a sweep folder (with results.parquet) or its .csv / "
-                 f".parquet table; give only those (figures 1 to 9: run folders)")
-        if len(wants_table) != len(figure) or video:
-            fail("--figure: a sweep folder or table draws figure 10 (a synchronisation study), 11 (a robustness "
-                 "study) or 12 (a frequency study) only" + (" (no --video)" if video else ""))
-        for d in tables:
-            kind = (("12", "frequency") if fig12.is_frequency_table(table_path(d)) else ("11", "robustness")
-                    if fig11_robustness.is_robustness_table(table_path(d)) else ("10", "synchronisation"))
-            if figure and {number(f) for f in figure} != {kind[0]}:
-                fail(f"--figure: {d} is a {kind[1]} study table: it draws figure {kind[0]}")
-            if (train or scenario_log) and kind[0] != "12":
-                fail(f"--train, --scenario-log: only for figure 12; {d} is a {kind[1]} study table")
-            drawn = {"12": lambda: fig12.draw_table(d, fmt, train, scenario_log),
-                     "11": lambda: fig11_robustness.draw_table(table_path(d), fmt),
-                     "10": lambda: draw_table(d, fmt)}[kind[0]]()
-            typer.echo(f"wrote {drawn}")
-        return
-    if train or scenario_log:
-        fail("--train, --scenario-log: only for figure 12, drawn from a frequency sweep folder or table")
-    for path in draw(dirs, figures=figure or None, fmt=fmt, video=video):
+    for path in draw(dirs, figure, fmt=fmt, video=video, train=train, scenario_log=scenario_log):
         typer.echo(f"wrote {path}")
 
 

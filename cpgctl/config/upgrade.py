@@ -27,13 +27,11 @@ READABLE = ("0.1", SCHEMA_VERSION)
 
 ROBOT_ALIASES = {
     "phantomx-femur-peak": ("phantomx", "femur-peak"),
-    "phantomx-femur-peak-search": ("phantomx", "femur-peak-search"),
     "phantomx-coxa-stance": ("phantomx", "coxa-stance"),
-    "phantomx-coxa-stance-ends": ("phantomx", "coxa-stance-ends"),
     "phantomx-coxa-stance-ends-middle-sweep": ("phantomx", "coxa-stance-ends-middle-sweep"),
 }
-"""0.1 robot config name -> (robot, modulation) of 0.2; ``--robot OLD`` still works in 0.2, with a deprecation
-line, and goes in 0.3."""
+"""Shipped 0.1 robot config name -> (robot, modulation) of 0.2; ``--robot OLD`` still works in 0.2, with a
+deprecation line, and goes in 0.3."""
 
 
 def version_of(value) -> str:

@@ -38,9 +38,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-import cpgctl
-from cpgctl.config import ConfigError, RunConfig
+from cpgctl.config import ConfigError, CpgctlError, RunConfig
 from cpgctl.config.upgrade import SCHEMA_VERSION, check_version, upgrade_run, version_of
+from cpgctl.version import __version__
 
 STATUSES = ("running", "complete", "interrupted", "diverged", "failed")
 # Deflate level 1, the fastest: its flushes take ~0.25 s more than LZF's per 100 s trained (~4 % of
@@ -93,7 +93,7 @@ def filtered_chunk(rows: np.ndarray) -> bytes:
     return packed + fletcher32(packed).to_bytes(4, "little")
 
 
-class LogError(RuntimeError):
+class LogError(CpgctlError, RuntimeError):
     """A log that cannot be read or written; the message is one line for the user."""
 
 
@@ -222,7 +222,7 @@ class LogWriter:
         try:
             self._file.attrs["kind"] = kind
             self._file.attrs["status"] = "running"
-            self._file.attrs["cpgctl_version"] = cpgctl.__version__
+            self._file.attrs["cpgctl_version"] = __version__
             self._file.attrs["schema_version"] = SCHEMA_VERSION
             # microseconds: scenario logs name their training by it (train_created), and two trainings of one
             # folder may start within the same second
