@@ -20,7 +20,14 @@ Protocol
   the run config, the start state, the robot model, the MuJoCo version and the source of the
   modules that compute the loop, so a retrained run or changed physics/controller code remakes
   it). Like every log it is written as ``reference.running.h5`` and renamed when complete; the
-  evaluation holds the folder's lock, so no other writer sees half a reference.
+  evaluation holds the folder's lock, so no other writer sees half a reference. It keeps a snapshot of
+  its full state (physics and controller) every ``snapshot.SNAPSHOT_EVERY`` seconds.
+* **Shared prefix.** A scenario is the reference run until its disturbance first acts (step n0 - 1,
+  whose forced p[n0] is the shifted one). It starts from the reference's last snapshot before that, its
+  log's rows before the snapshot copied from the reference log; its log equals, dataset for dataset, the
+  log of the same scenario run from t = 0 (tests/test_snapshot.py). Robustness scenarios, runs with
+  frequency adaptation and a reference whose log lacks the scenario's series (another log level) run
+  from t = 0 (``shared_start``).
 * **Scenario.** The joints coxa(k), femur(k) of the forced legs (k in ``forced_legs``) replay
   the reference: after the controller step t their commanded angle p[t+1] is overwritten with
   p^ref(t+1 - Delta [t+1 >= t_shift]) (the reference log's ``control/p``, float64); the other
@@ -60,7 +67,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl.engine import robustness
+from cpgctl.engine import robustness, snapshot
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
@@ -181,22 +188,34 @@ class _Logged:
     def __init__(self, trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                  disturbance: ScenarioDisturbance | None,
                  finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full",
-                 frozen: bool = False):
+                 frozen: bool = False, snapshot_every: int | None = None, start: snapshot.Snapshot | None = None):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
+        self.start, self.p_before = start, None  # a scenario from a snapshot of the reference: its rows before it
         self.world = None  # a robustness scenario's changed world (cpgctl.robot.world.World)
         controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)),
                                      adaptation.trained_omega(trained.attrs), frozen)
         self.net = run.network
-        series = step_series(log, kind)
+        self.series = series = step_series(log, kind)
+        self.reference = trained.folder / REFERENCE_LOG
         self.writer = runfolder.new_log(trained.folder, name, kind,
                                         {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
-        member = Member(self.writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=self.stopped)
+        member = Member(self.writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=self.stopped,
+                        start=start, snapshot_every=snapshot_every)
         self.job = Job(run, controller, member, offset=trained.train_steps)
+
+    def write_prefix(self) -> None:
+        """A run from a snapshot: the rows before it, the reference's (the same run up to there), into its log."""
+        if self.start is not None and self.p_before is None:
+            self.p_before = snapshot.copy_prefix(self.reference, self.writer, self.series, self.start.step)
 
     def stopped(self, outcome) -> None:
         status, extra = "failed", {}
+        if self.p_before is not None and outcome.p is not None:  # p of every step, from step 0
+            outcome.p = np.concatenate([self.p_before, outcome.p])
         try:
+            if outcome.snapshots:
+                snapshot.write(self.writer, outcome.snapshots)
             if outcome.omega is not None:  # frequency adaptation: omega over the run
                 self.writer.flush()
                 extra = adaptation.write_omega(self.writer, outcome.omega, self.net)
@@ -228,6 +247,8 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
     logs of runs that did not stop close as interrupted (failed on a full disk)."""
     status = "interrupted"
     try:
+        for r in runs:
+            r.write_prefix()
         run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=physics)
     except LogError:
         status = "failed"
@@ -241,12 +262,12 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
 def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
                 desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
-                log: str = "full", frozen: bool = False) -> tuple[Path, str, int]:
+                log: str = "full", frozen: bool = False, snapshot_every: int | None = None) -> tuple[Path, str, int]:
     """One frozen-weight run (a batch of one); returns (path, status, steps)."""
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     try:
         (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log,
-                                        frozen)], bar)
+                                        frozen, snapshot_every)], bar)
     finally:
         _close_progress(bar)
     return result
@@ -274,6 +295,8 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
             f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
             frozen=True,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
+            # the scenarios start from its snapshots (no run with frequency adaptation: the loop does not restore it)
+            snapshot_every=None if trained.run.network.adaptation.enabled else snapshot.every(dt),
         )
         if status != "complete":
             raise LogError(
@@ -389,9 +412,9 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
     with runfolder.FolderLock(run_dir):
         prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log) for sc in scenarios]
         run = prepared[0][0].job.run
-        groups: dict[str, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
-        for r, _ in prepared:
-            groups.setdefault(r.world.key if r.world else "", []).append(r)
+        groups: dict[tuple, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
+        for r, _ in prepared:  # and per start step (one loop runs its members from one step)
+            groups.setdefault((r.world.key if r.world else "", r.start.step if r.start else 0), []).append(r)
         try:
             for group in groups.values():
                 longest = max(r.job.member.n_steps for r in group)
@@ -405,6 +428,23 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
             for r, _ in prepared:
                 r.close("interrupted")
         return [result() for _, result in prepared]
+
+
+def shared_start(trained: TrainedRun, run: RunConfig, sc: ScenarioConfig, setup, n0: int,
+                 series: dict) -> snapshot.Snapshot | None:
+    """The snapshot of the reference a scenario starts from, or None (it runs from t = 0).
+
+    The scenario is the reference run (same controller, start, model, frozen weights) until its disturbance first
+    acts: the forced joints' p[n0] is set after step n0 - 1, the sensors are cut from step n0. So it starts from the
+    reference's last snapshot at or before step n0 - 1, its rows before that copied from the reference log (which
+    must hold its series). A robustness scenario runs from t = 0: a changed world differs from the start, and sensor
+    noise or a locked leg carry state from t = 0 (the delay ring); so does a run with frequency adaptation (its
+    omega filters are not in a snapshot)."""
+    if setup is not None or run.network.adaptation.enabled or n0 < 2:
+        return None
+    path = trained.folder / REFERENCE_LOG
+    start = snapshot.latest(path, n0 - 1)
+    return start if start is not None and snapshot.holds(path, series, start.step) else None
 
 
 def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
@@ -473,7 +513,8 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         holder["summary"] = summary
         return {"summary": summary.to_json()}
 
-    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen")
+    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen",
+                     start=shared_start(trained, run, sc, setup, n0, step_series(log, kind)))
     logged.world = setup.world if setup is not None else None
 
     def result() -> ScenarioResult:

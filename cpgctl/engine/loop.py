@@ -10,12 +10,13 @@ and stops on its own (complete, or diverged), so that its log is the one it woul
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Callable, Protocol
 
 import numpy as np
 
 from cpgctl import compiled
+from cpgctl.engine.snapshot import Snapshot
 from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
 from cpgctl.store.log import LogWriter
 from cpgctl.neuro.targets import Drive
@@ -45,6 +46,12 @@ class Physics(Protocol):
     def healthy(self) -> np.ndarray:
         """(B,) the member's state is finite and its robot has not flipped."""
 
+    def get_state(self, b: int) -> np.ndarray:
+        """A copy of member b's full physics state (MuJoCo: its mjSTATE_INTEGRATION row)."""
+
+    def set_state(self, b: int, row: np.ndarray) -> None:
+        """Member b's full physics state from a row of :meth:`get_state` (its derived fields follow at the next step)."""
+
 
 class Disturbance(Protocol):
     """What a scenario changes in one member's loop (protocol §7); training has none."""
@@ -72,6 +79,8 @@ class Member:
     keep_p: bool = False  # keep p[t] (T, 12) in float64 for the caller (a scenario's pose error)
     finish: Callable[["Outcome"], None] | None = None  # called once the member stopped, its rows written
     log_from: int = 0  # the first step whose row the log keeps (schema.first_logged_step)
+    start: Snapshot | None = None  # run from this snapshot's step (the caller wrote the rows before it); None: step 0
+    snapshot_every: int | None = None  # keep a Snapshot every this many steps (Outcome.snapshots); None: none
 
 
 @dataclass
@@ -81,6 +90,7 @@ class Outcome:
     final_state: ControllerState  # after the last update (a copy)
     p: np.ndarray | None  # (steps, 12) degrees, when keep_p
     omega: np.ndarray | None = None  # (steps,) frequency factor at each step, with frequency adaptation
+    snapshots: list[Snapshot] | None = None  # with Member.snapshot_every: the snapshots, in step order
 
 
 _RECORD = {"sensors/x": "x", "sensory_cpg/y": "y_sens", "sensory_rbf/a": "a_sens", "motor_cpg/c": "c",
@@ -107,16 +117,16 @@ class Recorder:
     in its series' dtypes."""
 
     def __init__(self, members: list[Member], controller: PhaseController, physics: Physics, drive: Drive,
-                 chunk: int = CHUNK):
+                 chunk: int = CHUNK, start: int = 0):
         b = len(members)
         self.members, self.controller, self.physics, self.drive = members, controller, physics, drive
         self.rec = np.empty((chunk, b, RECORD_SIZE))
         self.pose = np.empty((chunk, b, physics.pose.shape[1]))
         self.d = np.empty((chunk, b, drive.d.shape[1]))
         self.n = 0  # rows in the buffers
-        self.t0 = 0  # step of the buffers' first row
-        self.written = [m.log_from for m in members]  # rows of member b written (or skipped)
-        self.kept = [0] * b  # rows of member b whose p is kept (keep_p)
+        self.t0 = start  # step of the buffers' first row
+        self.written = [max(m.log_from, start) for m in members]  # rows of member b written (or skipped)
+        self.kept = [start] * b  # rows of member b whose p is kept (keep_p; the caller keeps those before start)
         self.end = [m.n_steps for m in members]  # rows member b logs
         self.p: list[list[np.ndarray]] = [[] for _ in members]
         # the rows before this step are kept by no member (a log at compact or summary keeps only its end)
@@ -169,9 +179,24 @@ class Recorder:
         self.n = 0
 
 
+def restore(physics: Physics, controller: PhaseController, members: list[Member]) -> None:
+    """Every member at its snapshot (``cpgctl.engine.snapshot``): its controller state, its physics state row, and
+    the physics step of the step before the snapshot made again (the sensors read that step's derived fields)."""
+    if getattr(controller, "adaptation", None) is not None:
+        raise ValueError("a member with frequency adaptation cannot start from a snapshot")
+    for b, m in enumerate(members):
+        for f in fields(ControllerState):
+            getattr(controller.state, f.name)[b] = getattr(m.start.state, f.name)
+        physics.set_state(b, m.start.physics)
+    physics.step(None)
+
+
 def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, members: list[Member],
              progress: Callable[[int], None] | None = None, cancel=None) -> list[Outcome]:
     """Run every member for its n_steps network steps (or until it diverges); returns their outcomes.
+
+    Members with a ``start`` snapshot (all of them, at one step) run from its step (:func:`restore`); a member
+    with ``snapshot_every`` keeps the snapshots of its run (``Outcome.snapshots``).
 
     A member stops 'diverged' when, at a check (every CHECK_EVERY steps and at its last step), its state
     is non-finite or its robot flipped; its log then ends with the row of that step. A member's
@@ -181,7 +206,13 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     """
     n = len(members)
     ends = np.array([m.n_steps for m in members])
-    recorder = Recorder(members, controller, physics, drive)
+    starts = {0 if m.start is None else m.start.step for m in members}
+    if len(starts) > 1:
+        raise ValueError("the members of one loop must start at the same step")
+    (start,) = starts or {0}
+    if start:
+        restore(physics, controller, members)
+    recorder = Recorder(members, controller, physics, drive, start=start)
     outcomes: list[Outcome | None] = [None] * n
     active = np.ones(n, dtype=bool)
     disturbed = [(b, m.disturbance) for b, m in enumerate(members) if m.disturbance is not None]
@@ -189,6 +220,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     for b, m in enumerate(members):
         if m.writer is not None and m.log_every:
             weights.setdefault(m.log_every, []).append((b, m.writer))
+    snapping = [(b, m.snapshot_every, []) for b, m in enumerate(members) if m.snapshot_every]
     x = np.empty_like(physics.x) if disturbed else physics.x  # the sensors as the controllers see them
     stepping = None  # physics members: None = all
     last_steps = {m.n_steps for m in members}
@@ -203,7 +235,8 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
         p = np.concatenate(recorder.p[b]) if members[b].keep_p and recorder.p[b] else None
         adapt = getattr(controller, "adaptation", None)  # frequency adaptation (cpgctl.neuro.adaptation), if any
         omega = adapt.omega_of(b, steps) if adapt is not None and adapt.on[b] else None
-        outcomes[b] = Outcome(status, steps, state, p, omega)
+        snaps = next((kept for k, _, kept in snapping if k == b), None)
+        outcomes[b] = Outcome(status, steps, state, p, omega, snaps)
         if members[b].finish is not None:
             members[b].finish(outcomes[b])
 
@@ -213,7 +246,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     command, advance, p = physics.command, physics.step, controller.p
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging member must not stop the others
-            for t in range(int(ends.max(initial=0))):
+            for t in range(start, int(ends.max(initial=0))):
                 read()
                 if disturbed:
                     x[...] = physics.x
@@ -232,6 +265,9 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                     if active[b]:
                         dist.force(t, p[b])
                 command(p)
+                for b, every, kept in snapping:  # the state step t + 1 starts from (physics before its step t)
+                    if (t + 1) % every == 0 and t + 1 < ends[b] and active[b]:
+                        kept.append(Snapshot(t + 1, physics.get_state(b), controller.member_state(b)))
                 advance(stepping)
                 if t % CHECK_EVERY and t + 1 not in last_steps:
                     continue

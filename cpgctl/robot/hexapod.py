@@ -286,6 +286,15 @@ class HexapodBatch:
         """Advance the members (indices; None: all) by one network step: robot.substeps physics steps."""
         self.sims.step(members, nstep=self.robot.substeps)
 
+    def get_state(self, b: int) -> np.ndarray:
+        """A copy of member b's mjSTATE_INTEGRATION row (what ``mujoco.mj_getState`` gives)."""
+        return self.sims.state[b].copy()
+
+    def set_state(self, b: int, row: np.ndarray) -> None:
+        """Member b's mjSTATE_INTEGRATION row (as ``mujoco.mj_setState``); the derived fields (sensordata) follow
+        at its next step."""
+        self.sims.state[b] = row
+
     def healthy(self) -> np.ndarray:
         """(B,) the member's qpos and qvel are finite and its torso tilts at most robot.flip_tilt degrees."""
         qpos, qvel = self._qpos, self._qvel
