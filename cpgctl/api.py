@@ -246,7 +246,7 @@ class SweepFolder:
 
     @property
     def table(self):
-        """One row per point and scenario (columns: README, "The table"): text as ``string`` (gait, architecture,
+        """One row per point and scenario (columns: docs guide/sweeps.md, "The table"): text as ``string`` (gait, architecture,
         scenario, status ... as ``category``), true/false as ``boolean``, numbers as ``float64``/``int64``."""
         return read_table(self.folder)
 

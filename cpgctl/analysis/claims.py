@@ -12,7 +12,7 @@ error that is not finite (a diverged run) counts as the highest error: it neithe
 * proposed ends lowest, in the phase shift and in the sensory cut: its final error is *strictly* below
   both others' (a tie is not "the lowest").
 
-The synchronisation study (issue 12, README "When does the robustness claim hold?") calls three of
+The synchronisation study (issue 12, research/synchronisation-study) calls three of
 them (a), (b), (c): (a) self-sense fails the phase shift, (b) circ-sense recovers it, (c) proposed ends
 lowest in both scenarios (``STUDY``).
 """

@@ -87,7 +87,7 @@ def train(
         None, help="Simulated seconds, one gait period to 100000 (default 400)."),
     out: Optional[Path] = typer.Option(None, help="Run folder (default results/<gait>-<architecture>-seed<N>)."),
     force: bool = typer.Option(False, "--force", help="Replace an existing train.h5."),
-    log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs)."),
+    log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (docs: guide/logs.md)."),
 ) -> None:
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
     from cpgctl import api
@@ -127,7 +127,7 @@ _DELTA = typer.Option(None, "--delta", help="Phase shift Delta, seconds, 0 <= De
 _TSHIFT = typer.Option(None, "--t-shift", help="Time of the shift, seconds (default 44.6).")
 _DUR = typer.Option(None, "--duration", help="Run length, seconds, one gait period to 100000 (default 150).")
 _FORCE = typer.Option(False, "--force", help="Replace an existing scenario log.")
-_LOG = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs).")
+_LOG = typer.Option("full", "--log", help="Log level: full, compact or summary (docs: guide/logs.md).")
 
 
 @evaluate_app.command("phase-shift")
@@ -167,7 +167,7 @@ _ROBUSTNESS_HELP = {
 
 
 def _robustness_command(kind: str) -> None:
-    """``cpgctl evaluate <kind>`` for a robustness kind (README, Robustness scenarios): no replay, no --delta."""
+    """``cpgctl evaluate <kind>`` for a robustness kind (docs: guide/robustness.md): no replay, no --delta."""
 
     def command(run: Path = _RUN, scenario: Optional[str] = _SCEN, duration: Optional[float] = _DUR,
                 force: bool = _FORCE, log: str = _LOG) -> None:

@@ -37,7 +37,7 @@ def run(
                                             "(default: a local cluster on this machine's cores)."),
     workers: Optional[int] = typer.Option(None, help="Worker processes of the local cluster (default: one per core)."),
     log: str = typer.Option("summary", "--log", help="Log level of the runs made: full, compact or summary "
-                            "(README, Logs; the table is the same at every level)."),
+                            "(docs: guide/logs.md; the table is the same at every level)."),
     force: bool = typer.Option(False, "--force", help="Run a changed sweep file into the folder of another sweep: "
                                "its table is replaced, its run folders are reused."),
 ) -> None:

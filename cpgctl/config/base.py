@@ -21,7 +21,7 @@ SENSOR_KINDS = ("touch", "desc", "back")
 PAPER_SCENARIOS = ("phase-shift", "sensory-cut")  # protocol §7: reproduce and Fig. 8 run these
 SCENARIO_KINDS = (*PAPER_SCENARIOS, "period-change")  # the front legs replay the reference (period-change: cpgctl.neuro.adaptation)
 ROBUSTNESS_KINDS = ("rough-terrain", "slope", "leg-damage", "sensor-noise", "payload")
-"""Scenario kinds beyond the paper (README, Robustness scenarios): a changed world, body or sensing."""
+"""Scenario kinds beyond the paper (docs: guide/robustness.md): a changed world, body or sensing."""
 ALL_SCENARIO_KINDS = SCENARIO_KINDS + ROBUSTNESS_KINDS
 ARCHITECTURES = ("self-sense", "circ-sense", "proposed")  # the shipped ones, in the paper's order (Fig. 7, 8 a-c)
 JOINT_KINDS = ("coxa", "femur")

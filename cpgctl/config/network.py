@@ -60,7 +60,7 @@ class AdaptationConfig(_Model):
     """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
     detector_weights: Literal["phasor", "drive"] = "phasor"
     """(A4) weights each CPG's rate by |z_j|^2 (phasor), or by its drive's power (drive: the low-pass then
-    does not hide a large error, -20 % is reached in 40 s, but the phase is no longer held at -10 %; README)."""
+    does not hide a large error, -20 % is reached in 40 s, but the phase is no longer held at -10 %; docs: guide/frequency-adaptation.md)."""
     dead_band: between(0, 1) = 0.004
     """Hz: a detected frequency error below this moves omega by nothing while the weights learn (CPGs
     entrained to the targets show none: omega stays at its start, tuned_period / T)."""

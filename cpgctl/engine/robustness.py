@@ -240,7 +240,7 @@ def report_lines(table) -> list[str]:
     head = ["", "## Beyond the paper: robustness scenarios", ""]
     if "robustness_fell" not in table or table["robustness_fell"].isna().all():
         return head + ["No robustness scenario logs in these run folders. Run them with `cpgctl evaluate <kind> --run "
-                       "DIR` (README, Robustness scenarios) or the study "
+                       "DIR` (docs: guide/robustness.md) or the study "
                        "`cpgctl sweep run research/robustness-study/sweep.yaml`."]
     t = table[table["robustness_fell"].notna()].copy()
     fell = t["robustness_fell"].astype(bool)

@@ -43,7 +43,7 @@ def controller(row) -> str:
 
 
 def reduce_table(table: pd.DataFrame) -> pd.DataFrame:
-    """The columns of a robustness sweep table that Fig. 11 and the README use, with a ``controller`` column."""
+    """The columns of a robustness sweep table that Fig. 11 and the robustness study use, with a ``controller`` column."""
     out = table[[c for c in KEEP if c in table]].copy()
     out.insert(4, "controller", [controller(r) for _, r in out.iterrows()])
     return out
@@ -121,7 +121,7 @@ def figure_11(table: pd.DataFrame):
     return set_caption(fig, (
         f"Fig. 11 (beyond the paper). Each controller (the paper's three architectures, and the proposed one "
         f"with the recommended network of issue 12) on each robustness scenario (60 s from the trained "
-        f"state, frozen weights; README, Robustness scenarios), over {n} seeds (the seed of the training and of the "
+        f"state, frozen weights; docs: guide/robustness.md), over {n} seeds (the seed of the training and of the "
         "scenario's random parts). (a) Net speed over the last 30 s relative to the same controller's undisturbed "
         "run (a fallen run counts 0); (b) fraction of seeds whose robot flipped (95 % Wilson interval); (c) mean "
         "circular error of the legs' touch-down phases against the tripod pattern; (d) the motor CPGs' phase "
