@@ -18,7 +18,7 @@ from typer.testing import CliRunner
 from cpgctl.cli.app import app
 from cpgctl.store.table import comparable
 from cpgctl.studies.sweep import load_sweep, run_sweep
-from cpgctl.analysis.statistics import bootstrap_ci, claim_groups, claim_rates
+from cpgctl.analysis.statistics import CLAIMS, bootstrap_ci, claim_groups, claim_rates
 from cpgctl.studies.sweep_report import write_report
 
 TINY = """\
@@ -260,7 +260,7 @@ def test_report_writes_markdown_heatmap_and_lines(tmp_path):
         {"name": "syn", "axes": {"network.matsuoka.lambda1": [0.0, 0.5], "robot.theta2": [0.03, 0.04],
                                  "architecture": ["self-sense", "circ-sense", "proposed"]}}))
     text = write_report(tmp_path).read_text()
-    assert "| network.matsuoka.lambda1 | robot.theta2 | phase-shift: self-sense fails" in text
+    assert "| network.matsuoka.lambda1 | robot.theta2 | scenarios | phase-shift: self-sense fails" in text
     # lambda1 = 0.5, self-sense phase-shift: 25 and 26 over the seeds (one seed per theta2 cell)
     assert "| 0.5 | 0.04 | phase-shift | 26 [n/a, n/a] (1) |" in text
     for name in ("sweep-heatmap", "sweep-lines"):
@@ -298,3 +298,41 @@ def test_runs_are_logged_at_the_sweep_log_level(tiny):
 def test_bad_log_level_is_one_line(tmp_path):
     res = CliRunner().invoke(app, ["sweep", "run", "example", "--log", "most", "--out", str(tmp_path / "o")])
     assert res.exit_code == 2 and res.stderr.strip() == "error: --log: must be one of full, compact, summary, got 'most'"
+
+
+def test_claims_per_pair_of_scenarios_say_why_not(tmp_path):
+    """[phase-shift, sensory-cut, phase-shift-lead]: the phase shift is judged with its sensory cut (same shift
+    and duration), the lead shift alone (its phase-shift claims only); the report names what is missing."""
+    lead = {("self-sense", "phase-shift"): 24.0, ("circ-sense", "phase-shift"): 17.0, ("proposed", "phase-shift"): 13.0}
+    table = synthetic_table({(0.0, s): PAPER for s in (0, 1)})
+    table = table.assign(delta=0.5575, t_shift=44.6, scenario_duration=150.0)
+    extra = synthetic_table({(0.0, s): lead for s in (0, 1)}).assign(
+        scenario="phase-shift-lead", delta=1.6725, t_shift=44.6, scenario_duration=600.0)
+    table = pd.concat([table, extra], ignore_index=True).assign(point=lambda t: range(len(t)))
+    table.loc[(table["architecture"] == "circ-sense") & (table["scenario"] == "sensory-cut")
+              & (table["seed"] == 1), "status"] = "failed"
+    groups = claim_groups(table, ["network.matsuoka.lambda1", "architecture"])
+    assert sorted(groups["scenarios"].unique()) == ["phase-shift + sensory-cut", "phase-shift-lead"]
+    rates = claim_rates(groups, ["scenarios"]).set_index("scenarios")
+    assert rates.loc["phase-shift + sensory-cut", "all_claims"] == 1.0
+    assert rates.loc["phase-shift + sensory-cut", "all_claims_n"] == 1  # seed 1 lacks circ-sense's sensory cut
+    assert rates.loc["phase-shift-lead", "self_fails_ps"] == 1.0 and rates.loc["phase-shift-lead", "self_fails_ps_n"] == 2
+    assert rates.loc["phase-shift-lead", "circ_recovers_ps"] == 0.0 and rates.loc["phase-shift-lead", "all_claims_n"] == 0
+    why = groups.set_index(["scenarios", "seed"])["why"]
+    assert pd.isna(why["phase-shift + sensory-cut", 0])
+    assert why["phase-shift + sensory-cut", 1] == "missing: circ-sense sensory-cut (failed)"
+    assert why["phase-shift-lead", 0] == "missing: no sensory-cut scenario with this shift and duration"
+    # two phase shifts of the same shift and duration: ambiguous, and said so
+    twin = table.assign(scenario=np.where(table["scenario"] == "phase-shift-lead", "phase-shift-twin", table["scenario"]),
+                        delta=0.5575, scenario_duration=150.0)
+    twins = claim_groups(twin, ["network.matsuoka.lambda1", "architecture"])
+    assert len(twins) == 2 and twins[[c for c, _, _ in CLAIMS]].isna().all().all()
+    assert twins["why"][0] == ("ambiguous: 2 phase-shift scenarios with this shift and duration (phase-shift, phase-shift-twin): "
+                               "which to compare?")
+    table.to_parquet(tmp_path / "results.parquet")
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump({"name": "pairs", "axes": {
+        "network.matsuoka.lambda1": [0.0], "architecture": ["self-sense", "circ-sense", "proposed"]}}))
+    text = write_report(tmp_path).read_text()
+    assert "| phase-shift-lead | 1 | 0 | n/a | 1 | n/a | n/a | 0 |" in text, text
+    assert "| phase-shift-lead | missing: no sensory-cut scenario with this shift and duration | 2 |" in text
+    assert "| phase-shift + sensory-cut | missing: circ-sense sensory-cut (failed) | 1 |" in text

@@ -15,7 +15,10 @@ only in their architecture (same seed, same other axis values), with the scenari
 * circ-sense fails the sensory cut (>= threshold),
 * proposed ends with the strictly lowest final error, in the phase shift and in the sensory cut.
 
-A group lacking a complete row for one of the architectures or scenarios counts for no claim.
+The claims are judged per pair of scenarios that belong together (a phase shift and the sensory cut of the
+same shift and duration; column "scenarios"), so a sweep with several phase shifts gets a row per shift. A
+group lacking a complete row for one of the architectures or scenarios counts for no claim; the report
+lists, per pair, how many groups could not be judged and which rows they lack or find ambiguous.
 """
 
 from __future__ import annotations
@@ -134,6 +137,22 @@ def lines_figure(table: pd.DataFrame, x: str, name: str, metric: str):
 
 
 # --------------------------------------------------------------------------- the report
+def _claim_lines(groups: pd.DataFrame, rates: pd.DataFrame, by: list[str]) -> list[str]:
+    """The claims table, and why the groups that could not be judged were not (never a silent n/a)."""
+    if not len(groups):
+        return ["No phase-shift or sensory-cut scenario in this sweep: no claim of Fig. 8 to judge."]
+    head = by + ["scenarios"] + [text for _, text, _ in CLAIMS] + [ALL[1], "n"]
+    lines = _md_table(head, [[r[a] for a in by] + [r["scenarios"]] + [r[c] for c, _, _ in CLAIMS]
+                             + [r[ALL[0]], r[f"{ALL[0]}_n"]] for _, r in rates.iterrows()])
+    unjudged = groups[groups["why"].notna()]
+    if len(unjudged):
+        lines += ["", "Groups with a claim that could not be judged (n/a above), and why:", ""]
+        counts = unjudged.groupby(["scenarios", "why"], sort=True).size()
+        lines += _md_table(["scenarios", "why", "groups"],
+                           [[scen, why, int(n)] for (scen, why), n in counts.items()])
+    return lines
+
+
 def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Path:
     """Write ``DIR/report.md`` and its figures (``DIR/figures/sweep-*.{fmt}``); returns the report's path."""
     out = Path(out)
@@ -145,7 +164,7 @@ def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Pa
             allowed = ", ".join(x for x in axes if x != "architecture") or "none"
             raise SweepError(f"--by {a}: not an axis of this sweep other than architecture (axes: {allowed})")
     groups = claim_groups(table, axes)
-    rates = claim_rates(groups, by)
+    rates = claim_rates(groups, [*by, "scenarios"]) if len(groups) else pd.DataFrame()
     stats = metric_stats(table, by)
     status = table.drop_duplicates("point")["status"].value_counts()
     lines = [f"# Sweep report: {name}", "",
@@ -153,11 +172,10 @@ def write_report(out: Path, by: list[str] | None = None, fmt: str = "png") -> Pa
              f"{len(table)} rows in `{RESULTS}.parquet`. Cells by: {', '.join(by) or '(one cell)'}; other axes "
              f"and seeds pooled.", "",
              "## The claims of Fig. 8, rate over the groups of a cell", "",
-             "A group: the points of one seed and axis values, one per architecture; n: groups with every "
-             "row a claim needs complete.", ""]
-    head = by + [text for _, text, _ in CLAIMS] + [ALL[1], "n"]
-    lines += _md_table(head, [[r[a] for a in by] + [r[c] for c, _, _ in CLAIMS] + [r[ALL[0]], r[f"{ALL[0]}_n"]]
-                              for _, r in rates.iterrows()])
+             "A group: the points of one seed and axis values, one per architecture, in one pair of scenarios "
+             "(a phase shift and the sensory cut of the same shift and duration); n: groups with every row a "
+             "claim needs complete.", ""]
+    lines += _claim_lines(groups, rates, by)
     lines += ["", "## Final pose error (degrees, last 20 s): mean [95 % bootstrap CI] (n)", ""]
     if len(stats):
         archs = architecture_order(stats["architecture"])
