@@ -112,8 +112,12 @@ def _lane(jobs: list[Job], physics) -> dict:
         tau=[math.inf if j.eta is None or j.eta.kind == "constant" else j.eta.tau for j in jobs],
         n_steps=max(j.member.n_steps for j in jobs),
     )
-    return dict(physics=physics, drive=drive, controller=PhaseController.stack([j.controller for j in jobs]),
-                members=[j.member for j in jobs])
+    controller = PhaseController.stack([j.controller for j in jobs])
+    path, reason = controller.path
+    for j in jobs:  # which controller path ran, and why (a log tells whether its run took the fast path)
+        if j.member.writer is not None:
+            j.member.writer.file.attrs.update({"controller_path": path, "controller_path_reason": reason})
+    return dict(physics=physics, drive=drive, controller=controller, members=[j.member for j in jobs])
 
 
 def chunks(items: list, size: int = BATCH) -> list[list]:

@@ -14,6 +14,7 @@ The numpy code below is the reference; where it covers a controller, the same st
 
 from __future__ import annotations
 
+import logging
 from dataclasses import MISSING, dataclass, fields
 from functools import lru_cache
 
@@ -118,26 +119,51 @@ def kernel_covers(mod: Modulation) -> bool:
                for f in fields(kind) if f.name not in KERNEL_MODULATION)
 
 
+COMPILED, NUMPY = "compiled", "numpy"
+"""The two controller paths a log's ``controller_path`` attribute names (``controller_path_reason`` says why)."""
+
+log = logging.getLogger("cpgctl")
+
+
 def compiled_kernel():
     """The module cpgctl.neuro.kernel once it reproduced the numpy path bit for bit on this machine (a short
     closed check, once per process), else None (numba missing, or a CPU, numpy or BLAS whose rounding it
     does not repeat): then every controller takes the numpy path. ``CPGCTL_KERNEL=off`` in the environment
     turns it off (to compare the paths), and the loop's compiled copies with it (``cpgctl.compiled``)."""
-    return None if compiled.off() else _checked_kernel()
+    return kernel_status()[0]
+
+
+def kernel_status():
+    """(the kernel module or None, why): the reason a log records as ``controller_path_reason``."""
+    if compiled.off():
+        return None, "CPGCTL_KERNEL=off in the environment"
+    return _checked_kernel()
 
 
 @lru_cache(maxsize=1)
 def _checked_kernel():
     try:
         from cpgctl.neuro import kernel
-    except ImportError:
-        return None
-    return kernel if kernel_agrees(kernel) else None
+    except ImportError as err:
+        return None, f"the compiled kernel cannot be imported ({' '.join(str(err).split()) or type(err).__name__})"
+    difference = kernel_difference(kernel)
+    if difference is not None:
+        # one line, once per process: the run goes on, bit for bit as before, on the slower numpy path
+        log.warning(f"warning: the compiled controller step is off (numpy, about 5x slower): its self-check on "
+                    f"this CPU differs from numpy at {difference}")
+        return None, f"self-check failed on this CPU: {difference}"
+    return kernel, "self-check passed: bit for bit the numpy path on this CPU"
 
 
 def kernel_agrees(kernel, steps: int = 100) -> bool:
+    """The self-check (:func:`kernel_difference`) finds no difference."""
+    return kernel_difference(kernel, steps) is None
+
+
+def kernel_difference(kernel, steps: int = 100) -> str | None:
     """The default member, and one with every option the kernel covers switched on, stepped by both paths
-    on random sensors and targets: every record and state equal."""
+    on random sensors and targets: None when every record and state is equal, else the first differing
+    value (``'step 3 of the member with options on: y[0, 5, 1] = 0.1 (numpy), 0.10000000000000002 (compiled)'``)."""
     from cpgctl.config import load_run
     base = load_run()
     rob = base.robot.model_copy(update={"kappa": base.robot.kappa.model_copy(update={"coxa": 0.3, "femur": 0.2}),
@@ -146,18 +172,22 @@ def kernel_agrees(kernel, steps: int = 100) -> bool:
     net = base.network.model_copy(update={"activation_threshold": 0.1, "motor_coupling": base.network.motor_coupling
                                           .model_copy(update={"lambda1": 0.2})})
     rng = np.random.default_rng(0)
-    for run in (base, base.model_copy(update={"robot": rob, "network": net})):
+    for member, run in (("default member", base), ("member with options on", base.model_copy(update={"robot": rob, "network": net}))):
         ref, ker = (PhaseController.from_run(run, kernel=False) for _ in range(2))
         ker._compile(kernel)
         with np.errstate(all="ignore"):
-            for _ in range(steps):
+            for step in range(steps):
                 x = (rng.random((1, 18)) < 0.5) * rng.random((1, 18))
                 d = (rng.random((1, 24)) < 0.3).astype(float)
                 ref.step(x, d[:, :12], d[:, 12:], 1.0)
                 ker.step(x, d[:, :12], d[:, 12:], 1.0)
-                if not all(np.array_equal(getattr(ref, a), getattr(ker, a)) for a in ("rec", "y", "m", "p")):
-                    return False
-    return True
+                for name in ("rec", "y", "m", "p"):
+                    a, b = getattr(ref, name), getattr(ker, name)
+                    if not np.array_equal(a, b, equal_nan=True):
+                        at = tuple(int(i) for i in np.argwhere(~((a == b) | (np.isnan(a) & np.isnan(b))))[0])
+                        return (f"step {step} of the {member}: {name}[{', '.join(map(str, at))}] = "
+                                f"{a[at]!r} (numpy), {b[at]!r} (compiled)")
+    return None
 
 
 class PhaseController:
@@ -208,8 +238,14 @@ class PhaseController:
         self._d_rbf = np.empty((b, N_RBF))
         self.adaptation = Adaptation(self.nets, omega) if any(n.adaptation.enabled for n in self.nets) else None
         self._kernel, self.kernel_option = None, kernel
-        if kernel is not False and self.adaptation is None and kernel_covers(self.modulation):
-            compiled = compiled_kernel()
+        if kernel is False:
+            self.path_reason = "numpy asked for (kernel=False: this controller or a member of its batch)"
+        elif self.adaptation is not None:
+            self.path_reason = "frequency adaptation: the compiled kernel does not cover it"
+        elif not kernel_covers(self.modulation):
+            self.path_reason = "a modulation option the compiled kernel does not cover"
+        else:
+            compiled, self.path_reason = kernel_status()
             if compiled is not None:
                 self._compile(compiled)
 
@@ -217,6 +253,11 @@ class PhaseController:
     def compiled(self) -> bool:
         """This controller steps with the compiled kernel (else with numpy)."""
         return self._kernel is not None
+
+    @property
+    def path(self) -> tuple[str, str]:
+        """(``COMPILED`` or ``NUMPY``, why): which path :meth:`step` takes, as a log records it."""
+        return (COMPILED if self.compiled else NUMPY), self.path_reason
 
     def _compile(self, kernel) -> None:
         """Step with ``kernel`` from now on: the constant arrays its loops read, (B, ...) each, made once."""
@@ -260,7 +301,7 @@ class PhaseController:
     @classmethod
     def stack(cls, members: list["PhaseController"]) -> "PhaseController":
         """One controller of all members' members, in order (their current states); numpy only when one of
-        them was made numpy only (``kernel=False``)."""
+        them was made numpy only (``kernel=False``) or is not covered by the kernel."""
         state = ControllerState(**{f.name: np.concatenate([getattr(c.state, f.name) for c in members])
                                    for f in fields(ControllerState)})
         mods = [c.modulation for c in members]
