@@ -28,6 +28,7 @@ import hashlib
 import itertools
 import json
 import logging
+import math
 import os
 import re
 import signal
@@ -44,10 +45,13 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+from cpgctl.config.base import MAX_SEED, Name
 from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "network", "training")
 RESERVED_LOGS = ("train", "reference")
+MAX_POINTS = 100_000
+"""The most points a sweep file may make (a larger product of axes and seeds is refused before it is built)."""
 STOP_GRACE = 60.0
 """Seconds the client waits after Ctrl-C for running tasks to close their logs as interrupted."""
 STOP_POLL = 1.0
@@ -63,9 +67,12 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+Seed = Annotated[int, Field(ge=0, le=MAX_SEED)]
+
+
 class SeedRange(_Strict):
-    start: Annotated[int, Field(ge=0)] = 0
-    stop: Annotated[int, Field(ge=1)]
+    start: Seed = 0
+    stop: Annotated[int, Field(ge=1, le=MAX_SEED + 1)]
 
     @model_validator(mode="after")
     def _nonempty(self):
@@ -77,7 +84,8 @@ class SeedRange(_Strict):
 class SweepFile(_Strict):
     """What a sweep file may hold (validated before any point is made)."""
 
-    name: str | None = None
+    name: Name | None = None
+    """The sweep's name (default: the file's stem): the default folder is results/sweep/<name>."""
     gait: str | dict = "tripod"
     architecture: str | dict = "proposed"
     robot: str | dict = "phantomx"
@@ -86,20 +94,35 @@ class SweepFile(_Strict):
     scenarios: Annotated[list[str], Field(min_length=1)] = ["phase-shift", "sensory-cut"]
     axes: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
     zip: list[Annotated[list[str], Field(min_length=2)]] = []
-    seeds: list[Annotated[int, Field(ge=0)]] | Annotated[int, Field(ge=1)] | SeedRange = [0]
+    seeds: list[Seed] | Annotated[int, Field(ge=1, le=MAX_POINTS)] | SeedRange = [0]
 
-    @field_validator("seeds")
+    @field_validator("seeds", mode="before")
     @classmethod
-    def _distinct(cls, v):
-        if isinstance(v, list) and (not v or len(set(v)) != len(v)):
-            raise ValueError("must be distinct seeds >= 0 (a list), a count N (seeds 0..N-1) or {start, stop}")
+    def _seeds(cls, v):
+        """One message per way of giving the seeds (pydantic's union would report the first form tried)."""
+        forms = f"distinct seeds 0..{MAX_SEED} (a list), a count N 1..{MAX_POINTS} (seeds 0..N-1) or {{start, stop}}"
+        if isinstance(v, dict):
+            try:
+                return SeedRange.model_validate(v)
+            except ValidationError as err:
+                first = err.errors()[0]
+                loc = ".".join(map(str, first["loc"]))
+                msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"].removeprefix("Value error, ")
+                raise ValueError(f"{loc + ': ' if loc else ''}{msg}") from None
+        seeds = v if isinstance(v, list) else [v] if isinstance(v, int) and not isinstance(v, bool) else None
+        if seeds is None or not seeds or any(isinstance(s, bool) or not isinstance(s, int) for s in seeds):
+            raise ValueError(f"must be {forms}, got {v!r:.60}")
+        if isinstance(v, int) and not 1 <= v <= MAX_POINTS:
+            raise ValueError(f"a count must be 1..{MAX_POINTS}, got {v}")
+        if isinstance(v, list) and (len(set(v)) != len(v) or not all(0 <= s <= MAX_SEED for s in v)):
+            raise ValueError(f"must be {forms}, got {v!r:.60}")
         return v
 
-    def seed_list(self) -> list[int]:
+    def seed_list(self) -> list[int] | range:
         if isinstance(self.seeds, int):
-            return list(range(self.seeds))
+            return range(self.seeds)
         if isinstance(self.seeds, SeedRange):
-            return list(range(self.seeds.start, self.seeds.stop))
+            return range(self.seeds.start, self.seeds.stop)
         return list(self.seeds)
 
 
@@ -247,6 +270,9 @@ def load_sweep(path: str | Path) -> Sweep:
         scenario_bases.append((name, sc))
     dims = _dimensions(spec, source)
     seeds = spec.seed_list()
+    count = math.prod(len(d) for d in dims) * len(seeds)
+    if count > MAX_POINTS:
+        raise ConfigError(f"{source}: axes and seeds make {count} points, more than {MAX_POINTS} (split the sweep)")
     points = []
     for combo in itertools.product(*dims, [[("seed", s)] for s in seeds]):
         values = dict(kv for group in combo for kv in group)
