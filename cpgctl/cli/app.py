@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from cpgctl.cli.errors import fail, one_line_errors
+from cpgctl.cli.errors import fail, one_line, one_line_errors
 
 app = typer.Typer(
     help="Train and evaluate the CPG-RBF sensory-motor phase controller on a MuJoCo hexapod "
@@ -357,11 +357,11 @@ def main() -> None:
         code = app(prog_name="cpgctl", standalone_mode=False)
     except TyperException as err:
         message, ctx = err.format_message(), getattr(err, "ctx", None)
-        if "\n" in message:  # a command without arguments: its help (no_args_is_help)
+        if message.startswith("Usage:"):  # a command without arguments: its help (no_args_is_help)
             typer.echo(message, err=True)
         else:
             hint = f" (see {ctx.command_path} --help)" if ctx is not None else ""
-            typer.echo(f"error: {message}{hint}", err=True)
+            typer.echo(f"error: {one_line(message)}{hint}", err=True)
         sys.exit(getattr(err, "exit_code", 2))
     except typer.Abort:
         typer.echo("error: aborted", err=True)

@@ -11,8 +11,14 @@ from typing import Callable
 import typer
 
 
+def one_line(message: str) -> str:
+    """``message`` on one line: a character that is not printable (a newline or carriage return in a key or name
+    a file gave) written as its escape, ``\\r``."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+
+
 def fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
+    typer.echo(f"error: {one_line(message)}", err=True)
     raise typer.Exit(code)
 
 

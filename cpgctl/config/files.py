@@ -153,10 +153,14 @@ def load_run(
             elif not isinstance(value, str):
                 raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
             parts[key] = value
+    from_file = {k for k in parts if config is not None and k in data and given[k] is None}
     parts.update({k: v for k, v in given.items() if v is not None})
     resolved = {}
     for key, value in parts.items():
-        resolved[key] = value if isinstance(value, dict) else load(key, value).model_dump()
+        try:
+            resolved[key] = value if isinstance(value, dict) else load(key, value).model_dump()
+        except ConfigError as err:  # a part the run file names: the line names the file too
+            raise ConfigError(f"{source}: {key}: {err}" if key in from_file else str(err)) from None
     overrides = {k: v for k, v in training_overrides.items() if v is not None}
     resolved["training"] = {**resolved["training"], **overrides}
     try:
