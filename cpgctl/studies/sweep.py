@@ -335,12 +335,32 @@ class Stopped(KeyboardInterrupt):
     interrupted as on a Ctrl-C of its own (a KeyboardInterrupt, not an error: not 'failed')."""
 
 
-class StopCheck:
-    """A progress callback that raises :class:`Stopped` once the sweep's Dask event is set (looked at
-    once every :data:`STOP_POLL` s; ``name`` None: never)."""
+class FolderGone(RuntimeError):
+    """The sweep folder was deleted or made read-only under a running sweep (one line)."""
 
-    def __init__(self, name: str | None):
+
+def writable(folder: Path) -> bool:
+    """``folder`` is a folder this process may write into, and not made read-only (mode bits, which also stop
+    a superuser's sweep)."""
+    try:
+        mode = folder.stat().st_mode
+    except OSError:
+        return False
+    return folder.is_dir() and bool(mode & 0o200) and os.access(folder, os.W_OK)
+
+
+def gone(folder: Path) -> str:
+    return f"{folder}: deleted or made read-only under the running sweep"
+
+
+class StopCheck:
+    """A progress callback that raises :class:`Stopped` once the sweep's Dask event is set or its scheduler
+    cannot be reached, and :class:`FolderGone` once the sweep folder ``root`` is deleted or made read-only
+    (looked at once every :data:`STOP_POLL` s; ``name`` None: never)."""
+
+    def __init__(self, name: str | None, root: Path | None = None):
         self.name = name
+        self.root = root
         self.next = 0.0
         self.event = None
 
@@ -348,11 +368,17 @@ class StopCheck:
         if self.name is None or time.monotonic() < self.next:
             return
         self.next = time.monotonic() + STOP_POLL
-        if self.event is None:
-            from distributed import Event
+        if self.root is not None and not writable(self.root):
+            raise FolderGone(gone(self.root))
+        try:
+            if self.event is None:
+                from distributed import Event
 
-            self.event = Event(self.name)
-        if self.event.is_set():
+                self.event = Event(self.name)
+            stopped = self.event.is_set()
+        except Exception:  # noqa: BLE001 - no scheduler (killed, or no longer reachable): stop as on Ctrl-C
+            stopped = True
+        if stopped:
             raise Stopped
 
     def factory(self, *_args) -> "StopCheck":
@@ -404,9 +430,11 @@ def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") 
     from cpgctl.store.runfolder import TRAIN
     from cpgctl.engine.train import train
 
-    check = StopCheck(stop)
+    check = StopCheck(stop, _root(folder))
     start = time.perf_counter()
     try:
+        if not writable(_root(folder)):  # nothing made again under a deleted folder
+            raise FolderGone(gone(_root(folder)))
         path = _kept_log(Path(folder), TRAIN)
         attrs = _attrs(path) if path is not None else {}
         if attrs.get("config") == run_json:
@@ -425,6 +453,11 @@ def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") 
     except Exception as err:  # a failing point is a row of the table, not the end of the sweep
         return dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
                     wall_time=time.perf_counter() - start, host=socket.gethostname())
+
+
+def _root(folder: str | Path) -> Path:
+    """The sweep folder DIR of a run folder DIR/runs/<name>."""
+    return Path(folder).parent.parent
 
 
 def _kept_log(folder: Path, name: str) -> Path | None:
@@ -455,11 +488,15 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     scenario. Returns {"train": trained, "scenarios": [one result mapping per scenario]}."""
     from cpgctl.store.runfolder import TRAIN, log_path
 
-    check = StopCheck(stop)
+    check = StopCheck(stop, _root(folder))
     configs = [ScenarioConfig.model_validate(item) for item in scenarios]
     rows = [dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
                  host=socket.gethostname()) for _ in configs]
     if trained["status"] != "complete":
+        return {"train": trained, "scenarios": rows}
+    if not writable(_root(folder)):
+        for row in rows:
+            row.update(status="failed", reason=gone(_root(folder)))
         return {"train": trained, "scenarios": rows}
     pending = []
     for sc, row in zip(configs, rows):
@@ -624,14 +661,25 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     ``log``: the log level of the trainings and scenarios made (schema.LEVELS; logs kept are reused as they are).
 
     KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
-    table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again."""
+    table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again.
+    SweepError (one line) for a folder deleted or made read-only under the sweep, or a scheduler lost: the
+    running tasks stop (within :data:`STOP_POLL` s of their next look), the queued ones are dropped.
+    FolderBusy (one line) while another sweep runs into ``out``."""
+    from cpgctl.store.runfolder import FolderLock
+
+    out = Path(out).resolve()
+    check_folder(sweep, out, force)
+    with FolderLock(out):  # one sweep at a time in a folder: a second is refused (FolderBusy, one line)
+        return _run_sweep(sweep, out, scheduler=scheduler, workers=workers, log=log, progress=progress, say=say)
+
+
+def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int | None, log: str, progress: bool,
+               say: Callable[[str], None] | None) -> pd.DataFrame:
     from distributed import Event, as_completed, wait
     from tqdm import tqdm
 
     from cpgctl.store.runfolder import write_text
 
-    out = Path(out).resolve()
-    check_folder(sweep, out, force)
     say = say or (lambda line: tqdm.write(line, file=sys.stderr))
     client, cluster = connect(scheduler, workers)
     where = scheduler or f"a local cluster of {len(client.scheduler_info()['workers'])} worker processes"
@@ -662,6 +710,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
             futures[fut] = group
         written, trained = 0.0, 0
         for fut in as_completed([*trains.values(), *futures]):
+            _check_run(out, client, scheduler)
             if fut not in futures:  # a training: shown beside the points, which wait for their scenarios
                 trained += 1
                 bar.set_postfix_str(f"{trained}/{len(trains)} trainings done")
@@ -673,9 +722,20 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
                     say(f"point {p.index} ({p.describe()}): {bad[0]['status']}: {bad[0]['reason']}")
                 bar.update(1)
             if time.monotonic() - written > 2.0:
-                write_table([r for rs in rows.values() for r in rs], out)
+                _write(rows, out)
                 written = time.monotonic()
-        return write_table([r for rs in rows.values() for r in rs], out)
+        return _write(rows, out)
+    except SweepError:  # the folder gone, the scheduler lost: the running tasks stop, the queued ones are dropped
+        try:
+            Event(stop, client=client).set()
+        except Exception:  # noqa: BLE001 - no scheduler to tell: its workers stop on their own (StopCheck)
+            pass
+        client.cancel([*trains.values(), *futures])
+        if writable(out):
+            for p in sweep.points:
+                rows.setdefault(p.index, point_rows(p, None, "sweep stopped before this point ran", "interrupted"))
+            _write(rows, out)
+        raise
     except KeyboardInterrupt:
         say("sweep: stopping; running points close their logs as interrupted")
         Event(stop, client=client).set()
@@ -696,6 +756,24 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _write(rows: dict[int, list[dict]], out: Path) -> pd.DataFrame:
+    """The table of the points done; SweepError (one line) when the folder went away under the sweep."""
+    try:
+        return write_table([r for rs in rows.values() for r in rs], out)
+    except OSError:
+        raise SweepError(f"{gone(out)}; stopped (the table was not written)") from None
+
+
+def _check_run(out: Path, client, scheduler: str | None) -> None:
+    """SweepError (one line) once the sweep folder is gone or read-only, or the scheduler is lost."""
+    if not writable(out):
+        raise SweepError(f"{gone(out)}; stopped (the table was not written)")
+    if client.status not in ("running", "connecting", "newly-created"):
+        where = f"--scheduler {scheduler}" if scheduler else "the local cluster"
+        raise SweepError(f"{where}: the scheduler was lost mid-sweep; the table holds the points done "
+                         f"(run the same command again to resume)")
 
 
 def _collect(points: list[Point], fut) -> list[list[dict]]:

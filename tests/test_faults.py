@@ -1,0 +1,219 @@
+"""Distributed faults (issue 24.3) on a real Dask scheduler and worker processes, with tiny trainings: a worker
+SIGKILLed during a training and during a scenario, the scheduler killed mid-sweep, two sweeps on one folder at
+once, the output folder deleted or made read-only under a running sweep."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import stat
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import pandas as pd
+import pytest
+
+from cpgctl.store.runfolder import LOCK_FILE
+
+SWEEP = """\
+training: {{duration: {train}}}
+scenarios: [phase-shift]
+axes:
+  architecture: [proposed, self-sense]
+  scenario.duration: [{scenario}]
+  scenario.t_shift: [3]
+seeds: [0]
+"""
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Cluster:
+    """``dask scheduler`` and ``dask worker`` processes (each worker one thread, under its nanny)."""
+
+    def __init__(self, root: Path, workers: int = 2):
+        self.address = f"tcp://127.0.0.1:{_free_port()}"
+        dask = [sys.executable, "-m", "dask"]
+        quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.scheduler = subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port",
+                                           self.address.rsplit(":", 1)[1], "--no-dashboard"], **quiet)
+        self.workers = [subprocess.Popen([*dask, "worker", self.address, "--nthreads", "1", "--no-dashboard",
+                                          "--death-timeout", "20", "--local-directory", str(root / f"worker{i}")],
+                                         **quiet) for i in range(workers)]
+        from distributed import Client
+
+        with Client(self.address, timeout="30s") as client:
+            client.wait_for_workers(workers, timeout=60)
+
+    def close(self) -> None:
+        for proc in [*self.workers, self.scheduler]:
+            if proc.poll() is None:
+                proc.terminate()
+        for proc in [*self.workers, self.scheduler]:
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    c = Cluster(tmp_path_factory.mktemp("cluster"))
+    yield c
+    c.close()
+
+
+def sweep_file(tmp_path: Path, train: float = 12, scenario: float = 8) -> Path:
+    path = tmp_path / "faults.yaml"
+    path.write_text(SWEEP.format(train=train, scenario=scenario))
+    return path
+
+
+def start(path: Path, out: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "cpgctl", "sweep", "run", str(path), "--out", str(out), *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for(pattern: str, out: Path, timeout: float = 90) -> Path:
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        found = sorted(out.glob(pattern))
+        if found:
+            return found[0]
+        time.sleep(0.05)
+    raise AssertionError(f"no {pattern} under {out} within {timeout} s")
+
+
+def holder(log: Path) -> int:
+    """The pid of the process that holds the run folder of ``log`` (its lock file names it)."""
+    deadline = time.time() + 10
+    while time.time() < deadline:
+        text = (log.parent / LOCK_FILE).read_text().split()
+        if text[:1] == ["pid"]:
+            return int(text[1])
+        time.sleep(0.05)
+    raise AssertionError(f"no holder named in {log.parent / LOCK_FILE}")
+
+
+def statuses(out: Path) -> dict[str, str]:
+    result = {}
+    for log in out.glob("runs/*/*.h5"):
+        with h5py.File(log) as f:
+            result[str(log.relative_to(out))] = str(f.attrs["status"])
+    return result
+
+
+def assert_every_row_once(out: Path, points: int = 2) -> pd.DataFrame:
+    table = pd.read_parquet(out / "results.parquet")
+    assert sorted(table["point"]) == list(range(points)), table[["point", "status"]]
+    return table
+
+
+def finish(proc: subprocess.Popen, timeout: float = 120) -> tuple[int, str]:
+    _, err = proc.communicate(timeout=timeout)
+    assert "Traceback" not in err, err
+    return proc.returncode, err
+
+
+# --------------------------------------------------------------------------- a worker SIGKILLed
+@pytest.mark.parametrize("during", ["train", "phase-shift"])
+def test_a_worker_killed_mid_run_leaves_every_row_once(cluster, tmp_path, during):
+    """SIGKILL of the worker process running a training (or a scenario): Dask runs its task again elsewhere,
+    the sweep finishes, every point once, every log complete, the killed one kept as interrupted."""
+    out = tmp_path / "out"
+    proc = start(sweep_file(tmp_path), out, "--scheduler", cluster.address)
+    log = wait_for(f"runs/*/{during}*.running.h5", out)
+    time.sleep(0.3)
+    os.kill(holder(log), signal.SIGKILL)
+    code, err = finish(proc)
+    assert code == 0, err
+    table = assert_every_row_once(out)
+    assert (table["status"] == "complete").all(), table[["status", "reason"]]
+    logs = statuses(out)
+    assert not [p for p in logs if ".running." in p], logs
+    assert any(".interrupted." in p and during in p for p in logs), logs  # the killed run, kept beside the new one
+    assert all(s == "complete" for p, s in logs.items() if ".interrupted." not in p), logs
+
+
+# --------------------------------------------------------------------------- the scheduler killed
+def test_the_scheduler_killed_stops_the_client_and_a_rerun_resumes(tmp_path):
+    c = Cluster(tmp_path)
+    try:
+        path, out = sweep_file(tmp_path, train=40), tmp_path / "out"
+        proc = start(path, out, "--scheduler", c.address)
+        wait_for("runs/*/train.running.h5", out)
+        time.sleep(0.5)
+        c.scheduler.kill()
+        killed = time.time()
+        code, err = finish(proc, timeout=90)
+        assert time.time() - killed < 60 and code != 0
+        lines = err.strip().splitlines()
+        assert lines[-1].startswith("error: "), err
+        for w in c.workers:  # the workers stop too (their tasks see the scheduler gone): logs marked, none running
+            w.wait(timeout=60)
+        logs = statuses(out)
+        assert logs and not [p for p in logs if ".running." in p], logs
+    finally:
+        c.close()
+    c = Cluster(tmp_path)
+    try:
+        code, err = finish(start(path, out, "--scheduler", c.address), timeout=180)
+        assert code == 0, err
+        assert (assert_every_row_once(out)["status"] == "complete").all()
+    finally:
+        c.close()
+
+
+# --------------------------------------------------------------------------- two sweeps on one folder
+def test_a_second_sweep_on_the_same_folder_is_refused(cluster, tmp_path):
+    path, out = sweep_file(tmp_path, train=20), tmp_path / "out"
+    first = start(path, out, "--scheduler", cluster.address)
+    wait_for("runs/*/train.running.h5", out)
+    second = start(path, out, "--scheduler", cluster.address)
+    code, err = finish(second, timeout=60)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "in use by" in err, err
+    code, err = finish(first)
+    assert code == 0, err
+    assert (assert_every_row_once(out)["status"] == "complete").all()
+
+
+# --------------------------------------------------------------------------- the folder gone or read-only
+@pytest.mark.parametrize("fault", ["deleted", "read-only"])
+def test_the_folder_deleted_or_read_only_stops_every_worker(cluster, tmp_path, fault):
+    """Every worker stops within a minute (the cluster is free again), the client says so in one line."""
+    import shutil
+
+    path, out = sweep_file(tmp_path, train=200), tmp_path / "out"
+    proc = start(path, out, "--scheduler", cluster.address)
+    wait_for("runs/*/train.running.h5", out)
+    time.sleep(0.5)
+    if fault == "deleted":
+        shutil.rmtree(out)
+    else:
+        for p in [out, *out.rglob("*")]:
+            p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+    hit = time.time()
+    try:
+        code, err = finish(proc, timeout=90)
+        assert time.time() - hit < 60 and code != 0
+        lines = err.strip().splitlines()
+        assert lines[-1].startswith("error: ") and str(out) in lines[-1], err
+        from distributed import Client
+
+        with Client(cluster.address, timeout="20s") as client:  # nothing left running or queued on the workers
+            deadline = time.time() + 60 - (time.time() - hit)
+            while any(client.processing().values()) and time.time() < deadline:
+                time.sleep(0.2)
+            assert not any(client.processing().values()), client.processing()
+        assert fault == "read-only" or not out.exists()  # nothing made again under the deleted folder
+    finally:
+        for p in [out, *out.rglob("*")] if out.exists() else []:
+            p.chmod(p.stat().st_mode | stat.S_IWUSR)
