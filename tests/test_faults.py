@@ -39,14 +39,14 @@ def _free_port() -> int:
 class Cluster:
     """``dask scheduler`` and ``dask worker`` processes (each worker one thread, under its nanny)."""
 
-    def __init__(self, root: Path, workers: int = 2):
+    def __init__(self, root: Path, workers: int = 2, death_timeout: int = 20):
         self.address = f"tcp://127.0.0.1:{_free_port()}"
         dask = [sys.executable, "-m", "dask"]
         quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.scheduler = subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port",
                                            self.address.rsplit(":", 1)[1], "--no-dashboard"], **quiet)
         self.workers = [subprocess.Popen([*dask, "worker", self.address, "--nthreads", "1", "--no-dashboard",
-                                          "--death-timeout", "20", "--local-directory", str(root / f"worker{i}")],
+                                          "--death-timeout", str(death_timeout), "--local-directory", str(root / f"worker{i}")],
                                          **quiet) for i in range(workers)]
         from distributed import Client
 
@@ -71,7 +71,7 @@ def cluster(tmp_path_factory):
     c.close()
 
 
-def sweep_file(tmp_path: Path, train: float = 12, scenario: float = 8) -> Path:
+def sweep_file(tmp_path: Path, train: float = 8, scenario: float = 6) -> Path:
     path = tmp_path / "faults.yaml"
     path.write_text(SWEEP.format(train=train, scenario=scenario))
     return path
@@ -144,37 +144,36 @@ def test_a_worker_killed_mid_run_leaves_every_row_once(cluster, tmp_path, during
 
 
 # --------------------------------------------------------------------------- the scheduler killed
-def test_the_scheduler_killed_stops_the_client_and_a_rerun_resumes(tmp_path):
-    c = Cluster(tmp_path)
+def test_the_scheduler_killed_stops_the_client_and_a_rerun_resumes(cluster, tmp_path):
+    """The client exits 2 with one line within a minute, the workers close their logs as interrupted (none left
+    running) and stop; the same command on another scheduler resumes and completes."""
+    doomed = Cluster(tmp_path, death_timeout=5)
     try:
-        path, out = sweep_file(tmp_path, train=40), tmp_path / "out"
-        proc = start(path, out, "--scheduler", c.address)
+        path, out = sweep_file(tmp_path, train=12), tmp_path / "out"
+        proc = start(path, out, "--scheduler", doomed.address)
         wait_for("runs/*/train.running.h5", out)
         time.sleep(0.5)
-        c.scheduler.kill()
+        doomed.scheduler.kill()
         killed = time.time()
         code, err = finish(proc, timeout=90)
-        assert time.time() - killed < 60 and code != 0
-        lines = err.strip().splitlines()
-        assert lines[-1].startswith("error: "), err
-        for w in c.workers:  # the workers stop too (their tasks see the scheduler gone): logs marked, none running
+        assert time.time() - killed < 60 and code == 2
+        (line,) = [line for line in err.splitlines() if line.startswith("error")]
+        assert line.startswith(f"error: --scheduler {doomed.address}: the scheduler was lost mid-sweep"), err
+        assert set(pd.read_parquet(out / "results.parquet")["status"]) == {"interrupted"}
+        for w in doomed.workers:  # their tasks see the scheduler gone (StopCheck): logs marked, none running
             w.wait(timeout=60)
         logs = statuses(out)
         assert logs and not [p for p in logs if ".running." in p], logs
     finally:
-        c.close()
-    c = Cluster(tmp_path)
-    try:
-        code, err = finish(start(path, out, "--scheduler", c.address), timeout=180)
-        assert code == 0, err
-        assert (assert_every_row_once(out)["status"] == "complete").all()
-    finally:
-        c.close()
+        doomed.close()
+    code, err = finish(start(path, out, "--scheduler", cluster.address), timeout=180)
+    assert code == 0, err
+    assert (assert_every_row_once(out)["status"] == "complete").all()
 
 
 # --------------------------------------------------------------------------- two sweeps on one folder
 def test_a_second_sweep_on_the_same_folder_is_refused(cluster, tmp_path):
-    path, out = sweep_file(tmp_path, train=20), tmp_path / "out"
+    path, out = sweep_file(tmp_path, train=12), tmp_path / "out"
     first = start(path, out, "--scheduler", cluster.address)
     wait_for("runs/*/train.running.h5", out)
     second = start(path, out, "--scheduler", cluster.address)
@@ -203,9 +202,10 @@ def test_the_folder_deleted_or_read_only_stops_every_worker(cluster, tmp_path, f
     hit = time.time()
     try:
         code, err = finish(proc, timeout=90)
-        assert time.time() - hit < 60 and code != 0
-        lines = err.strip().splitlines()
-        assert lines[-1].startswith("error: ") and str(out) in lines[-1], err
+        assert time.time() - hit < 60 and code == 2
+        (line,) = [line for line in err.splitlines() if line.startswith("error")]
+        assert line == f"error: {out}: deleted or made read-only under the running sweep; stopped (the table was " \
+                       f"not written)", err
         from distributed import Client
 
         with Client(cluster.address, timeout="20s") as client:  # nothing left running or queued on the workers

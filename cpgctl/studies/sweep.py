@@ -710,7 +710,7 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
             futures[fut] = group
         written, trained = 0.0, 0
         for fut in as_completed([*trains.values(), *futures]):
-            _check_run(out, client, scheduler)
+            _check_run(out, fut, scheduler)
             if fut not in futures:  # a training: shown beside the points, which wait for their scenarios
                 trained += 1
                 bar.set_postfix_str(f"{trained}/{len(trains)} trainings done")
@@ -726,11 +726,9 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
                 written = time.monotonic()
         return _write(rows, out)
     except SweepError:  # the folder gone, the scheduler lost: the running tasks stop, the queued ones are dropped
-        try:
+        if client.status == "running":  # else no scheduler to tell: its workers stop on their own (StopCheck)
             Event(stop, client=client).set()
-        except Exception:  # noqa: BLE001 - no scheduler to tell: its workers stop on their own (StopCheck)
-            pass
-        client.cancel([*trains.values(), *futures])
+            client.cancel([*trains.values(), *futures])
         if writable(out):
             for p in sweep.points:
                 rows.setdefault(p.index, point_rows(p, None, "sweep stopped before this point ran", "interrupted"))
@@ -766,11 +764,12 @@ def _write(rows: dict[int, list[dict]], out: Path) -> pd.DataFrame:
         raise SweepError(f"{gone(out)}; stopped (the table was not written)") from None
 
 
-def _check_run(out: Path, client, scheduler: str | None) -> None:
-    """SweepError (one line) once the sweep folder is gone or read-only, or the scheduler is lost."""
+def _check_run(out: Path, fut, scheduler: str | None) -> None:
+    """SweepError (one line) once the sweep folder is gone or read-only, or the scheduler is lost (Dask then
+    cancels every future: only this sweep's stop cancels them otherwise, after this loop)."""
     if not writable(out):
         raise SweepError(f"{gone(out)}; stopped (the table was not written)")
-    if client.status not in ("running", "connecting", "newly-created"):
+    if fut.cancelled():
         where = f"--scheduler {scheduler}" if scheduler else "the local cluster"
         raise SweepError(f"{where}: the scheduler was lost mid-sweep; the table holds the points done "
                          f"(run the same command again to resume)")
