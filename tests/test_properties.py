@@ -313,3 +313,29 @@ def test_evaluate_options_run_or_are_one_line(folder, trained, scenario_files, m
     code, err = cli(args)
     assert_ran_or_one_line(code, err, "--", str(folder), "scenario")
     assert snapshot(trained) == before
+
+
+# --------------------------------------------------------------------------- what the generated cases found
+def test_a_run_file_naming_a_missing_part_names_the_file(folder, monkeypatch):
+    import cpgctl.engine.train
+
+    monkeypatch.setattr(cpgctl.engine.train, "train", stop)
+    path = folder / "missing-part.yaml"
+    path.write_text("training: nosuch\n")
+    code, err = cli(["train", "--config", str(path), "--out", str(folder / "x")])
+    assert code == 2 and err.startswith(f"error: {path}: training: training 'nosuch': not a file"), err
+
+
+def test_a_key_with_a_carriage_return_stays_one_line(folder):
+    path = folder / "cr.yaml"
+    path.write_text(yaml.safe_dump({"robot": {"\r": 1}}))
+    code, err = cli(["train", "--config", str(path), "--out", str(folder / "x")])
+    assert code == 2 and err == f"error: {path} [robot]: \\r: unknown key\n", repr(err)
+
+
+def test_a_sweep_of_too_many_points_is_refused_before_it_is_built(folder):
+    path = folder / "huge.yaml"
+    path.write_text("seeds: {start: 0, stop: 4294967296}\n")
+    code, err = cli(["sweep", "run", str(path), "--out", str(folder / "huge")])
+    assert code == 2 and err == f"error: {path}: axes and seeds make 4294967296 points, more than 100000 " \
+                                "(split the sweep)\n", err
