@@ -184,7 +184,8 @@ def test_wheel_installs_and_runs_from_any_folder(tmp_path):
     run = elsewhere / "results" / "ripple-proposed-seed0"
     assert (run / "train.h5").is_file()
     # the training compiled the controller kernel into the installed package's cache; a new process loads it
-    hits = subprocess.run([python, "-c", "from cpgctl.neuro.controller import compiled_kernel as c; k = c(); print(sum("
+    # (the module itself, not compiled_kernel(): the cache is there whether or not this CPU passes the self-check)
+    hits = subprocess.run([python, "-c", "from cpgctl.neuro import kernel as k; print(sum("
                            "sum(f.stats.cache_hits.values()) - 10 * sum(f.stats.cache_misses.values()) for f in "
                            "(k.rbf_exponent, k.phase_velocity, k.euler_step)))"], cwd=elsewhere, check=True,
                           capture_output=True, text=True).stdout.strip()
