@@ -10,9 +10,9 @@ the error at 150 s as a tick.
 Drawn from logs and a sweep table alone (nothing simulates), by ``cpgctl plot`` (cpgctl.cli.app):
 
     cpgctl plot SWEEP_DIR [--train RUN_DIR ...] [--scenario-log LOG]    # SWEEP_DIR/figures/fig12.png, fig12.csv
-    cpgctl plot results/frequency-adaptation.csv [--train ...] [--scenario-log ...]   # the committed table
+    cpgctl plot research/frequency/frequency-adaptation.csv [--train ...] [--scenario-log ...]   # the committed table
 
-From a sweep folder (of configs/sweep/frequency.yaml) the table is reduced from its results and logs
+From a sweep folder (of research/frequency/sweep.yaml) the table is reduced from its results and logs
 (:func:`sweep_table`, written as figures/fig12.csv); (a) and (b) default to the proposed seed-0 training
 and its free period-change-faster20 log there.
 """
@@ -25,11 +25,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from cpgctl.config import architecture_order
-from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled
-from cpgctl.store.log import open_log, read_dataset
-from cpgctl.neuro.matsuoka import period
 from cpgctl.analysis.statistics import bootstrap_ci
+from cpgctl.config import architecture_order
+from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled, table_path
+from cpgctl.neuro.matsuoka import period
+from cpgctl.store.log import LogError, open_log, read_dataset
+from cpgctl.store.runfolder import FolderLock, write_text
+from cpgctl.store.table import RESULTS
 
 ENABLED = "network.adaptation.enabled"
 OMEGA = "scenario.omega"
@@ -286,8 +288,6 @@ def _read(path: Path) -> pd.DataFrame:
 def sweep_table(sweep: Path) -> pd.DataFrame:
     """The figure's table from a sweep folder: its results rows with the follow ratio, the error at 150 s
     and the final omega of each scenario log, and the ADAPTATION column."""
-    from cpgctl.store.table import RESULTS
-
     raw = _read(Path(sweep) / f"{RESULTS}.parquet")
     table = add_follow(raw, Path(sweep)).assign(**{ADAPTATION: adaptation_on(raw)})
     return table[[c for c in TABLE_COLUMNS if c in table]]
@@ -308,12 +308,8 @@ def _found(sweep: Path, table: pd.DataFrame) -> tuple[list[Path], Path | None]:
 
 def draw_table(path, fmt: str = "png", trains: list[Path] = (), scenario: Path | None = None) -> Path:
     """Fig. 12 from a frequency sweep folder (or its results.parquet), or from the figure's table
-    (results/frequency-adaptation.csv), into ``figures/`` beside the table; from a sweep, the figure's
+    (research/frequency/frequency-adaptation.csv), into ``figures/`` beside the table; from a sweep, the figure's
     table goes there too (fig12.csv). LogError naming the file for a table the figure cannot use."""
-    from cpgctl.figures.fig10_synchronisation_study import table_path
-    from cpgctl.store.log import LogError
-    from cpgctl.store.runfolder import FolderLock, write_text
-
     table_file = table_path(path)
     if table_file is None:
         raise LogError(f"{path}: not a sweep folder (no results.parquet) nor a .csv / .parquet table")
@@ -321,7 +317,7 @@ def draw_table(path, fmt: str = "png", trains: list[Path] = (), scenario: Path |
     missing = [c for c in NEEDS if c not in raw]
     if missing:
         raise LogError(f"{table_file}: has no column '{missing[0]}' (figure 12 needs a frequency study table, "
-                       "e.g. of configs/sweep/frequency.yaml)")
+                       "e.g. of research/frequency/sweep.yaml)")
     out = table_file.parent / "figures"
     reduced = None
     if "follow_ratio" not in raw:  # a sweep's own table: the follow ratios etc. come from its logs
