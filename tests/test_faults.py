@@ -71,7 +71,9 @@ def cluster(tmp_path_factory):
     c.close()
 
 
-def sweep_file(tmp_path: Path, train: float = 8, scenario: float = 6) -> Path:
+def sweep_file(tmp_path: Path, train: float = 30, scenario: float = 20) -> Path:
+    """Two trainings (two architectures), one scenario each; long enough (3000 and 2000 steps) to be caught
+    running on a fast machine."""
     path = tmp_path / "faults.yaml"
     path.write_text(SWEEP.format(train=train, scenario=scenario))
     return path
@@ -131,7 +133,7 @@ def test_a_worker_killed_mid_run_leaves_every_row_once(cluster, tmp_path, during
     out = tmp_path / "out"
     proc = start(sweep_file(tmp_path), out, "--scheduler", cluster.address)
     log = wait_for(f"runs/*/{during}*.running.h5", out)
-    time.sleep(0.3)
+    time.sleep(0.2)
     os.kill(holder(log), signal.SIGKILL)
     code, err = finish(proc)
     assert code == 0, err
@@ -149,10 +151,10 @@ def test_the_scheduler_killed_stops_the_client_and_a_rerun_resumes(cluster, tmp_
     running) and stop; the same command on another scheduler resumes and completes."""
     doomed = Cluster(tmp_path, death_timeout=5)
     try:
-        path, out = sweep_file(tmp_path, train=12), tmp_path / "out"
+        path, out = sweep_file(tmp_path, train=30), tmp_path / "out"
         proc = start(path, out, "--scheduler", doomed.address)
         wait_for("runs/*/train.running.h5", out)
-        time.sleep(0.5)
+        time.sleep(0.2)
         doomed.scheduler.kill()
         killed = time.time()
         code, err = finish(proc, timeout=90)
@@ -173,15 +175,21 @@ def test_the_scheduler_killed_stops_the_client_and_a_rerun_resumes(cluster, tmp_
 
 # --------------------------------------------------------------------------- two sweeps on one folder
 def test_a_second_sweep_on_the_same_folder_is_refused(cluster, tmp_path):
-    path, out = sweep_file(tmp_path, train=12), tmp_path / "out"
+    """While one sweep runs into DIR (a long training), a second is refused in one line; the first then stops on
+    Ctrl-C as ever, its log marked."""
+    path, out = sweep_file(tmp_path, train=200), tmp_path / "out"
     first = start(path, out, "--scheduler", cluster.address)
     wait_for("runs/*/train.running.h5", out)
     second = start(path, out, "--scheduler", cluster.address)
     code, err = finish(second, timeout=60)
+    assert first.poll() is None  # refused while the first still runs
     assert code == 2 and len(err.strip().splitlines()) == 1 and "in use by" in err, err
+    first.send_signal(signal.SIGINT)
     code, err = finish(first)
-    assert code == 0, err
-    assert (assert_every_row_once(out)["status"] == "complete").all()
+    assert code == 130, err
+    assert set(assert_every_row_once(out)["status"]) == {"interrupted"}
+    logs = statuses(out)
+    assert logs and not [p for p in logs if ".running." in p], logs
 
 
 # --------------------------------------------------------------------------- the folder gone or read-only
