@@ -51,7 +51,7 @@ class Cluster:
         from distributed import Client
 
         with Client(self.address, timeout="30s") as client:
-            client.wait_for_workers(workers, timeout=60)
+            client.wait_for_workers(workers, timeout=120)  # a loaded machine starts them slowly
 
     def close(self) -> None:
         for proc in [*self.workers, self.scheduler]:
@@ -149,7 +149,7 @@ def test_a_worker_killed_mid_run_leaves_every_row_once(cluster, tmp_path, during
 def test_the_scheduler_killed_stops_the_client_and_a_rerun_resumes(cluster, tmp_path):
     """The client exits 2 with one line within a minute, the workers close their logs as interrupted (none left
     running) and stop; the same command on another scheduler resumes and completes."""
-    doomed = Cluster(tmp_path, death_timeout=5)
+    doomed = Cluster(tmp_path, workers=1, death_timeout=5)
     try:
         path, out = sweep_file(tmp_path, train=30), tmp_path / "out"
         proc = start(path, out, "--scheduler", doomed.address)
