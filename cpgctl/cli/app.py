@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from cpgctl.cli.errors import fail, one_line_errors
+from cpgctl.cli.errors import PHYSICS_HELP, check_physics, fail, one_line_errors
 
 app = typer.Typer(
     help="Train and evaluate the CPG-RBF sensory-motor phase controller on a MuJoCo hexapod "
@@ -102,6 +102,7 @@ def train(
     out: Optional[Path] = typer.Option(None, help="Run folder (default results/<gait>-<architecture>-seed<N>)."),
     force: bool = typer.Option(False, "--force", help="Replace an existing train.h5."),
     log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs)."),
+    physics: str = typer.Option("mujoco", "--physics", help=PHYSICS_HELP),
 ) -> None:
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
     from cpgctl.config import load_run
@@ -109,12 +110,13 @@ def train(
     from cpgctl.engine.train import default_folder, train as run_training
 
     _check_log(log)
+    check_physics(physics)
     run = load_run(gait, architecture, robot, network, config=config, seed=seed, duration=duration)
     folder = out or default_folder(run)
     steps = int(round(run.training.duration / run.network.dt))
     bar = Progress(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}")
     try:
-        result = run_training(run, folder, force=force, progress=bar, log=log)
+        result = run_training(run, folder, force=force, progress=bar, log=log, physics=physics)
     finally:
         bar.close()
     if result.status != "complete":
@@ -144,13 +146,14 @@ def _check_log(log: str) -> None:
 
 # --------------------------------------------------------------------------- evaluate
 def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool,
-              log: str = "full") -> None:
+              log: str = "full", physics: str = "mujoco") -> None:
     from cpgctl.engine.evaluate import evaluate, format_scenario_summary
 
     _check_log(log)
+    check_physics(physics)
     result = evaluate(
         run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration, force=force,
-        progress_factory=Progress, log=log,
+        progress_factory=Progress, log=log, physics=physics,
     )
     typer.echo(f"wrote {result.path}")
     for line in format_scenario_summary(result.summary):
@@ -166,33 +169,35 @@ _TSHIFT = typer.Option(None, "--t-shift", help="Time of the shift, seconds (defa
 _DUR = typer.Option(None, "--duration", help="Run length, seconds, one gait period to 100000 (default 150).")
 _FORCE = typer.Option(False, "--force", help="Replace an existing scenario log.")
 _LOG = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs).")
+_PHYSICS = typer.Option("mujoco", "--physics", help=PHYSICS_HELP)
 
 
 @evaluate_app.command("phase-shift")
 @user_errors
 def phase_shift(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
                 t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE,
-                log: str = _LOG) -> None:
+                log: str = _LOG, physics: str = _PHYSICS) -> None:
     """Front legs replay the reference shifted by Delta from t_shift on; writes DIR/phase-shift.h5."""
-    _evaluate("phase-shift", run, scenario, delta, t_shift, duration, force, log)
+    _evaluate("phase-shift", run, scenario, delta, t_shift, duration, force, log, physics)
 
 
 @evaluate_app.command("sensory-cut")
 @user_errors
 def sensory_cut(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
                 t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE,
-                log: str = _LOG) -> None:
+                log: str = _LOG, physics: str = _PHYSICS) -> None:
     """The phase shift, and leg 6's sensors read 0 from t_shift on; writes DIR/sensory-cut.h5."""
-    _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log)
+    _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log, physics)
 
 
 @evaluate_app.command("period-change")
 @user_errors
 def period_change(run: Path = _RUN, scenario: Optional[str] = _SCEN, t_shift: Optional[float] = _TSHIFT,
-                  duration: Optional[float] = _DUR, force: bool = _FORCE, log: str = _LOG) -> None:
+                  duration: Optional[float] = _DUR, force: bool = _FORCE, log: str = _LOG,
+                  physics: str = _PHYSICS) -> None:
     """Front legs replay the reference time-scaled to another period from t_shift on (beyond the paper;
     shipped: period-change +10 %, period-change-faster10, -slower20, -faster20); writes DIR/<name>.h5."""
-    _evaluate("period-change", run, scenario, None, t_shift, duration, force, log)
+    _evaluate("period-change", run, scenario, None, t_shift, duration, force, log, physics)
 
 
 _ROBUSTNESS_HELP = {
@@ -208,8 +213,8 @@ def _robustness_command(kind: str) -> None:
     """``cpgctl evaluate <kind>`` for a robustness kind (README, Robustness scenarios): no replay, no --delta."""
 
     def command(run: Path = _RUN, scenario: Optional[str] = _SCEN, duration: Optional[float] = _DUR,
-                force: bool = _FORCE, log: str = _LOG) -> None:
-        _evaluate(kind, run, scenario, None, None, duration, force, log)
+                force: bool = _FORCE, log: str = _LOG, physics: str = _PHYSICS) -> None:
+        _evaluate(kind, run, scenario, None, None, duration, force, log, physics)
 
     command.__doc__ = _ROBUSTNESS_HELP[kind]
     evaluate_app.command(kind)(user_errors(command))
@@ -310,6 +315,7 @@ def reproduce(
     extra_seeds: Optional[int] = typer.Option(
         None, "--extra-seeds", help="Seeds (0..N-1) of the sections beyond the paper: 600 s and robustness scenarios, "
                                     "gait designs, recommended controller (default: --seeds, at most 5)."),
+    physics: str = typer.Option("mujoco", "--physics", help=PHYSICS_HELP),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
     from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
@@ -323,11 +329,12 @@ def reproduce(
     if extra_seeds is not None and not 1 <= extra_seeds <= seeds:
         fail(f"--extra-seeds: must be between 1 and --seeds ({seeds}), got {extra_seeds}")
     _check_log(log)
+    check_physics(physics)
     run = load_run(duration=duration)  # every option is checked before any work starts
     for kind in PAPER_SCENARIOS:
         check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
     report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
-                           log=log, extra=extra_seeds)
+                           log=log, extra=extra_seeds, physics=physics)
     typer.echo(f"wrote {report}")
 
 

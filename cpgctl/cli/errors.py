@@ -42,6 +42,7 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
             from cpgctl.config import ConfigError
+            from cpgctl.robot.physics import PhysicsError
             from cpgctl.store.log import LogError
             from cpgctl.store.runfolder import RunExists
 
@@ -49,7 +50,7 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
             sys.unraisablehook = redeliver_interrupt
             try:
                 return func(*args, **kwargs)
-            except (ConfigError, LogError, RunExists, *extra()) as err:
+            except (ConfigError, LogError, RunExists, PhysicsError, *extra()) as err:
                 fail(str(err))
             except KeyboardInterrupt:
                 fail(interrupted, 130)
@@ -57,3 +58,18 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
         return wrapper
 
     return decorate
+
+
+PHYSICS_HELP = ("Physics: mujoco (MuJoCo C, default) or warp (MuJoCo Warp: a GPU when present, else Warp's CPU "
+                "device; needs the warp extra).")
+
+
+def check_physics(physics: str) -> str:
+    """The ``--physics`` value, checked before any work starts (an unknown kind, a missing extra: one line)."""
+    from cpgctl.robot.physics import PhysicsError, label
+
+    try:
+        label(physics)
+    except PhysicsError as err:
+        fail(str(err))
+    return physics

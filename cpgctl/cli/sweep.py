@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from cpgctl.cli.errors import fail, one_line_errors
+from cpgctl.cli.errors import PHYSICS_HELP, check_physics, fail, one_line_errors
 
 sweep_app = typer.Typer(help="Parameter studies over config values and seeds, on Dask distributed.",
                         no_args_is_help=True, rich_markup_mode=None)
@@ -40,6 +40,8 @@ def run(
                             "(README, Logs; the table is the same at every level)."),
     force: bool = typer.Option(False, "--force", help="Run a changed sweep file into the folder of another sweep: "
                                "its table is replaced, its run folders are reused."),
+    physics: str = typer.Option("mujoco", "--physics", help=PHYSICS_HELP + " On warp a worker trains the runs that "
+                                "share a robot model as one Warp batch."),
 ) -> None:
     """Train and evaluate every point of SWEEP; write DIR/results.parquet and DIR/results.csv."""
     from cpgctl.store.schema import LEVELS
@@ -47,6 +49,7 @@ def run(
 
     if log not in LEVELS:
         fail(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
+    check_physics(physics)
     if workers is not None and workers < 1:
         fail(f"--workers: must be >= 1, got {workers}")
     if workers is not None and scheduler is not None:
@@ -54,7 +57,8 @@ def run(
     spec = load_sweep(sweep)
     folder = out or Path("results/sweep") / spec.name
     check_folder(spec, folder, force)
-    counts = point_counts(run_sweep(spec, folder, scheduler=scheduler, workers=workers, force=force, log=log))
+    counts = point_counts(run_sweep(spec, folder, scheduler=scheduler, workers=workers, force=force, log=log,
+                                    physics=physics))
     typer.echo(f"wrote {folder / 'results.parquet'} and results.csv: "
                + ", ".join(f"{n} {status}" for status, n in sorted(counts.items())))
     if counts.get("failed"):

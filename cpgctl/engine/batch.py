@@ -16,8 +16,9 @@ from typing import Callable
 
 from cpgctl.config import EtaConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
-from cpgctl.robot.hexapod import HexapodBatch
+from cpgctl.robot.physics import PhysicsError, make_physics
 from cpgctl.engine.loop import Cancelled, Member, Outcome, run_loop
+from cpgctl.store.log import LogError
 from cpgctl.neuro.targets import Drive, gait_events
 
 BATCH = 16
@@ -52,23 +53,34 @@ def split(jobs: list[Job], k: int) -> list[list[int]]:
 
 
 def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
-             nthread: int | None = None, physics: Callable | None = None) -> list[Outcome]:
-    """Run the jobs together (they must share the robot config); returns their outcomes in order.
-    ``physics(robot, n, nthread)`` makes the loop's physics (default ``HexapodBatch``: the plain robot).
+             nthread: int | None = None, physics: str = "mujoco", world=None) -> list[Outcome]:
+    """Run the jobs together (they must share the robot config); returns their outcomes in order, on ``physics``
+    (``cpgctl.robot.physics.KINDS``) of the plain robot or of ``world`` (a ``world.World``: a scenario's model).
+    A physics that overflows its buffers stops the batch with LogError (one line): its logs are kept as failed.
 
-    On several cores (``nthread``, default every core) the batch runs as lanes, one per core, each a batch of
+    On MuJoCo C and several cores (``nthread``, default every core) the batch runs as lanes, one per core, each a batch of
     its own (its members' physics on one thread, ``mujoco.batch``) in a thread of its own: the physics
     calls release the GIL, so one lane's controller and logs run while the others' physics does, instead of
-    every core waiting for one controller. A member's log is the same in any lane (tests/test_batch.py)."""
+    every core waiting for one controller. A member's log is the same in any lane (tests/test_batch.py).
+    On ``warp`` the batch is one Warp batch: every member a world of it, one lane."""
     robot = jobs[0].run.robot
     if any(j.run.robot != robot for j in jobs):
         raise ValueError("the jobs of one batch must share the robot config")
-    physics = HexapodBatch if physics is None else physics
-    groups = split(jobs, lanes(len(jobs), nthread))
+    try:
+        return _run_jobs(jobs, robot, progress, nthread, physics, world)
+    except PhysicsError as err:
+        raise LogError(str(err)) from None
+
+
+def _run_jobs(jobs, robot, progress, nthread, kind, world) -> list[Outcome]:
+    def physics(n: int, threads: int | None):
+        return make_physics(kind, robot, n, threads) if world is None else world.physics(robot, n, threads, kind)
+
+    groups = split(jobs, 1 if kind == "warp" else lanes(len(jobs), nthread))
     if len(groups) == 1:
-        return run_loop(**_lane(jobs, physics(robot, len(jobs), nthread)), progress=progress)
+        return run_loop(**_lane(jobs, physics(len(jobs), nthread)), progress=progress)
     # every lane built here, in order, before any thread starts (models, controllers, drives)
-    lanes_ = [_lane([jobs[i] for i in g], physics(robot, len(g), 1)) for g in groups]
+    lanes_ = [_lane([jobs[i] for i in g], physics(len(g), 1)) for g in groups]
     longest = max(range(len(groups)), key=lambda k: max(jobs[i].member.n_steps for i in groups[k]))
     cancel, errors, done = threading.Event(), [], [None] * len(groups)
 

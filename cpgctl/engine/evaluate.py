@@ -70,6 +70,7 @@ from cpgctl.config import (
 from cpgctl.neuro.controller import ControllerState, PhaseController
 from cpgctl.engine.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.robot.hexapod import Hexapod
+from cpgctl.robot.world import check_physics as check_world_physics
 from cpgctl.store.log import LogError, LogWriter, load_arrays, open_log, read_status
 from cpgctl.engine.batch import Job, run_jobs
 from cpgctl.engine.loop import Member
@@ -181,16 +182,17 @@ class _Logged:
     def __init__(self, trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                  disturbance: ScenarioDisturbance | None,
                  finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full",
-                 frozen: bool = False):
+                 frozen: bool = False, physics: str = "mujoco"):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
+        self.physics = physics  # physics.KINDS
         self.world = None  # a robustness scenario's changed world (cpgctl.robot.world.World)
         controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)),
                                      adaptation.trained_omega(trained.attrs), frozen)
         self.net = run.network
         series = step_series(log, kind)
         self.writer = runfolder.new_log(trained.folder, name, kind,
-                                        {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
+                                        {**log_attrs(run, hexapod, {"log_level": log}, physics), **attrs}, series)
         member = Member(self.writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=self.stopped)
         self.job = Job(run, controller, member, offset=trained.train_steps)
 
@@ -223,12 +225,12 @@ class _Logged:
 
 
 def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
-               physics=None) -> list[tuple[Path, str, int]]:
-    """Run evaluation runs together as one batch (on ``physics``, default the plain robot: batch.run_jobs);
-    logs of runs that did not stop close as interrupted (failed on a full disk)."""
+               world=None) -> list[tuple[Path, str, int]]:
+    """Run evaluation runs together as one batch (on their physics, of ``world``, default the plain robot:
+    batch.run_jobs); logs of runs that did not stop close as interrupted (failed on a full disk)."""
     status = "interrupted"
     try:
-        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=physics)
+        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=runs[0].physics, world=world)
     except LogError:
         status = "failed"
         raise
@@ -241,12 +243,12 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
 def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
                 desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
-                log: str = "full", frozen: bool = False) -> tuple[Path, str, int]:
+                log: str = "full", frozen: bool = False, physics: str = "mujoco") -> tuple[Path, str, int]:
     """One frozen-weight run (a batch of one); returns (path, status, steps)."""
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     try:
         (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log,
-                                        frozen)], bar)
+                                        frozen, physics)], bar)
     finally:
         _close_progress(bar)
     return result
@@ -254,12 +256,13 @@ def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, att
 
 # --------------------------------------------------------------------------- reference
 def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
-                     progress_factory: ProgressFactory | None = None, log: str = "full") -> tuple[np.ndarray, bool, str]:
+                     progress_factory: ProgressFactory | None = None, log: str = "full",
+                     physics: str = "mujoco") -> tuple[np.ndarray, bool, str]:
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
     the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
     state = start_state(trained, Modulation.from_robot(trained.run.robot))
-    fp = fingerprint(trained.run, state, hexapod.mjcf_xml)
+    fp = fingerprint(trained.run, state, hexapod.mjcf_xml, physics)
     reused = reference_ok(path, n_steps, fp)
     if not reused:
         dt = trained.run.network.dt
@@ -274,6 +277,7 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
             f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
             frozen=True,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
+            physics=physics,
         )
         if status != "complete":
             raise LogError(
@@ -370,24 +374,28 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
 
 def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
              t_shift: float | None = None, duration: float | None = None, force: bool = False,
-             progress_factory: ProgressFactory | None = None, log: str = "full") -> ScenarioResult:
+             progress_factory: ProgressFactory | None = None, log: str = "full",
+             physics: str = "mujoco") -> ScenarioResult:
     """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
     (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones), holding the folder's lock."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
-    return evaluate_many(run_dir, [sc], force=force, progress_factory=progress_factory, log=log)[0]
+    return evaluate_many(run_dir, [sc], force=force, progress_factory=progress_factory, log=log, physics=physics)[0]
 
 
 def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool = False,
                   progress_factory: ProgressFactory | None = None, log: str = "full",
-                  nthread: int | None = None) -> list[ScenarioResult]:
+                  nthread: int | None = None, physics: str = "mujoco") -> list[ScenarioResult]:
     """Several scenarios of one trained run folder as one batch (their reference made first, alone, if
-    needed), holding the folder's lock; ``nthread`` physics threads (default: one per core)."""
+    needed), holding the folder's lock; ``nthread`` physics threads (default: one per core) of ``physics``
+    (``physics.KINDS``)."""
     if not Path(run_dir).is_dir():
         raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
     for sc in scenarios:
         check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
+        check_world_physics(physics, sc)
     with runfolder.FolderLock(run_dir):
-        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log) for sc in scenarios]
+        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log, physics)
+                    for sc in scenarios]
         run = prepared[0][0].job.run
         groups: dict[str, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
         for r, _ in prepared:
@@ -398,7 +406,7 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
                 desc = ", ".join(r.name for r in group) + f" {run.architecture.name} seed {run.training.seed}"
                 bar = progress_factory(longest, desc) if progress_factory is not None else None
                 try:
-                    run_logged(group, progress=bar, nthread=nthread, physics=group[0].world and group[0].world.physics)
+                    run_logged(group, progress=bar, nthread=nthread, world=group[0].world)
                 finally:
                     _close_progress(bar)
         finally:
@@ -408,7 +416,8 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
 
 
 def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
-                     progress_factory: ProgressFactory | None, log: str) -> tuple["_Logged", Callable[[], ScenarioResult]]:
+                     progress_factory: ProgressFactory | None, log: str,
+                     physics: str = "mujoco") -> tuple["_Logged", Callable[[], ScenarioResult]]:
     trained = load_trained(run_dir)
     run = trained.run
     check_scenario(sc, run)  # again: train.h5 may have been replaced before the lock was taken
@@ -425,10 +434,10 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     setup, given = None, sc
     if sc.kind == "period-change":  # the reference time-scaled from t_shift (cpgctl.neuro.adaptation)
         n_ref = adaptation.reference_steps(n_steps, dt, sc.t_shift, sc.period_factor)
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log, physics=physics)
         p_target = adaptation.scaled_reference(p_ref, time, sc.t_shift, sc.period_factor, dt)
     else:
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log, physics=physics)
         if sc.kind in ROBUSTNESS_KINDS:  # no replay: the pose error is against the undisturbed run from the onset
             setup = robustness.Setup(sc, run, time)
             sc = sc.model_copy(update={"t_shift": setup.onset, "delta": 0.0})
@@ -473,7 +482,8 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         holder["summary"] = summary
         return {"summary": summary.to_json()}
 
-    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen")
+    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen",
+                     physics)
     logged.world = setup.world if setup is not None else None
 
     def result() -> ScenarioResult:

@@ -19,31 +19,12 @@ from cpgctl import compiled
 from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
 from cpgctl.store.log import LogWriter
 from cpgctl.neuro.targets import Drive
+from cpgctl.robot.physics import Physics  # noqa: F401  (its home is robot.physics)
 
 CHUNK = 500
 """Rows buffered per member before they are written (and the file flushed)."""
 CHECK_EVERY = 100
 """Steps between checks for a non-finite state or a flipped robot (and progress reports)."""
-
-
-class Physics(Protocol):
-    """B robots advanced together (``hexapod.HexapodBatch`` on CPU threads; a GPU backend offers the same)."""
-
-    n: int
-    x: np.ndarray  # (B, 18) sensors, filled by read()
-    pose: np.ndarray  # (B, hexapod.POSE_SIZE): q (12), contact (6), base_pos (3), quat (4), filled by read()
-
-    def read(self) -> None:
-        """Fill ``x`` and ``pose`` from the current state."""
-
-    def command(self, p_deg: np.ndarray) -> None:
-        """Servo targets from commanded angles (B, 12), degrees."""
-
-    def step(self, members: np.ndarray | None) -> None:
-        """Advance the members (indices; None: all) by one network step."""
-
-    def healthy(self) -> np.ndarray:
-        """(B,) the member's state is finite and its robot has not flipped."""
 
 
 class Disturbance(Protocol):

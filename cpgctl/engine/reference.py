@@ -21,6 +21,7 @@ import numpy as np
 import cpgctl
 from cpgctl.config import RunConfig
 from cpgctl.neuro.controller import ControllerState
+from cpgctl.robot.physics import label as physics_label
 from cpgctl.store.log import LogError, load_arrays, open_log, read_status
 
 REFERENCE_LOG = "reference.h5"
@@ -49,8 +50,9 @@ def code_hash() -> str:
     return h.hexdigest()
 
 
-def fingerprint(run: RunConfig, state: ControllerState, mjcf: str) -> str:
-    """Hash of everything the reference run depends on: config, start state, model XML, versions, code."""
+def fingerprint(run: RunConfig, state: ControllerState, mjcf: str, physics: str = "mujoco") -> str:
+    """Hash of everything the reference run depends on: config, start state, model XML, versions, code, and the
+    physics when it is not MuJoCo C (``physics.label``: a MuJoCo Warp reference is not MuJoCo C's)."""
     h = hashlib.sha256()
     h.update(run.to_json().encode())
     for f in fields(state):
@@ -62,6 +64,8 @@ def fingerprint(run: RunConfig, state: ControllerState, mjcf: str) -> str:
     for version in (cpgctl.__version__, mujoco.__version__, np.__version__):
         h.update(version.encode())
     h.update(code_hash().encode())
+    if physics != "mujoco":
+        h.update(physics_label(physics).encode())
     return h.hexdigest()
 
 

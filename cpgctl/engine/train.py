@@ -25,6 +25,7 @@ from cpgctl.engine.batch import BATCH, Job, chunks, run_jobs
 from cpgctl.config import RobotConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import Hexapod
+from cpgctl.robot.physics import label as physics_label
 from cpgctl.store.log import LogError, read_dataset
 from cpgctl.engine.loop import Member, Outcome
 from cpgctl.store.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
@@ -46,13 +47,16 @@ def make_hexapod(robot: RobotConfig) -> Hexapod:
         raise LogError(f"robot model '{robot.mjcf}': {str(err).splitlines()[0]}") from None
 
 
-def log_attrs(run: RunConfig, hexapod: Hexapod, kind_attrs: dict) -> dict:
+def log_attrs(run: RunConfig, hexapod: Hexapod, kind_attrs: dict, physics: str = "mujoco") -> dict:
+    """The attributes every log of a run carries; ``physics`` (``physics.KINDS``) is recorded with its version and
+    device as the attribute ``physics`` (e.g. ``mujoco-warp 4.0.0 (cpu)``)."""
     return {
         "seed": run.training.seed,
         "dt": run.network.dt,
         "config": run.to_json(),
         "mjcf": hexapod.mjcf_xml,
         "mujoco_version": mujoco.__version__,
+        "physics": physics_label(physics),
         "gait": run.gait.name,
         "architecture": run.architecture.name,
         **kind_attrs,
@@ -69,20 +73,21 @@ class TrainResult:
 
 
 def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[[int], None] | None = None,
-          log: str = "full") -> TrainResult:
+          log: str = "full", physics: str = "mujoco") -> TrainResult:
     """Train one controller; returns where the log is, how it ended and its summary.
 
     LogError (one line) for a folder that cannot be written, a missing robot model, a folder in use
     by another run, or a disk that fills up (the log so far is then kept as ``train.failed.h5``)."""
-    return train_many([(run, folder)], force=force, progress=progress, log=log)[0]
+    return train_many([(run, folder)], force=force, progress=progress, log=log, physics=physics)[0]
 
 
 def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
                progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH,
-               nthread: int | None = None, keep_p: bool = False) -> list[TrainResult]:
+               nthread: int | None = None, keep_p: bool = False, physics: str = "mujoco") -> list[TrainResult]:
     """Train several controllers (one run folder each), ``batch`` at a time on one physics batch (same robot
-    config each) of ``nthread`` threads (default: one per core); every folder's lock is held while its
-    batch runs. ``keep_p``: each result holds the run's commanded angles at every step (at any log level)."""
+    config each) of ``nthread`` threads (default: one per core) on ``physics`` (``physics.KINDS``); every folder's
+    lock is held while its batch runs. ``keep_p``: each result holds the run's commanded angles at every step (at
+    any log level). The run folder's ``config.yaml`` names the physics in its first line (a comment)."""
     results: dict[int, TrainResult] = {}
     for group in chunks(list(enumerate(items)), batch):
         with ExitStack() as locks:
@@ -90,11 +95,11 @@ def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
             try:
                 for key, (run, folder) in group:  # a refusal here (folder busy, result there) is raised as it is
                     locks.enter_context(runfolder.FolderLock(Path(folder)))
-                    job, closer = _train_job(run, Path(folder), force, log, results, key, faults, keep_p)
+                    job, closer = _train_job(run, Path(folder), force, log, results, key, faults, keep_p, physics)
                     jobs.append(job)
                     closers.append(closer)
                 try:
-                    run_jobs(jobs, progress=progress, nthread=nthread)
+                    run_jobs(jobs, progress=progress, nthread=nthread, physics=physics)
                 except LogError as err:  # a full disk: the logs so far are kept as failed
                     faults.append([err, None])
             finally:
@@ -116,7 +121,7 @@ def _failed(faults: list, path: Path) -> None:
 
 
 def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dict, key: int, faults: list,
-               keep_p: bool = False):
+               keep_p: bool = False, physics: str = "mujoco"):
     """One training as a batch job, and a function that closes its log if the member did not stop."""
     check_free(folder / TRAIN_LOG, force)
     hexapod = make_hexapod(run.robot)
@@ -126,7 +131,7 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
     every = weight_every(log, run.training.log_every, n_steps)
     writer = runfolder.new_log(
         folder, runfolder.TRAIN, "train",
-        log_attrs(run, hexapod, {"log_every": run.training.log_every, "log_level": log}),
+        log_attrs(run, hexapod, {"log_every": run.training.log_every, "log_level": log}, physics),
         {**series, **WEIGHT_SERIES}, units=UNITS, every={name: every for name in WEIGHT_SERIES},
     )
     write_state(writer, "initial_state", controller.member_state(0))
@@ -153,7 +158,8 @@ def _train_job(run: RunConfig, folder: Path, force: bool, log: str, results: dic
         open_[0] = False
         path, status = runfolder.close_log(writer, runfolder.TRAIN, status, **extra)
         if status == "complete":
-            runfolder.write_text(folder / runfolder.CONFIG_FILE, yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
+            runfolder.write_text(folder / runfolder.CONFIG_FILE, f"# physics: {physics_label(physics)}\n"
+                                 + yaml.safe_dump(json.loads(run.to_json()), sort_keys=False))
             runfolder.write_text(folder / runfolder.ROBOT_FILE, hexapod.mjcf_xml)
         elif status == "failed":
             _failed(faults, path)

@@ -12,7 +12,7 @@ degrees (``p_rest``, ``tibia_stance``, ``flip_tilt``).
 :class:`Hexapod` is one robot on one MjData (tests, rendering, the standing pose); :class:`HexapodBatch`
 is the physics of the closed loop: B robots of one config stepped together by ``mujoco.batch.Batch``
 on a thread pool (bit-identical to one MjData each), read as (B, ...) arrays. It is the CPU backend
-of the loop's ``Physics`` interface; a GPU backend (MJX, MuJoCo Warp) would offer the same methods.
+of the loop's ``Physics`` interface (``cpgctl.robot.physics``); ``cpgctl.robot.warp`` offers the same on MuJoCo Warp.
 """
 
 from __future__ import annotations
@@ -32,6 +32,12 @@ ROBOTS_DIR = Path(__file__).resolve().parent / "models"
 DESC_DEADBAND = 1e-3
 """rad/s: desc(k) needs femur velocity above this; a servo holding still jitters by ~1e-9 rad/s around 0,
 which would otherwise read as a random 0/1. Walking femur speeds are 0.1-10 rad/s."""
+
+
+class PhysicsError(RuntimeError):
+    """The physics cannot run (a missing extra, a model it cannot simulate) or overflowed its buffers: one line
+    (raised by either backend of ``cpgctl.robot.physics``)."""
+
 
 _INTEGRATORS = {
     "Euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -211,6 +217,7 @@ class HexapodBatch:
         self.template = Hexapod(robot, spec)
         self.robot, self.n = robot, n
         self.model, self.mjcf_xml = self.template.model, self.template.mjcf_xml
+        self.label = f"mujoco {mujoco.__version__} (C)"  # the logs' physics attribute (physics.label)
         nthread = min(n, os.cpu_count() or 1) if nthread is None else nthread
         self.sims = mujoco.batch.Batch(self.model, n, nthread=nthread if n > 1 else 1)
         self._sensordata = self.sims.bind("sensordata")  # bound before the first call (outputs refresh per call)
@@ -285,6 +292,10 @@ class HexapodBatch:
     def step(self, members: np.ndarray | None = None) -> None:
         """Advance the members (indices; None: all) by one network step: robot.substeps physics steps."""
         self.sims.step(members, nstep=self.robot.substeps)
+
+    def set_model(self, model: mujoco.MjModel) -> None:
+        """Go on with every member on ``model`` (the same layout: a damaged robot)."""
+        self.sims.set_models(model)
 
     def healthy(self) -> np.ndarray:
         """(B,) the member's qpos and qvel are finite and its torso tilts at most robot.flip_tilt degrees."""

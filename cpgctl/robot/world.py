@@ -33,7 +33,8 @@ import mujoco
 import numpy as np
 
 from cpgctl.config import RobotConfig, ScenarioConfig, TerrainConfig
-from cpgctl.robot.hexapod import HexapodBatch, build_spec
+from cpgctl.robot.hexapod import build_spec
+from cpgctl.robot.physics import PhysicsError, make_physics
 
 TERRAIN = "terrain"
 """Name of the height field asset; the floor geom keeps its name ``floor``."""
@@ -124,6 +125,15 @@ def world_key(sc: ScenarioConfig) -> str:
                        for b in WORLD_BLOCKS}, sort_keys=True)
 
 
+def check_physics(kind: str, sc: ScenarioConfig) -> None:
+    """PhysicsError (one line) for a scenario whose world ``kind`` (``physics.KINDS``) does not simulate as MuJoCo C
+    does: a height field on MuJoCo Warp. Slope, payload and damage run on both."""
+    if kind == "warp" and sc.terrain is not None:
+        raise PhysicsError(f"--physics warp: {sc.name}: a height field is refused: MuJoCo Warp's height-field "
+                           f"contacts differ from MuJoCo C's (the torso 1.5 mm apart after 40 ms of standing, "
+                           f"docs/warp.md); run it with --physics mujoco")
+
+
 def changes_model(sc: ScenarioConfig) -> bool:
     return any(getattr(sc, b) is not None for b in WORLD_BLOCKS)
 
@@ -155,16 +165,16 @@ class World:
             out.update(mjcf_damaged=self.damaged_xml, damage_step=self.damage_step)
         return out
 
-    def physics(self, robot: RobotConfig, n: int, nthread: int | None):
-        """The loop's physics for ``n`` members of this world (``batch.run_jobs``' ``physics``)."""
-        batch = HexapodBatch(robot, n, nthread, spec=self.spec)
+    def physics(self, robot: RobotConfig, n: int, nthread: int | None, kind: str = "mujoco"):
+        """The loop's physics of ``kind`` (``physics.KINDS``) for ``n`` members of this world (``batch.run_jobs``)."""
+        batch = make_physics(kind, robot, n, nthread, spec=self.spec)
         return DamagedPhysics(batch, self.damaged, self.damage_step) if self.damaged is not None else batch
 
 
 class DamagedPhysics:
-    """A ``HexapodBatch`` whose members all switch to ``damaged`` (same layout) before network step ``at``."""
+    """A physics batch whose members all switch to ``damaged`` (same layout) before network step ``at``."""
 
-    def __init__(self, batch: HexapodBatch, damaged: mujoco.MjModel, at: int):
+    def __init__(self, batch, damaged: mujoco.MjModel, at: int):
         self.batch, self.damaged, self.at, self.t = batch, damaged, int(at), 0
 
     def __getattr__(self, name):
@@ -172,7 +182,7 @@ class DamagedPhysics:
 
     def step(self, members=None) -> None:
         if self.t == self.at:
-            self.batch.sims.set_models(self.damaged)
+            self.batch.set_model(self.damaged)
         self.batch.step(members)
         self.t += 1
 

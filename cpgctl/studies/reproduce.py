@@ -127,7 +127,7 @@ def _kept_training(gait: str, arch: str, seed: int, folder: Path, duration: floa
 
 @worker_job
 def train_batch_job(items: list[tuple], duration: float | None, force: bool,
-                    log: str) -> list[tuple[str, str, str, Path]]:
+                    log: str, physics: str = "mujoco") -> list[tuple[str, str, str, Path]]:
     """Train the runs of ``items`` (gait, architecture, seed, folder[, robot, network]; one robot) as one
     batch (per log level), each unless its complete (or deterministically diverged) log is there;
     [(message, status, gait, folder)]."""
@@ -144,7 +144,8 @@ def train_batch_job(items: list[tuple], duration: float | None, force: bool,
         keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
         runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration,
                           **_robot_network(items[k])), items[k][3]) for k, _ in keys]
-        for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
+        for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1,
+                                                                physics=physics)):
             done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
     return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
 
@@ -164,7 +165,7 @@ def short_t_shift(duration: float | None) -> float | None:
 
 @worker_job
 def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full",
-             extras: bool = True) -> tuple[str, str]:
+             extras: bool = True, physics: str = "mujoco") -> tuple[str, str]:
     """The scenarios of one trained run as one batch (its reference first), each unless its complete log
     is there: the paper's, and with ``extras`` those beyond it (600 s, robustness); (message, status)."""
     from cpgctl.engine.evaluate import evaluate_many, resolve_scenario
@@ -188,7 +189,7 @@ def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full
         todo.append(scenario if name in robust else
                     resolve_scenario(scenario.kind, name, duration=duration, t_shift=short_t_shift(duration)))
     if todo:
-        results = evaluate_many(folder, todo, force=True, log=log, nthread=1)
+        results = evaluate_many(folder, todo, force=True, log=log, nthread=1, physics=physics)
         done += [f"{sc.name} {r.summary.final_error:.1f} deg" for sc, r in zip(todo, results)]
     return f"{folder.name}: " + ", ".join(done), "complete"
 
@@ -471,7 +472,8 @@ def paper_gait(gait: str) -> str:
     return gait.split("-")[0]
 
 
-def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None, force: bool, log: str) -> None:
+def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None, force: bool, log: str,
+                     physics: str = "mujoco") -> None:
     """Train every design of GAIT_DESIGNS (proposed architecture, seeds 0..seeds-1, logs at ``log``) into
     ``OUT/designs/<gait>-<robot>-<network>-seed<N>/`` unless kept there, one batch per design (its runs share
     its robot), and append to the report a table of their walking and stepping beside the paper's configs."""
@@ -487,7 +489,7 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
                 if _kept_training(gait, "proposed", seed, folder, duration, force)[1] is None]
         for level in sorted({lv for _, _, lv in todo}):
             batch = [(r, f) for r, f, lv in todo if lv == level]
-            train_many(batch, force=True, log=level, batch=len(batch))
+            train_many(batch, force=True, log=level, batch=len(batch), physics=physics)
         for seed, folder in enumerate(folders):
             for name, what, path in ((gait, f"{robot} / {network}", folder / "train.h5"),
                                      (paper_gait(gait), "phantomx / paper (the paper's)",
@@ -556,7 +558,8 @@ def extra_seeds(seeds: int, extra: int | None) -> int:
 
 
 def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
-              jobs: int = 2, force: bool = False, log: str = "summary", extra: int | None = None) -> Path:
+              jobs: int = 2, force: bool = False, log: str = "summary", extra: int | None = None,
+              physics: str = "mujoco") -> Path:
     """Runs in ``jobs`` worker processes, each a batch of runs (trainings; one run's scenarios); seed 0's
     logs at ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB). The paper's claims
     over seeds 0..seeds-1, the sections beyond the paper over 0..extra-1 (``extra_seeds``)."""
@@ -567,11 +570,11 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
     if not 1 <= extra <= seeds:
         raise ValueError(f"extra seeds: must be between 1 and seeds ({seeds}), got {extra}")
     with runfolder.FolderLock(out):
-        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start, log, extra)
+        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start, log, extra, physics)
 
 
 def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: float | None, jobs: int, force: bool,
-               start: float, log: str, extra: int) -> Path:
+               start: float, log: str, extra: int, physics: str = "mujoco") -> Path:
     import time
 
     from tqdm import tqdm
@@ -593,9 +596,9 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
             n_groups = max(jobs, -(-len(items) // BATCH)) if kind == "paper" else min(jobs, len(items))
             for group in (items[i::n_groups] for i in range(n_groups)):
                 if group:
-                    pending[pool.submit(train_batch_job, group, duration, force, log)] = kind
+                    pending[pool.submit(train_batch_job, group, duration, force, log, physics)] = kind
         for group in designs:  # one batch per design: its runs share its robot
-            pending[pool.submit(train_batch_job, group, duration, force, log)] = "design"
+            pending[pool.submit(train_batch_job, group, duration, force, log, physics)] = "design"
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
@@ -609,7 +612,7 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
                             seed = int(folder.name.rsplit("seed", 1)[1])
                             extras = kind == "paper" and seed < extra  # the recommended controller: the paper's two
                             pending[pool.submit(eval_job, folder, eval_duration, force, seed_log(seed, log),
-                                                extras)] = "scenarios"
+                                                extras, physics)] = "scenarios"
                         else:
                             bar.update(1)
                             bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
@@ -646,8 +649,8 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     paper_wall = time.perf_counter() - start
     report = write_report(out, seeds, sorted(figures), paper_wall, extra)
     # their runs were made (or redone, with force) in the pool above: here the sections keep every log they find
-    add_gait_designs(report, out, extra, duration, False, log)
-    add_recommended_section(out, report, extra, duration, eval_duration, jobs, False, log)
+    add_gait_designs(report, out, extra, duration, False, log, physics)
+    add_recommended_section(out, report, extra, duration, eval_duration, jobs, False, log, physics)
     wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(
@@ -680,7 +683,8 @@ RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 
 
 def add_recommended_section(out: Path, report: Path, seeds: int, duration: float | None,
-                            eval_duration: float | None, jobs: int, force: bool, log: str) -> None:
+                            eval_duration: float | None, jobs: int, force: bool, log: str,
+                            physics: str = "mujoco") -> None:
     """Beyond the paper (issue 12, item 5): the tripod's three architectures trained with the network
     ``RECOMMENDED`` into ``OUT/recommended/tripod-<architecture>-seed<N>/``, each through the paper's two
     scenarios (150 s, front legs lagging by T/4), its own Fig. 8 (``OUT/recommended/figures/``), and its
@@ -701,7 +705,8 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
              seed_log(seed, log)) for gait, arch, seed, folder, _, network in items
             if _kept_training(gait, arch, seed, folder, duration, force)[1] is None]
     for level in sorted({lv for _, _, lv in todo}):
-        train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs)
+        train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs,
+                   physics=physics)
     scenarios = [resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)) for kind in SCENARIOS]
     failed = [f"{folder.name}: training not complete, no scenarios" for folder in folders.values()
               if not (folder / "train.h5").is_file()]  # a diverged training: reported, its seed has no claims
@@ -714,7 +719,7 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
             if _scenario_state(runfolder.log_path(folder, sc.name), train_attrs, force, eval_duration, sc.duration) != "kept":
                 missing.append(sc)
         if missing:
-            evaluate_many(folder, missing, force=True, log=seed_log(seed, log), nthread=jobs)
+            evaluate_many(folder, missing, force=True, log=seed_log(seed, log), nthread=jobs, physics=physics)
     done = [s for s in range(seeds) if all((folders[a, s] / "train.h5").is_file() for a in ARCHITECTURES)]
     figures = [Path(p) for p in draw([folders[a, 0] for a in ARCHITECTURES], figures=["8"])] if 0 in done else []
     per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in done]
