@@ -22,4 +22,9 @@ if ! log=$(.venv/bin/python -m pip install -q -e '.[test]' 2>&1); then
   echo "setup: pip install failed" >&2
   exit 1
 fi
+# MuJoCo Warp (--physics warp, tests/test_warp.py on Warp's CPU device): optional, its tests skip without it
+if ! log=$(.venv/bin/python -m pip install -q -e '.[warp]' 2>&1); then
+  echo "$log" | tail -3 >&2
+  echo "setup: warning: the warp extra (mujoco-warp) did not install; --physics warp and its tests are unavailable" >&2
+fi
 .venv/bin/python -c "import cpgctl, mujoco; print(f'setup: cpgctl {cpgctl.__version__}, mujoco {mujoco.__version__} in .venv')" >&2

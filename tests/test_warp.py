@@ -18,9 +18,11 @@ from cpgctl.config import load, load_run  # noqa: E402
 from cpgctl.engine.train import train_many  # noqa: E402
 from cpgctl.robot import warp  # noqa: E402
 from cpgctl.robot.hexapod import HexapodBatch, Hexapod, PhysicsError  # noqa: E402
-from cpgctl.robot.physics import label, make_physics  # noqa: E402
+from cpgctl.robot.physics import kind_of, label, make_physics  # noqa: E402
 from cpgctl.robot.world import World, check_physics  # noqa: E402
+from cpgctl.store import runfolder  # noqa: E402
 from cpgctl.store.log import LogError  # noqa: E402
+from cpgctl.studies.sweep import train_batch_task  # noqa: E402
 
 BASE_POS_TOL = 1e-4
 """m: the torso of a closed-loop run on MuJoCo Warp (float32) against MuJoCo C (float64) over its first 2.5 s
@@ -58,20 +60,31 @@ def test_read_gives_the_sensors_and_pose_of_mujoco_c(robot):
     assert ours.label == label("warp") and label("warp").startswith("mujoco-warp 4.0.0 (")
 
 
+@pytest.mark.slow
 def test_a_short_training_agrees_with_mujoco_c(tmp_path):
     """The closed loop (controller, sensors, learning) of 2.5 s on both physics: the torso within BASE_POS_TOL,
-    the joints within Q_TOL, nearly every sensor reading equal; each log names its physics."""
-    run = load_run(seed=1, duration=2.5)
-    c, w = (train_many([(run, tmp_path / kind)], physics=kind)[0] for kind in ("mujoco", "warp"))
-    assert c.status == w.status == "complete"
-    with h5py.File(c.path) as fc, h5py.File(w.path) as fw:
+    the joints within Q_TOL, nearly every sensor reading equal; each log names its physics. The Warp side runs
+    as a sweep's worker runs it (``train_batch_task``: two trainings, one Warp batch), and again as a resumed
+    sweep does: the kept logs are reused, not made again."""
+    runs = [load_run(seed=s, duration=2.5) for s in (1, 2)]
+    folders = [str(tmp_path / f"warp{s}") for s in (1, 2)]
+    rows = train_batch_task([r.to_json() for r in runs], folders, None, "full", "warp")
+    assert [r["status"] for r in rows] == ["complete", "complete"]
+    (c,) = train_many([(runs[0], tmp_path / "mujoco")])
+    with h5py.File(c.path) as fc, h5py.File(tmp_path / "warp1" / "train.h5") as fw:
         assert fc.attrs["physics"].startswith("mujoco 4.0.1 (C)")
         assert fw.attrs["physics"] == label("warp")
         assert np.abs(fc["robot/base_pos"][:] - fw["robot/base_pos"][:]).max() < BASE_POS_TOL
         assert np.abs(fc["robot/q"][:] - fw["robot/q"][:]).max() < Q_TOL
         assert (fc["sensors/x"][:] != fw["sensors/x"][:]).mean() < 0.01
         assert np.ptp(fw["robot/base_pos"][:, 0]) > 0.01  # it walked: the comparison is of motion, not of rest
-    assert (tmp_path / "warp" / "config.yaml").read_text().startswith(f"# physics: {label('warp')}\n")
+        created = fw.attrs["created"]
+    assert (tmp_path / "warp1" / "config.yaml").read_text().startswith(f"# physics: {label('warp')}\n")
+    again = train_batch_task([r.to_json() for r in runs], folders, None, "full", "warp")
+    assert [r["status"] for r in again] == ["complete", "complete"]
+    with h5py.File(tmp_path / "warp1" / "train.h5") as fw:
+        assert fw.attrs["created"] == created  # kept, not trained again
+    assert kind_of(runfolder.read_attrs(c.path).get("physics")) == "mujoco" and kind_of(None) == "mujoco"
 
 
 def test_an_overflow_stops_the_run_as_failed(tmp_path, monkeypatch):

@@ -344,14 +344,20 @@ def bench(
     duration: float = typer.Option(400.0, help="Simulated seconds of each timed training (default: a full training)."),
     batch: int = typer.Option(16, help="Trainings of the batched measurement."),
     log: str = typer.Option("full", "--log", help="Log level of the timed trainings."),
+    physics: str = typer.Option("mujoco", "--physics", help=PHYSICS_HELP + " With warp: trainings per hour on "
+                                "MuJoCo Warp and on MuJoCo C in the same run, for batches of 16 up to --batch "
+                                "(use a short --duration on a CPU)."),
 ) -> None:
-    """Wall time of trainings (one, and a batch on all cores) against the bare physics of the same motions."""
-    from cpgctl.studies.bench import run_bench
+    """Wall time of trainings (one, and a batch on all cores) against the bare physics of the same motions;
+    with --physics warp, trainings per hour on MuJoCo Warp against MuJoCo C."""
+    from cpgctl.studies.bench import run_bench, run_warp_bench
 
     _check_log(log)
+    check_physics(physics)
     if batch < 1:
         fail(f"--batch: must be >= 1, got {batch}")
-    for line in run_bench(duration, batch=batch, log=log, note=lambda m: typer.echo(m, err=True)):
+    bench_ = run_warp_bench if physics == "warp" else run_bench
+    for line in bench_(duration, batch=batch, log=log, note=lambda m: typer.echo(m, err=True)):
         typer.echo(line)
 
 

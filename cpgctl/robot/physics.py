@@ -18,7 +18,7 @@ import numpy as np
 from cpgctl.config import RobotConfig
 from cpgctl.robot.hexapod import HexapodBatch, PhysicsError
 
-__all__ = ["KINDS", "Physics", "PhysicsError", "check_kind", "label", "make_physics"]
+__all__ = ["KINDS", "Physics", "PhysicsError", "check_kind", "kind_of", "label", "make_physics"]
 
 KINDS = ("mujoco", "warp")
 """The physics a run can be simulated on (``--physics``)."""
@@ -69,6 +69,11 @@ def label(kind: str) -> str:
     if check_kind(kind) == "mujoco":
         return f"mujoco {mujoco.__version__} (C)"
     return _warp().label()
+
+
+def kind_of(physics_label: str | None) -> str:
+    """The kind (``KINDS``) a log's ``physics`` attribute names; a log without one was made on MuJoCo C."""
+    return "warp" if physics_label and str(physics_label).startswith("mujoco-warp") else "mujoco"
 
 
 def _warp():

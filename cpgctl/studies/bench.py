@@ -76,20 +76,23 @@ def read_us(robot, batch: int = 1, n: int = 2000) -> float:
     return (time.perf_counter() - start) / n * 1e6
 
 
-def _train_group(duration: float, seeds: list[int], tmp: Path, log: str, nthread: int | None) -> list[np.ndarray]:
+def _train_group(duration: float, seeds: list[int], tmp: Path, log: str, nthread: int | None,
+                 physics: str = "mujoco") -> list[np.ndarray]:
     """The commanded angles (T, 12) of each training, kept by the loop (a log at compact or summary has not
     every step's)."""
     items = [(load_run(duration=duration, seed=s), tmp / f"seed{s}") for s in seeds]
-    return [r.p for r in train_many(items, force=True, log=log, batch=len(items), nthread=nthread, keep_p=True)]
+    return [r.p for r in train_many(items, force=True, log=log, batch=len(items), nthread=nthread, keep_p=True,
+                                    physics=physics)]
 
 
-def _trainings(duration: float, n: int, tmp: Path, log: str, processes: int = 1) -> tuple[float, np.ndarray]:
+def _trainings(duration: float, n: int, tmp: Path, log: str, processes: int = 1,
+               physics: str = "mujoco") -> tuple[float, np.ndarray]:
     """Wall seconds of n trainings (seeds 0..n-1) as ``processes`` batches run side by side (each on one
     thread when there are several), and their commanded angles (T, n, 12), every step's at any log level."""
     groups = [list(range(n))[i::processes] for i in range(processes)]
     start = time.perf_counter()
     if processes == 1:
-        p = _train_group(duration, groups[0], tmp, log, None)
+        p = _train_group(duration, groups[0], tmp, log, None, physics)
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(processes, mp_context=ctx) as pool:
@@ -210,3 +213,75 @@ def run_bench(duration: float = 20.0, batch: int = 16, log: str = "full", repeat
         f"{read_us(run.robot, batch) / batch:.2f} us per run ({batch} runs); physics per network step: "
         f"{bare_one / steps * 1e6:.1f} us; making the kernel ready in a new process: {kernel_s:.2f} s",
     ]
+
+
+# --------------------------------------------------------------------------- MuJoCo Warp (--physics warp)
+TRAINING = 400.0
+"""Seconds of the paper's training: throughput is stated in trainings of this length per hour."""
+
+
+def batch_sizes(largest: int) -> list[int]:
+    """16, 32, 64, ... up to ``largest`` (and ``largest`` itself); ``largest`` alone when it is below 16."""
+    sizes = [n for n in (16 * 2 ** k for k in range(20)) if n < largest]
+    return sizes + [largest]
+
+
+@dataclass
+class WarpShare:
+    """Where one network step of a Warp batch goes (seconds per network step, the whole batch)."""
+
+    read: float  # sensors and pose: the gather kernel and its copy to the host
+    command: float  # commanded angles to ctrl: the copy to the device and the scatter kernel
+    physics: float  # robot.substeps ``mujoco_warp.step`` calls (and the overflow check)
+
+
+def warp_share(robot, p_deg: np.ndarray) -> WarpShare:
+    """Time read, command and step of a Warp batch replaying ``p_deg`` (T, B, 12), nothing else."""
+    from cpgctl.robot.physics import make_physics
+
+    physics = make_physics("warp", robot, p_deg.shape[1])
+    physics.step()  # the first step loads the kernels
+    t = np.zeros(3)
+    for k in range(len(p_deg)):
+        a = time.perf_counter()
+        physics.read()
+        b = time.perf_counter()
+        physics.command(p_deg[k])
+        c = time.perf_counter()
+        physics.step()
+        t += (b - a, c - b, time.perf_counter() - c)
+    return WarpShare(*(t / len(p_deg)))
+
+
+def run_warp_bench(duration: float = 3.0, batch: int = 64, log: str = "summary",
+                   note: Callable[[str], None] = lambda _: None) -> list[str]:
+    """Trainings per hour on MuJoCo Warp against MuJoCo C in the same run, for batches of 16 up to ``batch``
+    trainings of ``duration`` s (seeds 0..N-1): each batch timed on Warp (one Warp batch) and on MuJoCo C
+    (``batch.run_jobs``' lanes on every core), then Warp's own read, command and physics replaying the same
+    motions, so that the controller's and logs' share is what is left of the training's wall time."""
+    from cpgctl.robot.physics import label
+
+    run = load_run(duration=duration)
+    steps = int(round(duration / run.network.dt))
+    lines = [f"--physics warp on {label('warp')} against {label('mujoco')} on {os.cpu_count()} cores; {duration:g} s "
+             f"per training = {steps} network steps; log level {log}; trainings/h counts trainings of {TRAINING:g} s "
+             f"(load average {os.getloadavg()[0]:.1f})"]
+    with tempfile.TemporaryDirectory() as tmp:
+        note("loading MuJoCo Warp's kernels (compiled once into Warp's cache)")
+        _trainings(min(duration, 2.5), 1, Path(tmp) / "warm", log, physics="warp")
+        for n in batch_sizes(batch):
+            note(f"timing {n} trainings on MuJoCo Warp")
+            wall_w, p = _trainings(duration, n, Path(tmp) / f"warp{n}", log, physics="warp")
+            note(f"timing {n} trainings on MuJoCo C")
+            wall_c, _ = _trainings(duration, n, Path(tmp) / f"c{n}", log)
+            note(f"timing MuJoCo Warp's read, command and physics of the {n} trainings")
+            share = warp_share(run.robot, p)
+            per_hour = lambda wall: n * duration / TRAINING * 3600 / wall  # noqa: E731
+            step = wall_w / steps
+            rest = step - share.read - share.command - share.physics
+            lines.append(
+                f"batch {n:5d}: warp {per_hour(wall_w):8.1f} trainings/h, mujoco C {per_hour(wall_c):8.1f} trainings/h, "
+                f"ratio {wall_c / wall_w:5.2f}x; warp per network step {step * 1e3:7.1f} ms = physics "
+                f"{share.physics / step:4.0%}, read {share.read / step:4.0%}, command {share.command / step:4.0%}, "
+                f"controller, logs and loop {max(rest, 0.0) / step:4.0%}")
+    return lines

@@ -370,35 +370,63 @@ def _train_reason(status: str, steps: int) -> str | None:
     return None if status == "complete" else f"training {status} after {steps} steps"
 
 
-def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") -> dict:
+def train_task(run_json: str, folder: str, stop: str | None, log: str = "full", physics: str = "mujoco") -> dict:
     """Train one run unless its log is complete (or diverged: deterministic); never raises.
 
     Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
     for an exception, 'interrupted' when the sweep was stopped."""
+    return train_batch_task([run_json], [folder], stop, log, physics)[0]
+
+
+WARP_BATCH = 1024
+"""Trainings of one robot model that a worker runs as one Warp batch (``--physics warp``)."""
+
+
+def train_batch_task(run_jsons: list[str], folders: list[str], stop: str | None, log: str = "full",
+                     physics: str = "mujoco") -> list[dict]:
+    """Train the runs (one robot config) as one batch on ``physics``, each unless its log is complete (or diverged)
+    with the same config on the same physics; never raises. One ``train_task`` result per run, in order (the
+    batch's wall time shared by the runs it trained)."""
+    from cpgctl.engine.train import train_many
+    from cpgctl.robot.physics import kind_of
     from cpgctl.store.runfolder import TRAIN
-    from cpgctl.engine.train import train
 
     check = StopCheck(stop)
     start = time.perf_counter()
+    out: list[dict | None] = [None] * len(folders)
+    todo = []
     try:
-        path = _kept_log(Path(folder), TRAIN)
-        attrs = _attrs(path) if path is not None else {}
-        if attrs.get("config") == run_json:
-            kept = _times(Path(folder)).get("train", {})
-            return dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
-                        summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"))
-        check()
-        result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check, log=log)
-        wall = time.perf_counter() - start
-        _record_time(Path(folder), "train", wall)
-        return dict(status=result.status, reason=_train_reason(result.status, result.steps),
-                    summary=_summary(result.path), wall_time=wall, host=socket.gethostname())
+        for i, (run_json, folder) in enumerate(zip(run_jsons, folders)):
+            path = _kept_log(Path(folder), TRAIN)
+            attrs = _attrs(path) if path is not None else {}
+            if attrs.get("config") == run_json and kind_of(attrs.get("physics")) == physics:
+                kept = _times(Path(folder)).get("train", {})
+                out[i] = dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
+                              summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"))
+            else:
+                todo.append(i)
+        if todo:
+            check()
+            results = train_many([(RunConfig.from_json(run_jsons[i]), Path(folders[i])) for i in todo], force=True,
+                                 progress=check, log=log, batch=len(todo), physics=physics)
+            wall = time.perf_counter() - start
+            for i, result in zip(todo, results):
+                _record_time(Path(folders[i]), "train", wall)
+                out[i] = dict(status=result.status, reason=_train_reason(result.status, result.steps),
+                              summary=_summary(result.path), wall_time=wall, host=socket.gethostname())
     except Stopped:
-        return dict(status="interrupted", reason="sweep stopped", summary=None,
-                    wall_time=time.perf_counter() - start, host=socket.gethostname())
+        fill = dict(status="interrupted", reason="sweep stopped")
     except Exception as err:  # a failing point is a row of the table, not the end of the sweep
-        return dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
-                    wall_time=time.perf_counter() - start, host=socket.gethostname())
+        fill = dict(status="failed", reason=f"training: {_reason(err)}")
+    else:
+        return out
+    return [row or dict(fill, summary=None, wall_time=time.perf_counter() - start, host=socket.gethostname())
+            for row in out]
+
+
+def _pick(rows: list[dict], i: int) -> dict:
+    """Row ``i`` of a ``train_batch_task`` (a task of its own: what a folder's points wait on)."""
+    return rows[i]
 
 
 def _kept_log(folder: Path, name: str) -> Path | None:
@@ -411,16 +439,20 @@ def _kept_log(folder: Path, name: str) -> Path | None:
     return path if path is not None and read_status(path) in ("complete", "diverged") else None
 
 
-def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str) -> dict | None:
-    """The summary of a kept scenario log made from this training with this config, or None."""
+def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str, physics: str = "mujoco") -> dict | None:
+    """The summary of a kept scenario log made from this training with this config on this physics, or None."""
+    from cpgctl.robot.physics import kind_of
+
     path = _kept_log(folder, scenario.name)
     attrs = _attrs(path) if path is not None else {}
     same = (attrs.get("scenario") == json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
-            and attrs.get("train_created") == train_created and attrs.get("summary"))
+            and attrs.get("train_created") == train_created and attrs.get("summary")
+            and kind_of(attrs.get("physics")) == physics)
     return json.loads(attrs["summary"]) if same else None
 
 
-def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full") -> dict:
+def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full",
+               physics: str = "mujoco") -> dict:
     """Evaluate one point's scenarios on its trained run folder; never raises.
 
     The scenarios whose logs are not kept run as one batch (``evaluate_many``: one loop, their
@@ -438,7 +470,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     pending = []
     for sc, row in zip(configs, rows):
         try:
-            kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")))
+            kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")), physics)
         except Exception as err:
             row.update(status="failed", reason=f"{sc.name}: {_reason(err)}")
             continue
@@ -450,7 +482,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
                        reason=_scenario_reason(sc, kept))
     if len(pending) > 1:
         try:
-            _evaluate_rows(pending, folder, check, log)
+            _evaluate_rows(pending, folder, check, log, physics)
             pending = []
         except Stopped:
             for sc, row in pending:
@@ -460,7 +492,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
             pass
     for sc, row in pending:
         try:
-            _evaluate_rows([(sc, row)], folder, check, log)
+            _evaluate_rows([(sc, row)], folder, check, log, physics)
         except Stopped:
             row.update(status="interrupted", reason="sweep stopped")
         except Exception as err:  # noqa: BLE001 - recorded as the scenario's reason
@@ -468,11 +500,12 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     return {"train": trained, "scenarios": rows}
 
 
-def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full") -> list[dict]:
+def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full",
+                physics: str = "mujoco") -> list[dict]:
     """Every point of one run folder (one training) in one task: their scenarios, each once, as one
     batch (``point_task``); returns one ``point_task`` result per point, in order; never raises."""
     unique = {item["name"]: item for scenarios in points for item in scenarios}
-    done = point_task(list(unique.values()), folder, trained, stop, log)
+    done = point_task(list(unique.values()), folder, trained, stop, log, physics)
     row = dict(zip(unique, done["scenarios"]))
     return [{"train": trained, "scenarios": [dict(row[item["name"]]) for item in scenarios]} for scenarios in points]
 
@@ -482,7 +515,8 @@ def _scenario_reason(sc: ScenarioConfig, summary: dict) -> str | None:
     return None if status == "complete" else f"{sc.name} {status} after {summary.get('duration', float('nan')):.4g} s"
 
 
-def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: "StopCheck", log: str) -> None:
+def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: "StopCheck", log: str,
+                   physics: str = "mujoco") -> None:
     """Run the scenarios of ``items`` on ``folder`` as one batch and fill their rows (status, summary,
     wall time: the batch's, shared by its members)."""
     from cpgctl.engine.evaluate import evaluate_many
@@ -496,7 +530,8 @@ def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check:
         spec.parent.mkdir(exist_ok=True)
         write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
         specs.append(sc)
-    results = evaluate_many(Path(folder), specs, force=True, progress_factory=check.factory, log=log, nthread=1)
+    results = evaluate_many(Path(folder), specs, force=True, progress_factory=check.factory, log=log, nthread=1,
+                            physics=physics)
     wall = time.perf_counter() - start
     for (sc, row), result in zip(items, results):
         summary = _summary(result.path)
@@ -593,9 +628,12 @@ def check_folder(sweep: Sweep, out: Path, force: bool) -> None:
 
 def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers: int | None = None,
               force: bool = False, log: str = "summary", progress: bool = True,
-              say: Callable[[str], None] | None = None) -> pd.DataFrame:
+              say: Callable[[str], None] | None = None, physics: str = "mujoco") -> pd.DataFrame:
     """Run every point of ``sweep`` into ``out`` on Dask; write the tables as points finish; return the table.
     ``log``: the log level of the trainings and scenarios made (schema.LEVELS; logs kept are reused as they are).
+    ``physics`` (``physics.KINDS``): on ``warp`` the trainings that share a robot config (one model) run as one
+    Warp batch per task (at most WARP_BATCH), each folder's points waiting on its row; a log kept from the other
+    physics is made again.
 
     KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
     table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again."""
@@ -625,13 +663,25 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
             say(f"sweep: no workers on {scheduler} yet; the points wait for one (dask worker {scheduler})")
         trains, groups = {}, {}
         for p in sweep.points:
-            if p.folder not in trains:
+            if p.folder not in trains and physics != "warp":
                 trains[p.folder] = client.submit(train_task, p.run.to_json(), str(runs / p.folder), stop, log,
-                                                 key=f"train-{p.folder}-{stop[-8:]}", pure=False)
+                                                 physics, key=f"train-{p.folder}-{stop[-8:]}", pure=False)
             groups.setdefault(p.folder, []).append(p)
+        if physics == "warp":  # one Warp batch per robot model: a task per batch, a row of it per folder
+            models: dict[str, list] = {}
+            for name, group in groups.items():
+                models.setdefault(group[0].run.robot.model_dump_json(), []).append((name, group[0].run))
+            for k, (model, items) in enumerate(models.items()):
+                for j in range(0, len(items), WARP_BATCH):
+                    chunk = items[j:j + WARP_BATCH]
+                    fut = client.submit(train_batch_task, [r.to_json() for _, r in chunk],
+                                        [str(runs / name) for name, _ in chunk], stop, log, physics,
+                                        key=f"train-warp-{k}-{j}-{stop[-8:]}", pure=False)
+                    for i, (name, _) in enumerate(chunk):
+                        trains[name] = client.submit(_pick, fut, i, key=f"train-{name}-{stop[-8:]}", pure=False)
         for name, group in groups.items():  # the points of one training: one task, their scenarios one batch
             payload = [[sc.model_dump(mode="json") for _, sc in p.scenarios] for p in group]
-            fut = client.submit(folder_task, payload, str(runs / name), trains[name], stop, log,
+            fut = client.submit(folder_task, payload, str(runs / name), trains[name], stop, log, physics,
                                 key=f"points-{name}-{stop[-8:]}", pure=False)
             futures[fut] = group
         written, trained = 0.0, 0
