@@ -11,8 +11,9 @@ Contact and constraint buffers are sized from the model (:func:`buffer_sizes`), 
 checks Warp's overflow flags: an overflow raises ``PhysicsError`` (one line) instead of letting the worlds
 go on with contacts or constraints dropped.
 
-Warp compiles its kernels once (about 30 s on a CPU) into its user cache (``warp.config.kernel_cache_dir``,
-by default ``~/.cache/warp/<version>``); later processes load them in about a second.
+Warp compiles its kernels once (30-90 s on a CPU) into its user cache (``warp.config.kernel_cache_dir``,
+by default ``~/.cache/warp/<version>``); later processes load them from there (seconds; tens of seconds on a
+loaded 2-core machine, docs/warp.md).
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -235,8 +235,14 @@ class WarpShare:
     physics: float  # robot.substeps ``mujoco_warp.step`` calls (and the overflow check)
 
 
+SHARE_STEPS = 100
+"""Network steps of the replay that times Warp's read, command and physics (the first of the trainings')."""
+
+
 def warp_share(robot, p_deg: np.ndarray) -> WarpShare:
-    """Time read, command and step of a Warp batch replaying ``p_deg`` (T, B, 12), nothing else."""
+    """Time read, command and step of a Warp batch replaying ``p_deg`` (T, B, 12) (its first SHARE_STEPS steps),
+    nothing else."""
+    p_deg = p_deg[:SHARE_STEPS]
     from cpgctl.robot.physics import make_physics
 
     physics = make_physics("warp", robot, p_deg.shape[1])
@@ -254,18 +260,19 @@ def warp_share(robot, p_deg: np.ndarray) -> WarpShare:
 
 
 def run_warp_bench(duration: float = 3.0, batch: int = 64, log: str = "summary",
-                   note: Callable[[str], None] = lambda _: None) -> list[str]:
+                   note: Callable[[str], None] = lambda _: None) -> Iterator[str]:
     """Trainings per hour on MuJoCo Warp against MuJoCo C in the same run, for batches of 16 up to ``batch``
     trainings of ``duration`` s (seeds 0..N-1): each batch timed on Warp (one Warp batch) and on MuJoCo C
     (``batch.run_jobs``' lanes on every core), then Warp's own read, command and physics replaying the same
-    motions, so that the controller's and logs' share is what is left of the training's wall time."""
+    motions, so that the controller's and logs' share is what is left of the training's wall time. Yields each
+    line as soon as it is measured (a large batch on a CPU takes minutes)."""
     from cpgctl.robot.physics import label
 
     run = load_run(duration=duration)
     steps = int(round(duration / run.network.dt))
-    lines = [f"--physics warp on {label('warp')} against {label('mujoco')} on {os.cpu_count()} cores; {duration:g} s "
+    yield (f"--physics warp on {label('warp')} against {label('mujoco')} on {os.cpu_count()} cores; {duration:g} s "
              f"per training = {steps} network steps; log level {log}; trainings/h counts trainings of {TRAINING:g} s "
-             f"(load average {os.getloadavg()[0]:.1f})"]
+             f"(load average {os.getloadavg()[0]:.1f})")
     with tempfile.TemporaryDirectory() as tmp:
         note("loading MuJoCo Warp's kernels (compiled once into Warp's cache)")
         _trainings(min(duration, 2.5), 1, Path(tmp) / "warm", log, physics="warp")
@@ -279,9 +286,8 @@ def run_warp_bench(duration: float = 3.0, batch: int = 64, log: str = "summary",
             per_hour = lambda wall: n * duration / TRAINING * 3600 / wall  # noqa: E731
             step = wall_w / steps
             rest = step - share.read - share.command - share.physics
-            lines.append(
+            yield (
                 f"batch {n:5d}: warp {per_hour(wall_w):8.1f} trainings/h, mujoco C {per_hour(wall_c):8.1f} trainings/h, "
                 f"ratio {wall_c / wall_w:5.2f}x; warp per network step {step * 1e3:7.1f} ms = physics "
                 f"{share.physics / step:4.0%}, read {share.read / step:4.0%}, command {share.command / step:4.0%}, "
-                f"controller, logs and loop {max(rest, 0.0) / step:4.0%}")
-    return lines
+                f"controller, logs and loop {max(rest, 0.0) / step:4.0%} (load average {os.getloadavg()[0]:.1f})")
