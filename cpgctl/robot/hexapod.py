@@ -25,7 +25,7 @@ import mujoco.batch
 import numpy as np
 
 from cpgctl import compiled
-from cpgctl.config import LEGS, RobotConfig
+from cpgctl.config import LEGS, CpgctlError, RobotConfig
 
 ROBOTS_DIR = Path(__file__).resolve().parent / "models"
 
@@ -34,7 +34,7 @@ DESC_DEADBAND = 1e-3
 which would otherwise read as a random 0/1. Walking femur speeds are 0.1-10 rad/s."""
 
 
-class PhysicsError(RuntimeError):
+class PhysicsError(CpgctlError, RuntimeError):
     """The physics cannot run (a missing extra, a model it cannot simulate) or overflowed its buffers: one line
     (raised by either backend of ``cpgctl.robot.physics``)."""
 
