@@ -108,7 +108,7 @@ def _check_log(log: str) -> None:
 
 # --------------------------------------------------------------------------- evaluate
 def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool,
-              log: str = "full") -> None:
+              log: str = "full", physics: str = "mujoco") -> None:
     from cpgctl import api
 
     result = api.evaluate(run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration,
