@@ -47,6 +47,13 @@ class Physics(Protocol):
     def set_model(self, model: mujoco.MjModel) -> None:
         """Go on with every member on ``model`` (same layout; a damaged robot, ``world.DamagedPhysics``)."""
 
+    def get_state(self, b: int) -> np.ndarray:
+        """A copy of member b's full physics state (MuJoCo C: its mjSTATE_INTEGRATION row; the shared-prefix
+        snapshots of ``engine.snapshot``, MuJoCo C only)."""
+
+    def set_state(self, b: int, row: np.ndarray) -> None:
+        """Member b's full physics state from a row of :meth:`get_state` (its derived fields follow at the next step)."""
+
 
 def check_kind(kind: str) -> str:
     if kind not in KINDS:

@@ -1,7 +1,12 @@
-# phantomx-coxa-stance.yaml with the coxa stance reflex on the front and hind legs only (beyond the paper, issue 15;
-# docs/gait-study.md §6): for the caterpillar-middle-brake gait, whose middle legs protract on the ground. The
-# earlier closest caterpillar (it walks backward at 0.65 cm/s, §7). Everything else is phantomx-coxa-stance.yaml.
-name: phantomx-coxa-stance-ends
+# PhantomX calibration of configs/robot/phantomx.yaml for the ripple (beyond the paper, issue 15; README "Gaits that
+# walk"; research/gait-study/README.md): femur peak threshold kappa 0.8 (only the peak of a femur activation moves it, so
+# the ripple's lift and descend, 1/18 of a cycle apart, no longer cancel in the air), femur rest 0 deg (the
+# stance posture without the flexor's tail), and a search level rho = 0.3 (eq. 5 as h(max(a^e, rho) - touch):
+# an airborne foot outside its lift is pushed down, so that a stance foot the rocking unloads does not count
+# as a step). 400 s: every leg once per cycle in the ripple's order on seeds 0-2, but at ~1.9 cm/s, under a
+# quarter of the tripod's speed, and the sensory overlap below the paper's bound: the closest result, not a
+# solution. Everything else is phantomx.yaml.
+name: phantomx-femur-peak-search
 mjcf: phantomx.xml
 timestep: 0.002          # physics step, seconds
 substeps: 5              # physics steps per network step (dt = 0.01)
@@ -24,7 +29,7 @@ p_rest: {coxa: 0.0, femur: 0.0}      # degrees (phantomx: femur 20; see the head
 # them. Coxa 0.8: sweep +-29 deg (protocol §5: +-20-30), most retracted at ~0.84 of the cycle (late
 # stance), ~8 cm/s; coxa 1.5 gave +-34 deg and ~12 cm/s (the sweep saturates near sigma/theta2).
 # Femur 1.5: lift to -33 deg at ~0.1 of the cycle (a visible foot lift), touch-down near 0.5.
-gain: {coxa: 1.5, femur: 1.5}     # phantomx: coxa 0.8 (see the head of this file)
+gain: {coxa: 0.8, femur: 1.5}
 sigma_e: {coxa: 1.5, femur: 3.0}     # paper's extensor gains (unchanged)
 sigma_f: {coxa: -1.5, femur: -3.0}   # sigma_f = -sigma_e (protocol §1, unchanged)
 theta1: 0.006666666666666667         # 1/150, paper's value (unchanged)
@@ -36,6 +41,4 @@ theta1: 0.006666666666666667         # 1/150, paper's value (unchanged)
 theta2: 0.03
 kappa: {coxa: 0.0, femur: 0.8}       # peak threshold of the phase control: h(a - kappa) / (1 - kappa)
 search: 0.3                          # rho of eq. (5): h(max(a^e, rho) - x_touch)
-stance_retract: {1: 0.5, 2: 0.5, 3: 0.5, 4: 0.5}   # rho_c of the front and hind legs; the middle legs: 0 (eq. 4)
-protract_cut: {1: 1.0, 2: 1.0, 3: 1.0, 4: 1.0}     # c of the front and hind legs; the middle legs: 0 (eq. 4)
 flip_tilt: 80.0          # degrees of torso tilt that count as a flipped (diverged) robot
