@@ -70,6 +70,13 @@ def _factory(progress: Progress):
     return progress
 
 
+def _check_physics(physics: str) -> None:
+    """PhysicsError (a CpgctlError, one line) for an unknown physics or a missing warp extra, before any work."""
+    from cpgctl.robot.physics import label
+
+    label(physics)
+
+
 def _check_log(log: str) -> None:
     if log not in LEVELS:
         raise ConfigError(f"--log: must be one of {', '.join(LEVELS)}, got '{log}'")
@@ -155,14 +162,16 @@ def train(gait: str | PathLike | None = None, architecture: str | PathLike | Non
           robot: str | PathLike | None = None, network: str | PathLike | None = None,
           config: str | PathLike | RunConfig | None = None, seed: int | None = None, duration: float | None = None,
           out: PathLike | None = None, force: bool = False, log: str = "full", progress: Progress = True,
-          modulation: str | PathLike | None = None) -> TrainResult:
+          modulation: str | PathLike | None = None, physics: str = "mujoco") -> TrainResult:
     """Train the phase controller in closed loop on the hexapod (Sec. V-B) into ``out/train.h5`` (default
     ``results/<gait>-<architecture>-seed<N>``), like ``cpgctl train``. ``config``: a run file, or a RunConfig from
     :func:`load_config` (then no other part may be given). ``log``: full, compact or summary. An existing
-    ``train.h5`` is replaced only with ``force``; a run that stops early keeps its log and is returned with its status."""
+    ``train.h5`` is replaced only with ``force``; a run that stops early keeps its log and is returned with its status.
+    ``physics``: mujoco (MuJoCo C) or warp (MuJoCo Warp, docs/warp.md)."""
     from cpgctl.engine.train import default_folder, train as run_training
 
     _check_log(log)
+    _check_physics(physics)
     factory = _factory(progress)
     if isinstance(config, RunConfig):
         given = [k for k, v in dict(gait=gait, architecture=architecture, robot=robot, modulation=modulation,
@@ -177,7 +186,7 @@ def train(gait: str | PathLike | None = None, architecture: str | PathLike | Non
     steps = int(round(run.training.duration / run.network.dt))
     bar = factory(steps, f"train {run.gait.name}/{run.architecture.name} seed {run.training.seed}") if factory else None
     try:
-        result = run_training(run, folder, force=force, progress=bar, log=log)
+        result = run_training(run, folder, force=force, progress=bar, log=log, physics=physics)
     finally:
         if bar is not None and hasattr(bar, "close"):
             bar.close()
@@ -195,34 +204,39 @@ def _folder_of(run) -> Path:
 
 def evaluate(run: Run | TrainResult | PathLike, kind: str, *, scenario: str | PathLike | None = None,
              delta: float | None = None, t_shift: float | None = None, duration: float | None = None,
-             force: bool = False, log: str = "full", progress: Progress = True) -> ScenarioResult:
+             force: bool = False, log: str = "full", progress: Progress = True,
+             physics: str = "mujoco") -> ScenarioResult:
     """Run one scenario (``kind``, one of SCENARIO_KINDS) on a trained run folder with frozen weights, like
     ``cpgctl evaluate KIND --run DIR``; writes ``DIR/<scenario name>.h5`` (``phase-shift.h5`` for the shipped one)
     and, when needed, the undisturbed ``DIR/reference.h5``. ``scenario``: a shipped name or YAML file of that kind;
     ``delta`` (s, 0 <= Delta < T), ``t_shift`` (s) and ``duration`` (s) override it. An existing scenario log is
-    replaced only with ``force``."""
+    replaced only with ``force``. ``physics``: mujoco (MuJoCo C) or warp (MuJoCo Warp, docs/warp.md)."""
     from cpgctl.engine.evaluate import evaluate as run_scenario
 
     _check_log(log)
+    _check_physics(physics)
     factory = _factory(progress)
     folder = _folder_of(run)
     result = run_scenario(folder, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration,
-                          force=force, progress_factory=factory, log=log)
+                          force=force, progress_factory=factory, log=log, physics=physics)
     return ScenarioResult(folder, Path(result.path), result.status, result.steps, result.summary,
                           result.reference_reused)
 
 
 # --------------------------------------------------------------------------- sweeps
 def sweep(spec: str | PathLike, out: PathLike | None = None, *, scheduler: str | None = None,
-          workers: int | None = None, log: str = "summary", force: bool = False, progress: bool = True) -> SweepFolder:
+          workers: int | None = None, log: str = "summary", force: bool = False, progress: bool = True,
+          physics: str = "mujoco") -> SweepFolder:
     """Train and evaluate every point of the sweep file ``spec`` (a YAML path or a shipped name) on Dask into
     ``out`` (default ``results/sweep/<sweep name>``), like ``cpgctl sweep run``; returns the folder, whose
     ``table`` has one row per point and scenario (a point that failed says why in its ``reason``). ``scheduler``:
     an existing Dask scheduler (tcp://HOST:PORT); ``workers``: processes of the local cluster (default one per
-    core). A folder holding another sweep's table is refused unless ``force``."""
+    core). A folder holding another sweep's table is refused unless ``force``. ``physics``: mujoco or warp (a
+    worker trains the runs that share a robot model as one Warp batch)."""
     from cpgctl.studies.sweep import check_folder, load_sweep, run_sweep
 
     _check_log(log)
+    _check_physics(physics)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ConfigError(f"--workers: must be >= 1, got {workers}")
     if workers is not None and scheduler is not None:
@@ -230,7 +244,8 @@ def sweep(spec: str | PathLike, out: PathLike | None = None, *, scheduler: str |
     loaded = load_sweep(spec)
     folder = Path(out) if out is not None else Path("results/sweep") / loaded.name
     check_folder(loaded, folder, force)
-    run_sweep(loaded, folder, scheduler=scheduler, workers=workers, force=force, log=log, progress=bool(progress))
+    run_sweep(loaded, folder, scheduler=scheduler, workers=workers, force=force, log=log, progress=bool(progress),
+              physics=physics)
     return SweepFolder(folder)
 
 

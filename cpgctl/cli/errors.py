@@ -61,3 +61,18 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
         return wrapper
 
     return decorate
+
+
+PHYSICS_HELP = ("Physics: mujoco (MuJoCo C, default) or warp (MuJoCo Warp: a GPU when present, else Warp's CPU "
+                "device; needs the warp extra).")
+
+
+def check_physics(physics: str) -> str:
+    """The ``--physics`` value, checked before any work starts (an unknown kind, a missing extra: one line)."""
+    from cpgctl.robot.physics import PhysicsError, label
+
+    try:
+        label(physics)
+    except PhysicsError as err:
+        fail(str(err))
+    return physics

@@ -77,6 +77,7 @@ from cpgctl.config import (
 from cpgctl.neuro.controller import ControllerState, PhaseController
 from cpgctl.engine.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.robot.hexapod import Hexapod
+from cpgctl.robot.world import check_physics as check_world_physics
 from cpgctl.store.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 from cpgctl.engine.batch import Job, run_jobs
 from cpgctl.engine.loop import Member
@@ -188,10 +189,12 @@ class _Logged:
     def __init__(self, trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                  disturbance: ScenarioDisturbance | None,
                  finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full",
-                 frozen: bool = False, snapshot_every: int | None = None, start: snapshot.Snapshot | None = None):
+                 frozen: bool = False, snapshot_every: int | None = None, start: snapshot.Snapshot | None = None,
+                 physics: str = "mujoco"):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
         self.start, self.p_before = start, None  # a scenario from a snapshot of the reference: its rows before it
+        self.physics = physics  # physics.KINDS
         self.world = None  # a robustness scenario's changed world (cpgctl.robot.world.World)
         controller = make_controller(run, start_state(trained, Modulation.from_config(run.modulation)),
                                      adaptation.trained_omega(trained.attrs), frozen)
@@ -199,7 +202,7 @@ class _Logged:
         self.series = series = step_series(log, kind)
         self.reference = trained.folder / REFERENCE_LOG
         self.writer = runfolder.new_log(trained.folder, name, kind,
-                                        {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
+                                        {**log_attrs(run, hexapod, {"log_level": log}, physics), **attrs}, series)
         member = Member(self.writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=self.stopped,
                         start=start, snapshot_every=snapshot_every)
         self.job = Job(run, controller, member, offset=trained.train_steps)
@@ -242,14 +245,14 @@ class _Logged:
 
 
 def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
-               physics=None) -> list[tuple[Path, str, int]]:
-    """Run evaluation runs together as one batch (on ``physics``, default the plain robot: batch.run_jobs);
-    logs of runs that did not stop close as interrupted (failed on a full disk)."""
+               world=None) -> list[tuple[Path, str, int]]:
+    """Run evaluation runs together as one batch (on their physics, of ``world``, default the plain robot:
+    batch.run_jobs); logs of runs that did not stop close as interrupted (failed on a full disk)."""
     status = "interrupted"
     try:
         for r in runs:
             r.write_prefix()
-        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=physics)
+        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=runs[0].physics, world=world)
     except LogError:
         status = "failed"
         raise
@@ -262,12 +265,13 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
 def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
                 desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
-                log: str = "full", frozen: bool = False, snapshot_every: int | None = None) -> tuple[Path, str, int]:
+                log: str = "full", frozen: bool = False, snapshot_every: int | None = None,
+                physics: str = "mujoco") -> tuple[Path, str, int]:
     """One frozen-weight run (a batch of one); returns (path, status, steps)."""
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     try:
         (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log,
-                                        frozen, snapshot_every)], bar)
+                                        frozen, snapshot_every, physics=physics)], bar)
     finally:
         _close_progress(bar)
     return result
@@ -275,12 +279,13 @@ def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, att
 
 # --------------------------------------------------------------------------- reference
 def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
-                     progress_factory: ProgressFactory | None = None, log: str = "full") -> tuple[np.ndarray, bool, str]:
+                     progress_factory: ProgressFactory | None = None, log: str = "full",
+                     physics: str = "mujoco") -> tuple[np.ndarray, bool, str]:
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
     the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
     state = start_state(trained, Modulation.from_config(trained.run.modulation))
-    fp = fingerprint(trained.run, state, hexapod.mjcf_xml)
+    fp = fingerprint(trained.run, state, hexapod.mjcf_xml, physics)
     reused = reference_ok(path, n_steps, fp)
     if not reused:
         dt = trained.run.network.dt
@@ -295,8 +300,10 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
             f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
             frozen=True,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
-            # the scenarios start from its snapshots (no run with frequency adaptation: the loop does not restore it)
-            snapshot_every=None if trained.run.network.adaptation.enabled else snapshot.every(dt),
+            # the scenarios start from its snapshots (no run with frequency adaptation: the loop does not restore it;
+            # none on MuJoCo Warp, whose state rows are not MuJoCo C's: its scenarios run from t = 0)
+            snapshot_every=None if trained.run.network.adaptation.enabled or physics != "mujoco" else snapshot.every(dt),
+            physics=physics,
         )
         if status != "complete":
             raise LogError(
@@ -393,24 +400,28 @@ def scenario_summary(error: np.ndarray, time: np.ndarray, scenario: ScenarioConf
 
 def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta: float | None = None,
              t_shift: float | None = None, duration: float | None = None, force: bool = False,
-             progress_factory: ProgressFactory | None = None, log: str = "full") -> ScenarioResult:
+             progress_factory: ProgressFactory | None = None, log: str = "full",
+             physics: str = "mujoco") -> ScenarioResult:
     """Run one synchronisation scenario on a trained run folder; writes ``DIR/<scenario name>.h5``
     (``phase-shift.h5``, ``sensory-cut.h5`` for the shipped ones), holding the folder's lock."""
     sc = resolve_scenario(kind, scenario, delta, t_shift, duration)
-    return evaluate_many(run_dir, [sc], force=force, progress_factory=progress_factory, log=log)[0]
+    return evaluate_many(run_dir, [sc], force=force, progress_factory=progress_factory, log=log, physics=physics)[0]
 
 
 def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool = False,
                   progress_factory: ProgressFactory | None = None, log: str = "full",
-                  nthread: int | None = None) -> list[ScenarioResult]:
+                  nthread: int | None = None, physics: str = "mujoco") -> list[ScenarioResult]:
     """Several scenarios of one trained run folder as one batch (their reference made first, alone, if
-    needed), holding the folder's lock; ``nthread`` physics threads (default: one per core)."""
+    needed), holding the folder's lock; ``nthread`` physics threads (default: one per core) of ``physics``
+    (``physics.KINDS``)."""
     if not Path(run_dir).is_dir():
         raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
     for sc in scenarios:
         check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
+        check_world_physics(physics, sc)
     with runfolder.FolderLock(run_dir):
-        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log) for sc in scenarios]
+        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log, physics)
+                    for sc in scenarios]
         run = prepared[0][0].job.run
         groups: dict[tuple, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
         for r, _ in prepared:  # and per start step (one loop runs its members from one step)
@@ -421,7 +432,7 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
                 desc = ", ".join(r.name for r in group) + f" {run.architecture.name} seed {run.training.seed}"
                 bar = progress_factory(longest, desc) if progress_factory is not None else None
                 try:
-                    run_logged(group, progress=bar, nthread=nthread, physics=group[0].world and group[0].world.physics)
+                    run_logged(group, progress=bar, nthread=nthread, world=group[0].world)
                 finally:
                     _close_progress(bar)
         finally:
@@ -448,7 +459,8 @@ def shared_start(trained: TrainedRun, run: RunConfig, sc: ScenarioConfig, setup,
 
 
 def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
-                     progress_factory: ProgressFactory | None, log: str) -> tuple["_Logged", Callable[[], ScenarioResult]]:
+                     progress_factory: ProgressFactory | None, log: str,
+                     physics: str = "mujoco") -> tuple["_Logged", Callable[[], ScenarioResult]]:
     trained = load_trained(run_dir)
     run = trained.run
     check_scenario(sc, run)  # again: train.h5 may have been replaced before the lock was taken
@@ -465,10 +477,10 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     setup, given = None, sc
     if sc.kind == "period-change":  # the reference time-scaled from t_shift (cpgctl.neuro.adaptation)
         n_ref = adaptation.reference_steps(n_steps, dt, sc.t_shift, sc.period_factor)
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log, physics=physics)
         p_target = adaptation.scaled_reference(p_ref, time, sc.t_shift, sc.period_factor, dt)
     else:
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log, physics=physics)
         if sc.kind in ROBUSTNESS_KINDS:  # no replay: the pose error is against the undisturbed run from the onset
             setup = robustness.Setup(sc, run, time)
             sc = sc.model_copy(update={"t_shift": setup.onset, "delta": 0.0})
@@ -514,7 +526,8 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         return {"summary": summary.to_json()}
 
     logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen",
-                     start=shared_start(trained, run, sc, setup, n0, step_series(log, kind)))
+                     start=shared_start(trained, run, sc, setup, n0, step_series(log, kind)) if physics == "mujoco"
+                     else None, physics=physics)
     logged.world = setup.world if setup is not None else None
 
     def result() -> ScenarioResult:
