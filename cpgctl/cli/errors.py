@@ -4,34 +4,16 @@ traceback; Ctrl-C or SIGTERM as an interruption (exit 130)."""
 from __future__ import annotations
 
 import functools
-import signal
-import sys
 from typing import Callable
 
 import typer
+
+from cpgctl.engine.stop import interrupt_on_signals, redeliver_interrupt  # noqa: F401  (its home is engine.stop)
 
 
 def fail(message: str, code: int = 2) -> None:
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code)
-
-
-def _sigterm(signum, frame):
-    raise KeyboardInterrupt
-
-
-def redeliver_interrupt(unraisable) -> None:
-    """``sys.unraisablehook`` of the commands: a Ctrl-C (or SIGTERM) that lands in code whose exceptions Python
-    ignores (a weakref callback, a __del__) is raised again in the main thread, as an interruption, instead of
-    being printed as an ignored traceback and lost; anything else goes to Python's own hook."""
-    if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
-        import _thread
-        import threading
-
-        # from another thread, 10 ms on: raised here, inside the hook, it would be ignored again
-        threading.Timer(0.01, _thread.interrupt_main).start()
-        return
-    sys.__unraisablehook__(unraisable)
 
 
 def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseException], ...]] = tuple):
@@ -45,8 +27,7 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
             from cpgctl.store.log import LogError
             from cpgctl.store.runfolder import RunExists
 
-            signal.signal(signal.SIGTERM, _sigterm)
-            sys.unraisablehook = redeliver_interrupt
+            interrupt_on_signals()
             try:
                 return func(*args, **kwargs)
             except (ConfigError, LogError, RunExists, *extra()) as err:

@@ -17,7 +17,8 @@ from typing import Callable
 from cpgctl.config import EtaConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import HexapodBatch
-from cpgctl.engine.loop import Cancelled, Member, Outcome, run_loop
+from cpgctl.engine.loop import Member, Outcome, run_loop
+from cpgctl.engine.stop import Stop, Stopped
 from cpgctl.neuro.targets import Drive, gait_events
 
 BATCH = 16
@@ -52,9 +53,10 @@ def split(jobs: list[Job], k: int) -> list[list[int]]:
 
 
 def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
-             nthread: int | None = None, physics: Callable | None = None) -> list[Outcome]:
+             nthread: int | None = None, physics: Callable | None = None, stop: Stop | None = None) -> list[Outcome]:
     """Run the jobs together (they must share the robot config); returns their outcomes in order.
-    ``physics(robot, n, nthread)`` makes the loop's physics (default ``HexapodBatch``: the plain robot).
+    ``physics(robot, n, nthread)`` makes the loop's physics (default ``HexapodBatch``: the plain robot);
+    ``stop``: the caller's (cpgctl.engine.stop), looked at every check (``Stopped`` once requested).
 
     On several cores (``nthread``, default every core) the batch runs as lanes, one per core, each a batch of
     its own (its members' physics on one thread, ``mujoco.batch``) in a thread of its own: the physics
@@ -66,18 +68,20 @@ def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
     physics = HexapodBatch if physics is None else physics
     groups = split(jobs, lanes(len(jobs), nthread))
     if len(groups) == 1:
-        return run_loop(**_lane(jobs, physics(robot, len(jobs), nthread)), progress=progress)
+        return run_loop(**_lane(jobs, physics(robot, len(jobs), nthread)), progress=progress, stop=stop)
     # every lane built here, in order, before any thread starts (models, controllers, drives)
     lanes_ = [_lane([jobs[i] for i in g], physics(robot, len(g), 1)) for g in groups]
     longest = max(range(len(groups)), key=lambda k: max(jobs[i].member.n_steps for i in groups[k]))
-    cancel, errors, done = threading.Event(), [], [None] * len(groups)
+    # a lane that stops sets the batch's stop; the caller's is looked at in the caller's thread (lane 0) only
+    batch, errors, done = Stop(), [], [None] * len(groups)
+    stops = [Stop(None, batch, stop)] + [batch] * (len(groups) - 1)
 
     def lane(k: int) -> None:
         try:
-            done[k] = run_loop(**lanes_[k], progress=progress if k == longest else None, cancel=cancel)
+            done[k] = run_loop(**lanes_[k], progress=progress if k == longest else None, stop=stops[k])
         except BaseException as err:  # noqa: BLE001 (re-raised in the caller's thread)
             errors.append(err)
-            cancel.set()
+            batch.set()
 
     threads = [threading.Thread(target=lane, args=(k,), name=f"cpgctl-lane-{k}", daemon=True)
                for k in range(1, len(groups))]
@@ -88,11 +92,11 @@ def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
         for th in threads:
             th.join()
     except BaseException:  # Ctrl-C in the caller's thread: every lane stops and writes its rows first
-        cancel.set()
+        batch.set()
         for th in threads:
             th.join()
         raise
-    first = next((e for e in errors if not isinstance(e, Cancelled)), errors[0] if errors else None)
+    first = next((e for e in errors if type(e) is not Stopped), errors[0] if errors else None)
     if first is not None:
         raise first
     outcomes: list[Outcome | None] = [None] * len(jobs)

@@ -73,6 +73,7 @@ from cpgctl.robot.hexapod import Hexapod
 from cpgctl.store.log import LogError, LogWriter, load_arrays, open_log, read_status
 from cpgctl.engine.batch import Job, run_jobs
 from cpgctl.engine.loop import Member
+from cpgctl.engine.stop import Stop
 from cpgctl.neuro.modulation import Modulation
 from cpgctl.engine.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
 from cpgctl.neuro.routing import routing_matrix, unbound_joints
@@ -223,12 +224,12 @@ class _Logged:
 
 
 def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
-               physics=None) -> list[tuple[Path, str, int]]:
+               physics=None, stop: Stop | None = None) -> list[tuple[Path, str, int]]:
     """Run evaluation runs together as one batch (on ``physics``, default the plain robot: batch.run_jobs);
     logs of runs that did not stop close as interrupted (failed on a full disk)."""
     status = "interrupted"
     try:
-        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=physics)
+        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=physics, stop=stop)
     except LogError:
         status = "failed"
         raise
@@ -241,12 +242,12 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
 def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
                 desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
-                log: str = "full", frozen: bool = False) -> tuple[Path, str, int]:
+                log: str = "full", frozen: bool = False, stop: Stop | None = None) -> tuple[Path, str, int]:
     """One frozen-weight run (a batch of one); returns (path, status, steps)."""
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     try:
         (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log,
-                                        frozen)], bar)
+                                        frozen)], bar, stop=stop)
     finally:
         _close_progress(bar)
     return result
@@ -254,7 +255,8 @@ def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, att
 
 # --------------------------------------------------------------------------- reference
 def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
-                     progress_factory: ProgressFactory | None = None, log: str = "full") -> tuple[np.ndarray, bool, str]:
+                     progress_factory: ProgressFactory | None = None, log: str = "full",
+                     stop: Stop | None = None) -> tuple[np.ndarray, bool, str]:
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
     the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
@@ -273,7 +275,7 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
         kept, status, steps = _run_logged(
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
             f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
-            frozen=True,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
+            frozen=True, stop=stop,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
         )
         if status != "complete":
             raise LogError(
@@ -281,6 +283,14 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
                 f"({steps * dt:.1f} s), kept as {kept.name}; this controller cannot be evaluated"
             )
     return load_reference(path, n_steps), reused, fp
+
+
+def reference_fingerprint(run_dir: Path) -> str:
+    """The fingerprint that the reference of the folder's ``train.h5`` has when made now (a scenario log keeps
+    its reference's as ``reference_fingerprint``): a log whose fingerprint is another was made otherwise."""
+    trained = load_trained(run_dir)
+    state = start_state(trained, Modulation.from_robot(trained.run.robot))
+    return fingerprint(trained.run, state, make_hexapod(trained.run.robot).mjcf_xml)
 
 
 # --------------------------------------------------------------------------- scenario
@@ -379,15 +389,16 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
 
 def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool = False,
                   progress_factory: ProgressFactory | None = None, log: str = "full",
-                  nthread: int | None = None) -> list[ScenarioResult]:
+                  nthread: int | None = None, stop: Stop | None = None) -> list[ScenarioResult]:
     """Several scenarios of one trained run folder as one batch (their reference made first, alone, if
-    needed), holding the folder's lock; ``nthread`` physics threads (default: one per core)."""
+    needed), holding the folder's lock; ``nthread`` physics threads (default: one per core); ``stop``
+    (cpgctl.engine.stop) stops every run of it, each log closed as interrupted."""
     if not Path(run_dir).is_dir():
         raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
     for sc in scenarios:
         check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
     with runfolder.FolderLock(run_dir):
-        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log) for sc in scenarios]
+        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log, stop) for sc in scenarios]
         run = prepared[0][0].job.run
         groups: dict[str, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
         for r, _ in prepared:
@@ -398,7 +409,8 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
                 desc = ", ".join(r.name for r in group) + f" {run.architecture.name} seed {run.training.seed}"
                 bar = progress_factory(longest, desc) if progress_factory is not None else None
                 try:
-                    run_logged(group, progress=bar, nthread=nthread, physics=group[0].world and group[0].world.physics)
+                    run_logged(group, progress=bar, nthread=nthread, physics=group[0].world and group[0].world.physics,
+                               stop=stop)
                 finally:
                     _close_progress(bar)
         finally:
@@ -408,7 +420,8 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
 
 
 def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
-                     progress_factory: ProgressFactory | None, log: str) -> tuple["_Logged", Callable[[], ScenarioResult]]:
+                     progress_factory: ProgressFactory | None, log: str,
+                     stop: Stop | None = None) -> tuple["_Logged", Callable[[], ScenarioResult]]:
     trained = load_trained(run_dir)
     run = trained.run
     check_scenario(sc, run)  # again: train.h5 may have been replaced before the lock was taken
@@ -425,10 +438,10 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     setup, given = None, sc
     if sc.kind == "period-change":  # the reference time-scaled from t_shift (cpgctl.neuro.adaptation)
         n_ref = adaptation.reference_steps(n_steps, dt, sc.t_shift, sc.period_factor)
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log, stop=stop)
         p_target = adaptation.scaled_reference(p_ref, time, sc.t_shift, sc.period_factor, dt)
     else:
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log, stop=stop)
         if sc.kind in ROBUSTNESS_KINDS:  # no replay: the pose error is against the undisturbed run from the onset
             setup = robustness.Setup(sc, run, time)
             sc = sc.model_copy(update={"t_shift": setup.onset, "delta": 0.0})

@@ -16,6 +16,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from cpgctl import compiled
+from cpgctl.engine.stop import Stop
 from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
 from cpgctl.store.log import LogWriter
 from cpgctl.neuro.targets import Drive
@@ -54,10 +55,6 @@ class Disturbance(Protocol):
 
     def force(self, t: int, p: np.ndarray) -> None:
         """Overwrite, in place, the commanded angles p[t+1] (12,) of forced joints (replay)."""
-
-
-class Cancelled(Exception):
-    """A lane stopped because another lane of its batch stopped with an error or an interrupt (``batch.run_jobs``)."""
 
 
 @dataclass
@@ -170,14 +167,14 @@ class Recorder:
 
 
 def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, members: list[Member],
-             progress: Callable[[int], None] | None = None, cancel=None) -> list[Outcome]:
+             progress: Callable[[int], None] | None = None, stop: Stop | None = None) -> list[Outcome]:
     """Run every member for its n_steps network steps (or until it diverges); returns their outcomes.
 
     A member stops 'diverged' when, at a check (every CHECK_EVERY steps and at its last step), its state
     is non-finite or its robot flipped; its log then ends with the row of that step. A member's
     ``finish`` is called as soon as it stops. KeyboardInterrupt propagates after the rows recorded so
     far are written (the caller closes the logs of the members still running as interrupted); so does
-    ``Cancelled`` when ``cancel`` (a threading.Event: another lane stopped) is set at a check.
+    ``stop.Stopped`` when ``stop`` was requested at a check (cpgctl.engine.stop: a study's client, another lane).
     """
     n = len(members)
     ends = np.array([m.n_steps for m in members])
@@ -193,7 +190,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     stepping = None  # physics members: None = all
     last_steps = {m.n_steps for m in members}
 
-    def stop(b: int, status: str, steps: int) -> None:
+    def stopped(b: int, status: str, steps: int) -> None:
         active[b] = False
         recorder.end[b] = steps
         recorder.flush_member(b)
@@ -235,8 +232,8 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                 advance(stepping)
                 if t % CHECK_EVERY and t + 1 not in last_steps:
                     continue
-                if cancel is not None and cancel.is_set():
-                    raise Cancelled
+                if stop is not None:
+                    stop.check()
                 due = active & ((t % CHECK_EVERY == 0) | (ends == t + 1))
                 if due.any():
                     if progress is not None:
@@ -244,9 +241,9 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                     ok = controller.is_finite() & physics.healthy()
                     for b in np.flatnonzero(due):
                         if not ok[b]:
-                            stop(b, "diverged", t + 1)
+                            stopped(b, "diverged", t + 1)
                         elif ends[b] == t + 1:
-                            stop(b, "complete", t + 1)
+                            stopped(b, "complete", t + 1)
                     if not active.any():
                         break
                     if not active.all():

@@ -27,6 +27,7 @@ from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.hexapod import Hexapod
 from cpgctl.store.log import LogError, read_dataset
 from cpgctl.engine.loop import Member, Outcome
+from cpgctl.engine.stop import Stop
 from cpgctl.store.runfolder import RunExists, check_free, write_state  # noqa: F401  (RunExists: its home is runfolder)
 from cpgctl.store.schema import UNITS, WEIGHT_SERIES, first_logged_step, step_series, weight_every
 from cpgctl.analysis.summary import TRAIN_NAMES, TrainSummary, train_summary
@@ -79,10 +80,11 @@ def train(run: RunConfig, folder: Path, force: bool = False, progress: Callable[
 
 def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
                progress: Callable[[int], None] | None = None, log: str = "full", batch: int = BATCH,
-               nthread: int | None = None, keep_p: bool = False) -> list[TrainResult]:
+               nthread: int | None = None, keep_p: bool = False, stop: Stop | None = None) -> list[TrainResult]:
     """Train several controllers (one run folder each), ``batch`` at a time on one physics batch (same robot
     config each) of ``nthread`` threads (default: one per core); every folder's lock is held while its
-    batch runs. ``keep_p``: each result holds the run's commanded angles at every step (at any log level)."""
+    batch runs. ``keep_p``: each result holds the run's commanded angles at every step (at any log level).
+    ``stop`` (cpgctl.engine.stop) stops them, each log closed as interrupted."""
     results: dict[int, TrainResult] = {}
     for group in chunks(list(enumerate(items)), batch):
         with ExitStack() as locks:
@@ -94,7 +96,7 @@ def train_many(items: list[tuple[RunConfig, Path]], *, force: bool = False,
                     jobs.append(job)
                     closers.append(closer)
                 try:
-                    run_jobs(jobs, progress=progress, nthread=nthread)
+                    run_jobs(jobs, progress=progress, nthread=nthread, stop=stop)
                 except LogError as err:  # a full disk: the logs so far are kept as failed
                     faults.append([err, None])
             finally:
