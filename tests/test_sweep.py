@@ -298,3 +298,50 @@ def test_runs_are_logged_at_the_sweep_log_level(tiny):
 def test_bad_log_level_is_one_line(tmp_path):
     res = CliRunner().invoke(app, ["sweep", "run", "example", "--log", "most", "--out", str(tmp_path / "o")])
     assert res.exit_code == 2 and res.stderr.strip() == "error: --log: must be one of full, compact, summary, got 'most'"
+
+
+FELL = """\
+training: {duration: 4}
+scenarios: [leg-damage]
+axes:
+  robot.flip_tilt: [8]
+  scenario.duration: [6]
+  scenario.damage: [{leg: 3, mode: limp, t_damage: 1.0}]
+seeds: [0]
+"""
+
+
+def test_a_run_that_fell_is_a_result_a_rerun_keeps(tmp_path):
+    """Issue 24.1: a scenario whose robot falls is deterministic, so its diverged log is a result: a rerun keeps it
+    while its config and code fingerprint are those of now; an interrupted log, or one made by other code, is redone."""
+    from cpgctl.studies.sweep import folder_task
+
+    path = write(tmp_path / "fell.yaml", FELL)
+    out = tmp_path / "out"
+    table = run_sweep(load_sweep(path), out, workers=1, progress=False)
+    assert list(table["status"]) == ["diverged"] and table["reason"][0].startswith("leg-damage")
+    (fell,) = out.glob("runs/*/leg-damage*.diverged.h5")
+    logs = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/*.h5")}
+    again = run_sweep(load_sweep(path), out, workers=1, progress=False)
+    assert {p: p.stat().st_mtime_ns for p in out.glob("runs/*/*.h5")} == logs  # nothing simulated
+    pd.testing.assert_frame_equal(comparable(again), comparable(table))
+
+    (point,) = load_sweep(path).points
+    scenarios = [[sc.model_dump(mode="json") for _, sc in point.scenarios]]
+    trained = {"status": "complete", "reason": None}
+
+    def rerun() -> dict:
+        ((row,),) = [p["scenarios"] for p in folder_task(scenarios, str(fell.parent), trained, None)]
+        return row
+
+    assert rerun()["kept"] and fell.stat().st_mtime_ns == logs[fell]
+    with h5py.File(fell, "r+") as f:  # as if the code had changed since it fell
+        f.attrs["reference_fingerprint"] = "0" * 64
+    row = rerun()
+    assert not row.get("kept") and row["status"] == "diverged" and fell.stat().st_mtime_ns != logs[fell]
+    interrupted = fell.with_name(fell.name.replace(".diverged", ".interrupted"))
+    fell.rename(interrupted)
+    with h5py.File(interrupted, "r+") as f:
+        f.attrs["status"] = "interrupted"
+    row = rerun()
+    assert not row.get("kept") and row["status"] == "diverged" and fell.is_file()  # made again, and fell again

@@ -18,14 +18,15 @@ sweep_app = typer.Typer(help="Parameter studies over config values and seeds, on
                         no_args_is_help=True, rich_markup_mode=None)
 
 
-def _sweep_errors() -> tuple[type[BaseException], ...]:
+def study_errors() -> tuple[type[BaseException], ...]:
+    """The errors of a study on Dask (``sweep run``, ``reproduce``) that are one line for the user."""
     from cpgctl.studies.sweep import SweepError
 
     return (SweepError,)
 
 
 _user_errors = one_line_errors("sweep interrupted; the table holds the points done, the others are marked "
-                               "'interrupted' (run the same command again to resume)", _sweep_errors)
+                               "'interrupted' (run the same command again to resume)", study_errors)
 
 
 @sweep_app.command("run")

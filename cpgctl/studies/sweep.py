@@ -30,7 +30,6 @@ import json
 import logging
 import os
 import re
-import signal
 import socket
 import sys
 import time
@@ -44,14 +43,13 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+from cpgctl.engine.stop import Stop, Stopped, ignoring_interrupt
 from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "network", "training")
 RESERVED_LOGS = ("train", "reference")
 STOP_GRACE = 60.0
 """Seconds the client waits after Ctrl-C for running tasks to close their logs as interrupted."""
-STOP_POLL = 1.0
-"""Seconds (wall) between two looks of a running task at the sweep's stop event."""
 
 
 class SweepError(RuntimeError):
@@ -304,36 +302,6 @@ def _point(index: int, values: dict[str, Any], base: dict, scenario_bases: list,
 
 
 # --------------------------------------------------------------------------- tasks (run on the workers)
-class Stopped(KeyboardInterrupt):
-    """The sweep was stopped (Ctrl-C on the client); raised inside a run, which closes its log as
-    interrupted as on a Ctrl-C of its own (a KeyboardInterrupt, not an error: not 'failed')."""
-
-
-class StopCheck:
-    """A progress callback that raises :class:`Stopped` once the sweep's Dask event is set (looked at
-    once every :data:`STOP_POLL` s; ``name`` None: never)."""
-
-    def __init__(self, name: str | None):
-        self.name = name
-        self.next = 0.0
-        self.event = None
-
-    def __call__(self, *_args) -> None:
-        if self.name is None or time.monotonic() < self.next:
-            return
-        self.next = time.monotonic() + STOP_POLL
-        if self.event is None:
-            from distributed import Event
-
-            self.event = Event(self.name)
-        if self.event.is_set():
-            raise Stopped
-
-    def factory(self, *_args) -> "StopCheck":
-        """As evaluate's ``progress_factory``: every run of a point looks at the same event."""
-        return self
-
-
 def _attrs(path: Path) -> dict:
     from cpgctl.store.runfolder import read_attrs
 
@@ -370,38 +338,67 @@ def _train_reason(status: str, steps: int) -> str | None:
     return None if status == "complete" else f"training {status} after {steps} steps"
 
 
-def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") -> dict:
-    """Train one run unless its log is complete (or diverged: deterministic); never raises.
+def train_task(run_json: str, folder: str, stop: str | None, log: str = "full", force: bool = False) -> dict:
+    """Train one run unless its log is kept (complete, or diverged: deterministic, with this config); never
+    raises. Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message for
+    an exception, 'interrupted' when the study was stopped."""
+    return train_batch_task([(run_json, folder)], stop, log, force)[0]
 
-    Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
-    for an exception, 'interrupted' when the sweep was stopped."""
+
+def train_batch_task(runs: list[tuple[str, str]], stop: str | None, log: str = "full",
+                     force: bool = False) -> list[dict]:
+    """Train the runs (run config JSON, folder; one robot) whose logs are not kept (all with ``force``) as one
+    batch; if the batch cannot be made or fails, one by one, so that each failure is its own. Never raises;
+    one ``train_task`` result per run, in order (the batch's wall time shared by its members)."""
+    from cpgctl.engine.train import train_many
     from cpgctl.store.runfolder import TRAIN
-    from cpgctl.engine.train import train
 
-    check = StopCheck(stop)
-    start = time.perf_counter()
-    try:
-        path = _kept_log(Path(folder), TRAIN)
-        attrs = _attrs(path) if path is not None else {}
-        if attrs.get("config") == run_json:
+    check = Stop(stop)
+    results: list[dict | None] = [None] * len(runs)
+    todo = []
+    for i, (run_json, folder) in enumerate(runs):
+        try:
+            path = None if force else kept_log(Path(folder), TRAIN)
+            attrs = _attrs(path) if path is not None else {}
+        except Exception:  # noqa: BLE001 - an unreadable log is trained again
+            path, attrs = None, {}
+        if path is not None and attrs.get("config") == run_json:
             kept = _times(Path(folder)).get("train", {})
-            return dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
-                        summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"))
-        check()
-        result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check, log=log)
+            results[i] = dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
+                              summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"), kept=True)
+        else:
+            todo.append(i)
+
+    def train(keys: list[int]) -> None:
+        start = time.perf_counter()
+        check.check()
+        made = train_many([(RunConfig.from_json(runs[k][0]), Path(runs[k][1])) for k in keys], force=True, log=log,
+                          batch=len(keys), nthread=1, stop=check)
         wall = time.perf_counter() - start
-        _record_time(Path(folder), "train", wall)
-        return dict(status=result.status, reason=_train_reason(result.status, result.steps),
-                    summary=_summary(result.path), wall_time=wall, host=socket.gethostname())
-    except Stopped:
-        return dict(status="interrupted", reason="sweep stopped", summary=None,
-                    wall_time=time.perf_counter() - start, host=socket.gethostname())
-    except Exception as err:  # a failing point is a row of the table, not the end of the sweep
-        return dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
-                    wall_time=time.perf_counter() - start, host=socket.gethostname())
+        for k, result in zip(keys, made):
+            _record_time(Path(runs[k][1]), "train", wall)
+            results[k] = dict(status=result.status, reason=_train_reason(result.status, result.steps),
+                              summary=_summary(result.path), wall_time=wall, host=socket.gethostname(), kept=False)
+
+    for keys in ([todo] if len(todo) > 1 else []) + [[k] for k in todo]:
+        if all(results[k] is not None for k in keys):
+            continue
+        start = time.perf_counter()
+        try:
+            train(keys)
+        except Stopped:
+            for k in keys:
+                results[k] = dict(status="interrupted", reason="study stopped", summary=None,
+                                  wall_time=time.perf_counter() - start, host=socket.gethostname(), kept=False)
+        except Exception as err:  # noqa: BLE001 - a failing run is a row of the table, not the end of the study
+            if len(keys) > 1:
+                continue  # each run is tried alone next, which names its own failure
+            results[keys[0]] = dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
+                                    wall_time=time.perf_counter() - start, host=socket.gethostname(), kept=False)
+    return results
 
 
-def _kept_log(folder: Path, name: str) -> Path | None:
+def kept_log(folder: Path, name: str) -> Path | None:
     """The log ``name`` of a run folder (complete, or kept beside it as diverged) if it is complete or
     diverged (deterministic, so kept), else None (missing, interrupted, failed: to be made again)."""
     from cpgctl.store.log import read_status
@@ -411,25 +408,32 @@ def _kept_log(folder: Path, name: str) -> Path | None:
     return path if path is not None and read_status(path) in ("complete", "diverged") else None
 
 
-def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str) -> dict | None:
-    """The summary of a kept scenario log made from this training with this config, or None."""
-    path = _kept_log(folder, scenario.name)
+def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str, fingerprint: Callable[[], str]) -> dict | None:
+    """The summary of a kept scenario log made from this training with this config, or None: a complete one,
+    or a diverged one (a robot that fell: deterministic, a result) while what made it is unchanged, its
+    reference ``fingerprint()`` (run, start, model, versions, code: cpgctl.engine.reference) the same now."""
+    path = kept_log(folder, scenario.name)
     attrs = _attrs(path) if path is not None else {}
     same = (attrs.get("scenario") == json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
             and attrs.get("train_created") == train_created and attrs.get("summary"))
+    if same and attrs.get("status") != "complete":
+        same = attrs.get("reference_fingerprint") == fingerprint()
     return json.loads(attrs["summary"]) if same else None
 
 
-def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full") -> dict:
+def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full",
+               force: bool = False) -> dict:
     """Evaluate one point's scenarios on its trained run folder; never raises.
 
     The scenarios whose logs are not kept run as one batch (``evaluate_many``: one loop, their
     physics stepped together, each log bit-identical to the scenario run alone); if the batch
     cannot be made or fails, they run one by one so that each failure is attributed to its
     scenario. Returns {"train": trained, "scenarios": [one result mapping per scenario]}."""
+    from cpgctl.engine.evaluate import reference_fingerprint
     from cpgctl.store.runfolder import TRAIN, log_path
 
-    check = StopCheck(stop)
+    check = Stop(stop)
+    fingerprint = _once(lambda: reference_fingerprint(Path(folder)))
     configs = [ScenarioConfig.model_validate(item) for item in scenarios]
     rows = [dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
                  host=socket.gethostname()) for _ in configs]
@@ -438,7 +442,8 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     pending = []
     for sc, row in zip(configs, rows):
         try:
-            kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")))
+            kept = None if force else _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")),
+                                                     fingerprint)
         except Exception as err:
             row.update(status="failed", reason=f"{sc.name}: {_reason(err)}")
             continue
@@ -447,7 +452,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
         else:
             times = _times(Path(folder)).get(sc.name, {})
             row.update(status=kept["status"], summary=kept, wall_time=times.get("wall_time"), host=times.get("host"),
-                       reason=_scenario_reason(sc, kept))
+                       reason=_scenario_reason(sc, kept), kept=True)
     if len(pending) > 1:
         try:
             _evaluate_rows(pending, folder, check, log)
@@ -468,11 +473,12 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     return {"train": trained, "scenarios": rows}
 
 
-def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full") -> list[dict]:
+def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full",
+                force: bool = False) -> list[dict]:
     """Every point of one run folder (one training) in one task: their scenarios, each once, as one
     batch (``point_task``); returns one ``point_task`` result per point, in order; never raises."""
     unique = {item["name"]: item for scenarios in points for item in scenarios}
-    done = point_task(list(unique.values()), folder, trained, stop, log)
+    done = point_task(list(unique.values()), folder, trained, stop, log, force)
     row = dict(zip(unique, done["scenarios"]))
     return [{"train": trained, "scenarios": [dict(row[item["name"]]) for item in scenarios]} for scenarios in points]
 
@@ -482,13 +488,19 @@ def _scenario_reason(sc: ScenarioConfig, summary: dict) -> str | None:
     return None if status == "complete" else f"{sc.name} {status} after {summary.get('duration', float('nan')):.4g} s"
 
 
-def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: "StopCheck", log: str) -> None:
+def _once(make: Callable[[], Any]) -> Callable[[], Any]:
+    """``make``, called at most once (its value kept)."""
+    kept = []
+    return lambda: kept[0] if kept else kept.append(make()) or kept[0]
+
+
+def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: Stop, log: str) -> None:
     """Run the scenarios of ``items`` on ``folder`` as one batch and fill their rows (status, summary,
     wall time: the batch's, shared by its members)."""
     from cpgctl.engine.evaluate import evaluate_many
     from cpgctl.store.runfolder import write_text
 
-    check()
+    check.check()
     start = time.perf_counter()
     specs = []
     for sc, _ in items:
@@ -496,7 +508,7 @@ def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check:
         spec.parent.mkdir(exist_ok=True)
         write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
         specs.append(sc)
-    results = evaluate_many(Path(folder), specs, force=True, progress_factory=check.factory, log=log, nthread=1)
+    results = evaluate_many(Path(folder), specs, force=True, log=log, nthread=1, stop=check)
     wall = time.perf_counter() - start
     for (sc, row), result in zip(items, results):
         summary = _summary(result.path)
@@ -558,16 +570,27 @@ def connect(scheduler: str | None, workers: int | None):
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as err:
             raise SweepError(f"--scheduler {scheduler}: cannot connect ({' '.join(str(err).split())})") from None
-    # the workers ignore the terminal's Ctrl-C (inherited SIG_IGN): the client stops them through the
-    # sweep's stop event, so that each closes its log as interrupted instead of dying mid-write
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
+    # the workers ignore the terminal's Ctrl-C: the client stops them through the study's stop
+    # (cpgctl.engine.stop), so that each closes its log as interrupted instead of dying mid-write
+    with ignoring_interrupt():
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR,
                                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})  # its HTTP routes: any free port
-    finally:
-        signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
+
+
+def new_stop() -> str:
+    """The name of a new study's stop (a Dask event that its tasks look at: cpgctl.engine.stop.Stop)."""
+    return f"cpgctl-stop-{uuid.uuid4().hex}"
+
+
+def stop_study(client, stop: str, pending: list) -> None:
+    """After Ctrl-C on the client: request the study's stop, so that every running task closes its logs as
+    interrupted (a queued one stops at once), and wait up to :data:`STOP_GRACE` s for ``pending``."""
+    from distributed import wait
+
+    Stop(stop).set(client)
+    wait(pending, timeout=STOP_GRACE)
 
 
 def point_counts(table: pd.DataFrame) -> dict[str, int]:
@@ -599,7 +622,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
 
     KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
     table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again."""
-    from distributed import Event, as_completed, wait
+    from distributed import as_completed
     from tqdm import tqdm
 
     from cpgctl.store.runfolder import write_text
@@ -612,7 +635,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     say(f"sweep {sweep.name}: {len(sweep.points)} points, {len({p.folder for p in sweep.points})} trainings, "
         f"into {out}, on {where}")
     logging.getLogger("distributed.client").setLevel(logging.CRITICAL)  # what goes wrong is in the table
-    stop = f"cpgctl-sweep-stop-{uuid.uuid4().hex}"
+    stop = new_stop()
     rows: dict[int, list[dict]] = {}
     futures: dict = {}
     bar = tqdm(total=len(sweep.points), desc=f"sweep {sweep.name}", unit="point", file=sys.stderr, mininterval=1.0,
@@ -652,9 +675,8 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
         return write_table([r for rs in rows.values() for r in rs], out)
     except KeyboardInterrupt:
         say("sweep: stopping; running points close their logs as interrupted")
-        Event(stop, client=client).set()
         pending = [f for f, group in futures.items() if any(p.index not in rows for p in group)]
-        wait(pending, timeout=STOP_GRACE)
+        stop_study(client, stop, pending)
         for fut in pending:
             group = futures[fut]
             done = _collect(group, fut) if fut.status == "finished" else \
