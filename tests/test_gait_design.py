@@ -195,11 +195,16 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
 
     import h5py
 
-    from cpgctl.studies.reproduce import GAIT_DESIGNS, add_gait_designs, paper_gait
+    from cpgctl.config import load_run
+    from cpgctl.engine.train import train_many
+    from cpgctl.studies.reproduce import GAIT_DESIGNS, add_gait_designs, design_folder, paper_gait
 
+    for gait, robot, network in GAIT_DESIGNS:  # as the reproduction's studies train them
+        run = load_run(gait=gait, architecture="proposed", robot=robot, network=network, duration=3.0)
+        train_many([(run, design_folder(tmp_path, gait, robot, network, 0))], log="summary")
     report = tmp_path / "report.md"
     report.write_text("# report\n")
-    add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
+    add_gait_designs(report, tmp_path, 1)
     text = report.read_text()
     assert text.startswith("# report\n") and "## Beyond the paper: gaits that walk (issue 15)" in text
     for gait, robot, network in GAIT_DESIGNS:
@@ -209,8 +214,8 @@ def test_reproduce_adds_the_gait_designs_and_keeps_them(tmp_path):
         assert f"- {gait}, {robot} / {network}, seed 0: net " in text
         assert f"- {paper_gait(gait)}, phantomx / paper (the paper's), seed 0: no complete log" in text  # not trained here
         before = log.stat().st_mtime_ns
-        add_gait_designs(report, tmp_path, 1, 3.0, False, "summary")
-        assert log.stat().st_mtime_ns == before  # kept, not trained again
+        add_gait_designs(report, tmp_path, 1)
+        assert log.stat().st_mtime_ns == before  # read, never trained by the report
 
 
 def test_study_variant_names_say_what_they_change():

@@ -2,6 +2,7 @@
 
 import pytest
 
+from cpgctl.store.runfolder import RunExists
 from cpgctl.studies.reproduce import PAPER_SEGMENTS, ROBUSTNESS, reproduce
 
 pytestmark = pytest.mark.slow  # every test here trains and evaluates all runs (about a minute)
@@ -87,16 +88,19 @@ def test_report_shows_the_gaits_walked_by_the_designs(finished):
     assert "tripod-proposed-seed0" in caption  # beside the paper's configs
 
 
-def test_second_reproduce_does_no_simulation(finished):
+def test_second_reproduce_does_no_simulation(finished, capfd):
     out, report = finished
     logs = sorted(out.glob("*/*.h5"))
     # 5 trainings; per tripod run a reference, the two scenarios, four extended and the robustness ones (issue 13)
     assert len(logs) == 5 + 3 * (7 + len(ROBUSTNESS))
     logs += sorted(out.glob("recommended/*/*.h5"))
     assert len(logs) == 5 + 3 * (7 + len(ROBUSTNESS)) + 3 * 4  # the recommended section: per architecture a training, reference, 2 scenarios
+    logs += sorted(out.glob("designs/*/*.h5"))
     before = {p: p.stat().st_mtime_ns for p in logs}
+    capfd.readouterr()
     reproduce(out, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2)
     assert {p: p.stat().st_mtime_ns for p in logs} == before
+    assert f"reproduce: nothing to simulate: {len(logs) - 6} logs complete" in capfd.readouterr().err  # no references
 
 
 def test_reproduce_refuses_other_duration(finished):
@@ -134,35 +138,41 @@ def test_interrupted_reproduce_marks_logs_and_stops_workers(tmp_path):
 
 def test_reproduce_redoes_a_training_that_is_not_what_its_folder_claims(tmp_path):
     from cpgctl.config import load_run
-    from cpgctl.studies.reproduce import train_batch_job
-
-    def train_job(gait, arch, seed, folder, duration, force):  # one training: a batch of one
-        return train_batch_job([(gait, arch, seed, folder)], duration, force, "full")[0][:2]
-    from cpgctl.store.runfolder import read_attrs
     from cpgctl.engine.train import train
+    from cpgctl.store.runfolder import read_attrs
+    from cpgctl.studies.reproduce import Training, check_kept
+    from cpgctl.studies.sweep import train_batch_task
 
     folder = tmp_path / "tripod-proposed-seed0"
     train(load_run(gait="caterpillar", architecture="self-sense", duration=3.0), folder)
-    message, status = train_job("tripod", "proposed", 0, folder, 3.0, False)
-    assert status == "complete" and "redone" in message and "caterpillar/self-sense" in message
+    run = load_run(gait="tripod", architecture="proposed", duration=3.0)
+    check_kept([Training(run, folder, "full")])  # another run's log: not refused, redone
+    (result,) = train_batch_task([(run.to_json(), str(folder))], None, "full")
+    assert result["status"] == "complete" and not result["kept"]
     attrs = read_attrs(folder / "train.h5")
     assert (attrs["gait"], attrs["architecture"], attrs["seed"]) == ("tripod", "proposed", 0)
-    message, _ = train_job("tripod", "proposed", 0, folder, 3.0, False)
-    assert "kept" in message  # now it is what the folder claims
+    (result,) = train_batch_task([(run.to_json(), str(folder))], None, "full")
+    assert result["kept"]  # now it is what the folder claims
+    with pytest.raises(RunExists, match="duration 3 s, not 4 s; use --force"):  # the folder's run, made otherwise
+        check_kept([Training(load_run(gait="tripod", architecture="proposed", duration=4.0), folder, "full")])
 
 
 def test_reproduce_redoes_scenario_logs_of_another_training(tmp_path):
     from cpgctl.config import load_run
-    from cpgctl.studies.reproduce import ALL_SCENARIOS, eval_job
-    from cpgctl.store.runfolder import read_attrs
     from cpgctl.engine.train import train
+    from cpgctl.store.runfolder import read_attrs
+    from cpgctl.studies.reproduce import ALL_SCENARIOS, scenario_configs
+    from cpgctl.studies.sweep import folder_task
 
     folder = tmp_path / "tripod-proposed-seed0"
     train(load_run(duration=3.0), folder)
-    eval_job(folder, 3.0, False)
+    scenarios = [[sc.model_dump(mode="json") for sc in scenario_configs(3.0, True)]]
+    trained = {"status": "complete", "reason": None}
+    folder_task(scenarios, str(folder), trained, None)
     train(load_run(duration=3.0, network="paper"), folder, force=True)  # retrained: a new train.h5
-    message, _ = eval_job(folder, 3.0, False)
-    assert message.count("redone (made from another training)") == len(ALL_SCENARIOS) + len(ROBUSTNESS)  # a tripod folder
+    (point,) = folder_task(scenarios, str(folder), trained, None)
+    assert len(point["scenarios"]) == len(ALL_SCENARIOS) + len(ROBUSTNESS)  # a tripod folder
+    assert not any(row.get("kept") for row in point["scenarios"])  # every one redone
     created = read_attrs(folder / "train.h5")["created"]
     assert all(read_attrs(folder / f"{name}.h5")["train_created"] == created for name in ALL_SCENARIOS)
 
@@ -229,16 +239,39 @@ def test_sections_beyond_the_paper_run_over_the_extra_seeds(tmp_path):
     assert "/2 |" not in extended and ("| yes |" in extended or "| **no** |" in extended)
 
 
-def test_forced_reproduce_simulates_each_run_once(tmp_path, monkeypatch):
-    """With --force the worker pool redoes every run; the sections drawn after it (gait designs, recommended
-    controller) then only read their logs: no training or scenario is simulated again in the main process."""
+def test_forced_reproduce_simulates_each_run_once(finished, monkeypatch, capfd):
+    """With --force the workers redo every run, each once; the sections drawn after them (gait designs,
+    recommended controller) only read their logs: nothing is simulated in the main process."""
     import cpgctl.engine.evaluate
     import cpgctl.engine.train
 
+    out, _ = finished
+    logs = [p for p in out.glob("**/*.h5") if "figures" not in p.parts]
+    before = {p: p.stat().st_mtime_ns for p in logs}
     calls = []
     for module, name in ((cpgctl.engine.train, "train_many"), (cpgctl.engine.evaluate, "evaluate_many")):
         original = getattr(module, name)
         monkeypatch.setattr(module, name, lambda *a, _f=original, _n=name, **k: (calls.append(_n), _f(*a, **k))[1])
-    reproduce(tmp_path / "out", duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, force=True)
+    capfd.readouterr()
+    reproduce(out, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, force=True)
     assert calls == []
-    assert (tmp_path / "out" / "recommended" / "tripod-proposed-seed0" / "phase-shift.h5").is_file()
+    assert all(p.stat().st_mtime_ns != before[p] for p in logs)
+    assert f"reproduce: {len(logs) - 6} runs simulated, 0 logs kept" in capfd.readouterr().err  # 6 references
+
+
+def test_reproduce_on_a_scheduler_that_is_not_there_is_one_line(tmp_path):
+    """`cpgctl reproduce --scheduler` runs its studies on that cluster; one that cannot be reached is one line, exit 2."""
+    import socket
+
+    from typer.testing import CliRunner
+
+    from cpgctl.cli.app import app
+
+    with socket.socket() as s:  # a port that nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    res = CliRunner().invoke(app, ["reproduce", "--scheduler", f"tcp://127.0.0.1:{port}", "--out", str(tmp_path / "o"),
+                                   "--duration", "3"])
+    assert res.exit_code == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert f"--scheduler tcp://127.0.0.1:{port}: cannot connect" in res.stderr
+    assert not list((tmp_path / "o").glob("*/*.h5"))

@@ -28,7 +28,7 @@ evaluate_app = typer.Typer(
     rich_markup_mode=None,
 )
 app.add_typer(evaluate_app, name="evaluate")
-from cpgctl.cli.sweep import sweep_app  # noqa: E402  (its own module: parameter studies on Dask)
+from cpgctl.cli.sweep import study_errors, sweep_app  # noqa: E402  (its own module: parameter studies on Dask)
 
 app.add_typer(sweep_app, name="sweep")
 
@@ -298,18 +298,20 @@ def plot(
 
 
 @app.command()
-@user_errors
+@one_line_errors("interrupted; the log written so far is kept and marked 'interrupted'", study_errors)
 def reproduce(
     out: Path = typer.Option(Path("results/reproduce"), help="Folder for all runs, figures and report.md."),
     seeds: int = typer.Option(1, help="Number of seeds (0..N-1)."),
     duration: Optional[float] = typer.Option(None, help="Training seconds (default 400)."),
     eval_duration: Optional[float] = typer.Option(None, help="Scenario seconds (default 150)."),
-    jobs: int = typer.Option(2, help="Parallel processes."),
+    jobs: int = typer.Option(2, help="Worker processes of the local cluster."),
     force: bool = typer.Option(False, "--force", help="Redo work whose result is already there."),
     log: str = typer.Option("summary", "--log", help="Log level of seeds 1.. (seed 0, whose figures are drawn: full)."),
     extra_seeds: Optional[int] = typer.Option(
         None, "--extra-seeds", help="Seeds (0..N-1) of the sections beyond the paper: 600 s and robustness scenarios, "
                                     "gait designs, recommended controller (default: --seeds, at most 5)."),
+    scheduler: Optional[str] = typer.Option(None, help="An existing Dask scheduler, tcp://HOST:PORT, whose workers "
+                                            "see --out (default: a local cluster of --jobs processes)."),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
     from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
@@ -327,7 +329,7 @@ def reproduce(
     for kind in PAPER_SCENARIOS:
         check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
     report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
-                           log=log, extra=extra_seeds)
+                           log=log, extra=extra_seeds, scheduler=scheduler)
     typer.echo(f"wrote {report}")
 
 

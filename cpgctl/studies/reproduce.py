@@ -1,30 +1,28 @@
 """The whole paper from one command: train, evaluate, draw, and report each claim (``cpgctl reproduce``).
 
-Runs go to ``OUT/<gait>-<architecture>-seed<N>/`` (independent runs in parallel processes); the
-figures of seed 0 and ``OUT/report.md`` are drawn from the logs alone. Work whose log is already
-complete is skipped unless ``force``, and redone when the log is not what its folder claims (its
-gait, architecture or seed, read from its attributes, are others; a scenario log was made from
-another training than the folder's train.h5). ``OUT`` is locked for the whole reproduction, each
-run folder by the job that writes it.
+The reproduction is a fixed set of studies plus a report: batches of trainings (``studies``: the paper's,
+the recommended controller's, the gait designs'), each tripod training's scenarios after it, run as tasks
+of the sweep engine on Dask (``run_studies``; a local cluster by default, ``--scheduler`` for a cluster),
+then the figures of seed 0 and ``OUT/report.md``, drawn from the logs alone. Runs go to
+``OUT/<gait>-<architecture>-seed<N>/``. A log that is kept is not made again unless ``force``: a complete
+one, or one of a run that fell (deterministic: a result) while its config and code are unchanged; an
+interrupted or failed log is redone, as is one that is not what its folder claims (its gait, architecture
+or seed are others; a scenario log made from another training than the folder's train.h5). A kept log
+made with another config (duration, network) is refused before anything runs. ``OUT`` is locked for the
+whole reproduction, each run folder by the task that writes it.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import json
-import multiprocessing
-import os
-import signal
+import operator
 import shutil
 import sys
 import warnings
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from cpgctl import config
@@ -32,13 +30,15 @@ from cpgctl.analysis import claims
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.engine.batch import BATCH
-from cpgctl.config import PAPER_SCENARIOS, load, load_run
+from cpgctl.config import PAPER_SCENARIOS, RunConfig, ScenarioConfig, load, load_run
 from cpgctl.engine.robustness import report_lines as robustness_report
-from cpgctl.store.log import LogError, load_arrays, read_status
+from cpgctl.store.log import LogError, load_arrays
 from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, simulate, uv
 from cpgctl.neuro.routing import BACK1
 from cpgctl.store.runfolder import RunExists
+from cpgctl.studies.sweep import (SweepError, connect, folder_task, kept_log, new_stop, stop_study,
+                                  train_batch_task)
 from cpgctl.analysis.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
@@ -59,99 +59,20 @@ def folder_of(out: Path, gait: str, arch: str, seed: int) -> Path:
     return runfolder.default_folder(gait, arch, seed, out)
 
 
-# --------------------------------------------------------------------------- jobs (run in worker processes)
-def _check_duration(path: Path, key: str, wanted: float | None, default: float) -> None:
-    """Refuse to reuse a complete log made with another duration than the one asked for."""
-    attrs = runfolder.read_attrs(path)
-    config = runfolder.run_of(attrs)
-    if key == "training":
-        made = config["training"]["duration"]
-    else:
-        with h5py.File(path) as f:
-            made = float(f["time"][-1] + attrs["dt"])
-    want = default if wanted is None else wanted
-    if abs(made - want) > 1e-6:
-        raise RunExists(f"{path} was made with duration {made:g} s, not {want:g} s; use --force or another --out")
+# --------------------------------------------------------------------------- the studies (run on Dask)
+@dataclass(frozen=True)
+class Training:
+    """One training of the reproduction, its log level, and the scenarios run on its folder once it is trained."""
 
-
-def _scenario_state(path: Path, train_attrs: dict, force: bool, wanted: float | None, default: float) -> str:
-    """Whether the scenario log ``path`` is kept: 'kept' (complete, made from this training, of the duration
-    asked for; RunExists when of another), 'other' (complete but made from another training: redo it) or
-    'missing' (no complete log, or ``force``)."""
-    if force or read_status(path) != "complete":
-        return "missing"
-    try:
-        runfolder.check_scenario_of_training(path, runfolder.read_attrs(path), train_attrs)
-    except LogError:
-        return "other"
-    _check_duration(path, "scenario", wanted, default)
-    return "kept"
-
-
-def worker_job(func):
-    """A job of a worker process: interrupted (SIGINT from :func:`reproduce`), it has closed its log as
-    interrupted; the worker then exits instead of taking the next queued job."""
-
-    @functools.wraps(func)
-    def run(*args):
-        try:
-            return func(*args)
-        except KeyboardInterrupt:
-            os._exit(130)
-
-    return run
+    run: RunConfig
+    folder: Path
+    log: str
+    scenarios: tuple[ScenarioConfig, ...] = ()
 
 
 def seed_log(seed: int, log: str) -> str:
     """The log level of a seed's runs: seed 0 always ``full`` (its figures), the others ``log``."""
     return "full" if seed == 0 else log
-
-
-def _kept_training(gait: str, arch: str, seed: int, folder: Path, duration: float | None,
-                   force: bool) -> tuple[str, str | None]:
-    """(message, status) of a complete or deterministically diverged training that is kept; status None:
-    train it (message: why it is redone, or '')."""
-    path = runfolder.log_path(folder, runfolder.TRAIN)
-    diverged = runfolder.partial_path(folder, runfolder.TRAIN, "diverged")
-    kept = path if path.is_file() else diverged if diverged.is_file() else None  # divergence is deterministic
-    if force or kept is None:
-        return "", None
-    attrs = runfolder.read_attrs(kept, kind="train")
-    try:
-        runfolder.check_identity(kept, attrs, gait=gait, architecture=arch, seed=seed, what="its folder")
-    except LogError as err:
-        return f" (redone: {err})", None
-    _check_duration(kept, "training", duration, load("training", "paper").duration)
-    return f"{folder.name}: {kept.name} {attrs['status']}, kept", attrs["status"]
-
-
-@worker_job
-def train_batch_job(items: list[tuple], duration: float | None, force: bool,
-                    log: str) -> list[tuple[str, str, str, Path]]:
-    """Train the runs of ``items`` (gait, architecture, seed, folder[, robot, network]; one robot) as one
-    batch (per log level), each unless its complete (or deterministically diverged) log is there;
-    [(message, status, gait, folder)]."""
-    from cpgctl.engine.train import train_many
-
-    done, todo = {}, []
-    for key, (gait, arch, seed, folder, *_) in enumerate(items):
-        message, status = _kept_training(gait, arch, seed, folder, duration, force)
-        if status is None:
-            todo.append((key, message))
-        else:
-            done[key] = (message, status)
-    for level in sorted({seed_log(items[k][2], log) for k, _ in todo}):
-        keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
-        runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration,
-                          **_robot_network(items[k])), items[k][3]) for k, _ in keys]
-        for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
-            done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
-    return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
-
-
-def _robot_network(item: tuple) -> dict:
-    """``load_run``'s robot and network of a training item (None: the defaults)."""
-    return dict(robot=item[4], network=item[5]) if len(item) > 4 else dict(robot=None, network=None)
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -162,42 +83,9 @@ def short_t_shift(duration: float | None) -> float | None:
     return round(0.3 * duration, 2)
 
 
-@worker_job
-def eval_job(folder: Path, duration: float | None, force: bool, log: str = "full",
-             extras: bool = True) -> tuple[str, str]:
-    """The scenarios of one trained run as one batch (its reference first), each unless its complete log
-    is there: the paper's, and with ``extras`` those beyond it (600 s, robustness); (message, status)."""
-    from cpgctl.engine.evaluate import evaluate_many, resolve_scenario
-
-    done, todo = [], []
-    train_attrs = runfolder.read_attrs(runfolder.log_path(folder, runfolder.TRAIN), kind="train")
-    robust = ROBUSTNESS if extras and runfolder.run_of(train_attrs)["gait"]["name"] == "tripod" else []
-    for name in (ALL_SCENARIOS if extras else SCENARIOS) + robust:
-        if name in robust:
-            scenario = robustness_scenario(name, duration)
-            wanted, default = scenario.duration, scenario.duration
-        else:
-            scenario = load("scenario", name)
-            wanted, default = duration, scenario.duration
-        state = _scenario_state(runfolder.log_path(folder, name), train_attrs, force, wanted, default)
-        if state == "kept":
-            done.append(f"{name} kept")
-            continue
-        if state == "other":
-            done.append(f"{name} redone (made from another training)")
-        todo.append(scenario if name in robust else
-                    resolve_scenario(scenario.kind, name, duration=duration, t_shift=short_t_shift(duration)))
-    if todo:
-        results = evaluate_many(folder, todo, force=True, log=log, nthread=1)
-        done += [f"{sc.name} {r.summary.final_error:.1f} deg" for sc, r in zip(todo, results)]
-    return f"{folder.name}: " + ", ".join(done), "complete"
-
-
-def robustness_scenario(name: str, duration: float | None):
+def robustness_scenario(name: str, duration: float | None) -> ScenarioConfig:
     """The shipped robustness scenario ``name``, at most ``duration`` s long; an onset (t_damage, t_start)
     that would not fall inside the shorter run moves to 30 % of it, as the paper's t_shift does."""
-    from cpgctl.config import ScenarioConfig
-
     sc = load("scenario", name)
     if duration is None or duration >= sc.duration:
         return sc
@@ -206,6 +94,171 @@ def robustness_scenario(name: str, duration: float | None):
         if data.get(block) is not None and data[block][field] >= duration:
             data[block] = {**data[block], field: short_t_shift(duration)}
     return ScenarioConfig.model_validate(data)
+
+
+def scenario_configs(duration: float | None, extras: bool) -> tuple[ScenarioConfig, ...]:
+    """The scenarios of a tripod training (``duration``: the scenarios' --eval-duration): the paper's, and with
+    ``extras`` those beyond it (600 s, first: their reference serves all; robustness)."""
+    from cpgctl.engine.evaluate import resolve_scenario
+
+    names = ALL_SCENARIOS if extras else SCENARIOS
+    paper = [resolve_scenario(load("scenario", n).kind, n, duration=duration, t_shift=short_t_shift(duration))
+             for n in names]
+    return tuple(paper + ([robustness_scenario(n, duration) for n in ROBUSTNESS] if extras else []))
+
+
+def studies(out: Path, seeds: int, extra: int, duration: float | None, eval_duration: float | None, log: str,
+            jobs: int) -> list[list[Training]]:
+    """The reproduction as batches of trainings (each of one robot and log level): the paper's trainings (seeds
+    0..seeds-1; its tripod runs' scenarios after each), then beyond the paper (seeds 0..extra-1) the
+    recommended controller's (the paper's two scenarios) and the gait designs' (one batch per design)."""
+    def run(gait, arch, seed, **parts):
+        return load_run(gait=gait, architecture=arch, seed=seed, duration=duration, **parts)
+
+    paper = [Training(run(gait, arch, seed), folder_of(out, gait, arch, seed), seed_log(seed, log),
+                      scenario_configs(eval_duration, seed < extra) if gait == "tripod" else ())
+             for seed in range(seeds) for gait, arch in TRAININGS]
+    recommended = [Training(run("tripod", arch, seed, network=RECOMMENDED),
+                            folder_of(out / "recommended", "tripod", arch, seed), seed_log(seed, log),
+                            scenario_configs(eval_duration, False)) for seed in range(extra) for arch in ARCHITECTURES]
+    designs = [[Training(run(gait, "proposed", seed, robot=robot, network=network),
+                         design_folder(out, gait, robot, network, seed), seed_log(seed, log)) for seed in range(extra)]
+               for gait, robot, network in GAIT_DESIGNS]
+    groups = split(paper, max(jobs, -(-len(paper) // BATCH))) + split(recommended, min(jobs, len(recommended)))
+    return [batch for group in groups + designs for batch in by_level(group)]
+
+
+def split(items: list, n: int) -> list[list]:
+    """``items`` dealt into ``n`` groups (every n-th), empty ones left out."""
+    return [group for group in (items[i::n] for i in range(n)) if group]
+
+
+def by_level(group: list[Training]) -> list[list[Training]]:
+    """A group of trainings as batches of one log level each."""
+    return [[t for t in group if t.log == level] for level in sorted({t.log for t in group})]
+
+
+def check_kept(trainings: list[Training]) -> None:
+    """RunExists (before anything runs) for a kept log of a folder's own run made with another config than the one
+    asked for (another duration, network...): it is replaced only with --force. A training of another run (its
+    gait, architecture or seed not what its folder claims) is redone, as is a scenario log of another training."""
+    for t in trainings:
+        path = kept_log(t.folder, runfolder.TRAIN)
+        if path is None:
+            continue
+        attrs = runfolder.read_attrs(path, kind="train")
+        if runfolder.identity(attrs) != (t.run.gait.name, t.run.architecture.name, t.run.training.seed):
+            continue
+        made, want = runfolder.run_of(attrs), json.loads(t.run.to_json())
+        if made != want:
+            raise RunExists(f"{path} was made with {_other(made, want, made['training']['duration'])}; use --force "
+                            f"or another --out")
+        for sc in t.scenarios:
+            log = kept_log(t.folder, sc.name)
+            scenario = runfolder.read_attrs(log) if log is not None else {}
+            if scenario.get("train_created") != attrs.get("created") or "scenario" not in scenario:
+                continue
+            made, want = json.loads(scenario["scenario"]), sc.model_dump(mode="json")
+            if made != want:
+                raise RunExists(f"{log} was made with {_other(made, want, made.get('duration'))}; use --force or "
+                                f"another --out")
+
+
+def _other(made: dict, want: dict, duration) -> str:
+    """What differs between two configs, as the refusal names it."""
+    wanted = want["training"]["duration"] if "training" in want else want["duration"]
+    if duration != wanted:
+        return f"duration {duration:g} s, not {wanted:g} s"
+    return "another " + ", ".join(k for k in want if made.get(k) != want[k])
+
+
+def run_studies(batches: list[list[Training]], *, scheduler: str | None, jobs: int, force: bool) -> None:
+    """Every batch of trainings as a task of the sweep engine (``sweep.train_batch_task``) and each training's
+    scenarios after it as another (``sweep.folder_task``), on Dask: a local cluster of ``jobs`` worker processes,
+    or the cluster at ``scheduler`` (its workers see OUT). Progress and one line per task; a log that is kept
+    is not made again (a run that fell included: it is a result). SweepError (one line) if a run failed;
+    Ctrl-C (KeyboardInterrupt): the running tasks close their logs as interrupted, queued ones do not start."""
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    def say(line: str) -> None:
+        bar.write(line, file=sys.stderr)
+
+    client, cluster = connect(scheduler, None if scheduler else jobs)
+    stop, futures, members, failed = new_stop(), {}, [], []
+    made = kept = fell = 0
+    bar = tqdm(total=sum(1 + bool(t.scenarios) for b in batches for t in b), desc="reproduce", unit="job",
+               file=sys.stderr)
+    try:
+        for batch in batches:
+            runs = [(t.run.to_json(), str(t.folder.resolve())) for t in batch]
+            trained = client.submit(train_batch_task, runs, stop, batch[0].log, force, pure=False)
+            futures[trained] = batch
+            for i, t in enumerate(batch):
+                if t.scenarios:
+                    member = client.submit(operator.getitem, trained, i, pure=False)
+                    members.append(member)  # held: Dask cancels a task only while a client wants it
+                    # before the trainings still queued: a training's scenarios are the longest tasks
+                    futures[client.submit(folder_task, [[sc.model_dump(mode="json") for sc in t.scenarios]],
+                                          str(t.folder.resolve()), member, stop, t.log, force, pure=False,
+                                          priority=1)] = t
+        for fut in as_completed(list(futures)):
+            what = futures[fut]
+            try:
+                result = fut.result()
+            except Exception as err:  # noqa: BLE001 - a worker lost, cpgctl missing on a worker
+                for t in what if isinstance(what, list) else [what]:
+                    failed.append(f"{t.folder.name}: {' '.join(str(err).split()) or type(err).__name__}")
+                    bar.update(1)
+                continue
+            if isinstance(what, list):  # a batch of trainings
+                for t, r in zip(what, result):
+                    kept, made = kept + bool(r.get("kept")), made + (not r.get("kept"))
+                    fell += r["status"] == "diverged"
+                    say(f"{t.folder.name}: " + (f"training {r['status']}, kept" if r.get("kept") else
+                                                f"trained ({r['status']})"))
+                    if r["status"] not in ("complete", "diverged"):
+                        failed.append(f"{t.folder.name}: training {r['status']}: {r['reason']}")
+                    bar.update(1)
+                continue
+            (point,) = result
+            if point["train"]["status"] != "complete":
+                say(f"{what.folder.name}: training {point['train']['status']}; no scenarios")
+            else:
+                say(f"{what.folder.name}: " + ", ".join(_scenario_line(sc, r) for sc, r in
+                                                        zip(what.scenarios, point["scenarios"])))
+                for sc, r in zip(what.scenarios, point["scenarios"]):
+                    kept, made = kept + bool(r.get("kept")), made + (not r.get("kept"))
+                    fell += r["status"] == "diverged"
+                    if r["status"] not in ("complete", "diverged"):
+                        failed.append(f"{what.folder.name}: {r['reason']}")
+            bar.update(1)
+    except KeyboardInterrupt:
+        say("reproduce: stopping; running jobs close their logs as interrupted")
+        stop_study(client, stop, [f for f in futures if not f.done()])
+        client.cancel([*futures, *members])
+        raise
+    finally:
+        bar.close()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    fallen = f" ({fell} of them runs that fell or diverged: results, kept)" if fell else ""
+    print(f"reproduce: nothing to simulate: {kept} logs complete{fallen}" if not made else
+          f"reproduce: {made} runs simulated, {kept} logs kept{fallen}", file=sys.stderr)
+    if failed:
+        raise SweepError(f"{len(failed)} run(s) did not complete, the first: {failed[0]} (run the same command "
+                         f"again to redo them)")
+
+
+def _scenario_line(sc: ScenarioConfig, row: dict) -> str:
+    """How a scenario of a reproduce run ended, as its line says it."""
+    status = row["status"]
+    if status == "diverged":
+        return f"{sc.name} fell" + (" (kept)" if row.get("kept") else "")
+    if status != "complete":
+        return f"{sc.name} {status}"
+    return f"{sc.name} kept" if row.get("kept") else f"{sc.name} {row['summary']['final_error']:.1f} deg"
 
 
 # --------------------------------------------------------------------------- claims (from logs only)
@@ -471,24 +524,15 @@ def paper_gait(gait: str) -> str:
     return gait.split("-")[0]
 
 
-def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None, force: bool, log: str) -> None:
-    """Train every design of GAIT_DESIGNS (proposed architecture, seeds 0..seeds-1, logs at ``log``) into
-    ``OUT/designs/<gait>-<robot>-<network>-seed<N>/`` unless kept there, one batch per design (its runs share
-    its robot), and append to the report a table of their walking and stepping beside the paper's configs."""
-    from cpgctl.engine.train import train_many
-
+def add_gait_designs(report: Path, out: Path, seeds: int) -> None:
+    """Append to the report a table of the walking and stepping of every design of GAIT_DESIGNS (proposed
+    architecture, seeds 0..seeds-1, trained by the reproduction into ``OUT/designs/<gait>-<robot>-<network>-seed<N>/``)
+    beside the paper's configs, from their logs."""
     lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
              "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
              "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", ""]
     for gait, robot, network in GAIT_DESIGNS:
-        folders = [design_folder(out, gait, robot, network, seed) for seed in range(seeds)]
-        todo = [(load_run(gait=gait, architecture="proposed", robot=robot, network=network, seed=seed,
-                          duration=duration), folder, seed_log(seed, log)) for seed, folder in enumerate(folders)
-                if _kept_training(gait, "proposed", seed, folder, duration, force)[1] is None]
-        for level in sorted({lv for _, _, lv in todo}):
-            batch = [(r, f) for r, f, lv in todo if lv == level]
-            train_many(batch, force=True, log=level, batch=len(batch))
-        for seed, folder in enumerate(folders):
+        for seed, folder in enumerate(design_folder(out, gait, robot, network, s) for s in range(seeds)):
             for name, what, path in ((gait, f"{robot} / {network}", folder / "train.h5"),
                                      (paper_gait(gait), "phantomx / paper (the paper's)",
                                       folder_of(out, paper_gait(gait), "proposed", seed) / "train.h5")):
@@ -556,76 +600,34 @@ def extra_seeds(seeds: int, extra: int | None) -> int:
 
 
 def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_duration: float | None = None,
-              jobs: int = 2, force: bool = False, log: str = "summary", extra: int | None = None) -> Path:
-    """Runs in ``jobs`` worker processes, each a batch of runs (trainings; one run's scenarios); seed 0's
-    logs at ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB). The paper's claims
-    over seeds 0..seeds-1, the sections beyond the paper over 0..extra-1 (``extra_seeds``)."""
+              jobs: int = 2, force: bool = False, log: str = "summary", extra: int | None = None,
+              scheduler: str | None = None) -> Path:
+    """The reproduction's studies (``studies``) on Dask (``run_studies``: a local cluster of ``jobs`` worker
+    processes, or the cluster at ``scheduler``), then its figures and report from the logs. Seed 0's logs at
+    ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB). The paper's claims over seeds
+    0..seeds-1, the sections beyond the paper over 0..extra-1 (``extra_seeds``)."""
     import time
 
     start = time.perf_counter()
     extra = extra_seeds(seeds, extra)
     if not 1 <= extra <= seeds:
         raise ValueError(f"extra seeds: must be between 1 and seeds ({seeds}), got {extra}")
+    out = Path(out)
     with runfolder.FolderLock(out):
-        return _reproduce(Path(out), seeds, duration, eval_duration, jobs, force, start, log, extra)
+        batches = studies(out, seeds, extra, duration, eval_duration, log, jobs)
+        if not force:
+            check_kept([t for batch in batches for t in batch])
+        run_studies(batches, scheduler=scheduler, jobs=jobs, force=force)
+        runs_wall = time.perf_counter() - start
+        where = f"in {jobs} processes" if scheduler is None else f"on {scheduler}"
+        return write_reproduction(out, seeds, extra, start, runs_wall, where)
 
 
-def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: float | None, jobs: int, force: bool,
-               start: float, log: str, extra: int) -> Path:
+def write_reproduction(out: Path, seeds: int, extra: int, start: float, runs_wall: float, where: str) -> Path:
+    """The figures of seed 0 and ``OUT/report.md``, from the logs alone (the sections beyond the paper
+    appended); its wall-time line counts from ``start``, ``runs_wall`` of it for the runs."""
     import time
 
-    from tqdm import tqdm
-
-    # the paper's trainings, then (beyond the paper, seeds 0..extra-1) the recommended controller's and the gait
-    # designs', all in the same worker processes; each tripod training's scenarios follow it there
-    paper = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
-    recommended = recommended_items(out, extra)
-    check_recommended(recommended, duration, force)
-    designs = [[(gait, "proposed", seed, design_folder(out, gait, robot, network, seed), robot, network)
-                for seed in range(extra)] for gait, robot, network in GAIT_DESIGNS]
-    total = seeds * (len(TRAININGS) + len(ARCHITECTURES)) + 2 * len(recommended) + sum(map(len, designs))
-    bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
-    ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
-    try:
-        pending = {}
-        for kind, items in (("paper", paper), ("recommended", recommended)):
-            n_groups = max(jobs, -(-len(items) // BATCH)) if kind == "paper" else min(jobs, len(items))
-            for group in (items[i::n_groups] for i in range(n_groups)):
-                if group:
-                    pending[pool.submit(train_batch_job, group, duration, force, log)] = kind
-        for group in designs:  # one batch per design: its runs share its robot
-            pending[pool.submit(train_batch_job, group, duration, force, log)] = "design"
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                kind = pending.pop(fut)
-                results = fut.result() if kind != "scenarios" else [(*fut.result(), "scenarios", None)]
-                for message, status, gait, folder in results:
-                    bar.update(1)
-                    bar.write(message, file=sys.stderr)
-                    if kind in ("paper", "recommended") and gait == "tripod":  # its scenarios follow its training
-                        if status == "complete":
-                            seed = int(folder.name.rsplit("seed", 1)[1])
-                            extras = kind == "paper" and seed < extra  # the recommended controller: the paper's two
-                            pending[pool.submit(eval_job, folder, eval_duration, force, seed_log(seed, log),
-                                                extras)] = "scenarios"
-                        else:
-                            bar.update(1)
-                            bar.write(f"{folder.name}: training {status}; no scenarios", file=sys.stderr)
-    except BaseException:
-        # Ctrl-C / SIGTERM / a failed job: stop the workers the way a user stops one run (SIGINT), so
-        # each closes its log as interrupted, and do not start the queued jobs.
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            if proc.is_alive():
-                os.kill(proc.pid, signal.SIGINT)
-        pool.shutdown(wait=True, cancel_futures=True)
-        if isinstance(sys.exc_info()[1], BrokenProcessPool):
-            raise KeyboardInterrupt from None  # the workers stopped on a user's interrupt
-        raise
-    pool.shutdown(wait=True)
-    bar.close()
-    runs_wall = time.perf_counter() - start
     from cpgctl.figures import draw
 
     fig_dir = out / "figures"
@@ -645,33 +647,15 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
             figures.append(target)
     paper_wall = time.perf_counter() - start
     report = write_report(out, seeds, sorted(figures), paper_wall, extra)
-    # their runs were made (or redone, with force) in the pool above: here the sections keep every log they find
-    add_gait_designs(report, out, extra, duration, False, log)
-    add_recommended_section(out, report, extra, duration, eval_duration, jobs, False, log)
+    add_gait_designs(report, out, extra)
+    add_recommended_section(out, report, extra)
     wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(
         head, f"Wall time of this reproduction: {wall / 60:.1f} min ({runs_wall / 60:.1f} min for the runs of every "
-              f"section in {jobs} processes, {(paper_wall - runs_wall) / 60:.1f} min for the paper's figures and "
+              f"section {where}, {(paper_wall - runs_wall) / 60:.1f} min for the paper's figures and "
               f"claims, the rest for the other sections' reports, figures and videos).", 1))
     return report
-
-
-def recommended_items(out: Path, seeds: int) -> list[tuple]:
-    """The recommended controller's trainings (gait, architecture, seed, folder, robot, network), as
-    ``train_batch_job`` takes them."""
-    return [("tripod", arch, seed, folder_of(out / "recommended", "tripod", arch, seed), None, RECOMMENDED)
-            for seed in range(seeds) for arch in ARCHITECTURES]
-
-
-def check_recommended(items: list[tuple], duration: float | None, force: bool) -> None:
-    """RunExists for a kept training of the recommended controller's folders made with another network."""
-    for gait, arch, seed, folder, _, network in items:
-        run = load_run(gait=gait, architecture=arch, network=network, seed=seed, duration=duration)
-        _, status = _kept_training(gait, arch, seed, folder, duration, force)
-        if status is not None and (folder / "train.h5").is_file() and runfolder.run_of(
-                runfolder.read_attrs(folder / "train.h5"))["network"] != json.loads(run.to_json())["network"]:
-            raise RunExists(f"{folder / 'train.h5'} was not made with the network {network}; use --force or another --out")
 
 
 # --------------------------------------------------------------------------- beyond the paper: issue 12
@@ -679,42 +663,21 @@ def check_recommended(items: list[tuple], duration: float | None, force: bool) -
 RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 
 
-def add_recommended_section(out: Path, report: Path, seeds: int, duration: float | None,
-                            eval_duration: float | None, jobs: int, force: bool, log: str) -> None:
+def add_recommended_section(out: Path, report: Path, seeds: int) -> None:
     """Beyond the paper (issue 12, item 5): the tripod's three architectures trained with the network
-    ``RECOMMENDED`` into ``OUT/recommended/tripod-<architecture>-seed<N>/``, each through the paper's two
-    scenarios (150 s, front legs lagging by T/4), its own Fig. 8 (``OUT/recommended/figures/``), and its
-    claims appended to ``report`` as a section of their own. The paper's parameters stay the default and
-    are reported above it as measured. Work whose log is there is kept (as the rest of reproduce)."""
+    ``RECOMMENDED`` into ``OUT/recommended/tripod-<architecture>-seed<N>/`` (by the reproduction's studies),
+    each through the paper's two scenarios (150 s, front legs lagging by T/4): its own Fig. 8
+    (``OUT/recommended/figures/``) and its claims appended to ``report`` as a section of their own, from
+    their logs. The paper's parameters stay the default and are reported above it as measured."""
     import time
 
-    from cpgctl.engine.evaluate import evaluate_many, resolve_scenario
     from cpgctl.figures import draw
-    from cpgctl.engine.train import train_many
 
     start = time.perf_counter()
     base = out / "recommended"
-    items = recommended_items(out, seeds)
-    check_recommended(items, duration, force)
-    folders = {(arch, seed): folder for _, arch, seed, folder, _, _ in items}
-    todo = [(load_run(gait=gait, architecture=arch, network=network, seed=seed, duration=duration), folder,
-             seed_log(seed, log)) for gait, arch, seed, folder, _, network in items
-            if _kept_training(gait, arch, seed, folder, duration, force)[1] is None]
-    for level in sorted({lv for _, _, lv in todo}):
-        train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs)
-    scenarios = [resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)) for kind in SCENARIOS]
+    folders = {(arch, seed): folder_of(base, "tripod", arch, seed) for seed in range(seeds) for arch in ARCHITECTURES}
     failed = [f"{folder.name}: training not complete, no scenarios" for folder in folders.values()
               if not (folder / "train.h5").is_file()]  # a diverged training: reported, its seed has no claims
-    for (arch, seed), folder in folders.items():
-        if not (folder / "train.h5").is_file():
-            continue
-        train_attrs = runfolder.read_attrs(folder / "train.h5", kind="train")
-        missing = []
-        for sc in scenarios:
-            if _scenario_state(runfolder.log_path(folder, sc.name), train_attrs, force, eval_duration, sc.duration) != "kept":
-                missing.append(sc)
-        if missing:
-            evaluate_many(folder, missing, force=True, log=seed_log(seed, log), nthread=jobs)
     done = [s for s in range(seeds) if all((folders[a, s] / "train.h5").is_file() for a in ARCHITECTURES)]
     figures = [Path(p) for p in draw([folders[a, 0] for a in ARCHITECTURES], figures=["8"])] if 0 in done else []
     per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in done]
