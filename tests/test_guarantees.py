@@ -131,7 +131,7 @@ def test_command_line_beats_run_file_beats_defaults(tmp_path):
 
 def test_version():
     proc = cpgctl("--version", cwd=ROOT)
-    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.1.0")
+    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.2.0")
 
 
 def test_shell_completion_offers_shipped_names():
@@ -162,6 +162,10 @@ def test_wheel_installs_and_runs_from_any_folder(tmp_path):
     shipped = {f"cpgctl/configs/{p.relative_to(ROOT / 'configs')}" for p in (ROOT / "configs").rglob("*.yaml")}
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "cpgctl").rglob("*.py")}
     assert shipped | modules | {"cpgctl/robot/models/phantomx.xml"} <= names
+    studies_only = {"modulation/femur-peak-search.yaml", "modulation/coxa-stance-ends.yaml",
+                    "gait/caterpillar-middle-brake.yaml", "sweep/synchronisation.yaml", "sweep/robustness.yaml",
+                    "sweep/frequency.yaml"}  # research/<study>/ holds them; the wheel ships what a user needs
+    assert not {f"cpgctl/configs/{n}" for n in studies_only} & names and not any(n.startswith("research/") for n in names)
 
     env = tmp_path / "env"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", env], check=True)

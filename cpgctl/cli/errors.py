@@ -23,14 +23,12 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
     def decorate(func):
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
-            from cpgctl.config import ConfigError
-            from cpgctl.store.log import LogError
-            from cpgctl.store.runfolder import RunExists
+            from cpgctl.config import CpgctlError  # the base of ConfigError, LogError, RunExists, SweepError
 
             interrupt_on_signals()
             try:
                 return func(*args, **kwargs)
-            except (ConfigError, LogError, RunExists, *extra()) as err:
+            except (CpgctlError, *extra()) as err:
                 fail(str(err))
             except KeyboardInterrupt:
                 fail(interrupted, 130)

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import re
+import sys
 from collections.abc import Hashable
 from pathlib import Path
 
 import yaml
 from cpgctl.config.base import _NAME, ConfigError, _config_root, _Model
+from cpgctl.config.modulation import MODULATION_FIELDS
 from cpgctl.config.run import KINDS, RunConfig
+from cpgctl.config.upgrade import alias, deprecated, upgrade_run
 from pydantic import (
     ValidationError,
 )
@@ -19,8 +22,26 @@ def shipped(kind: str) -> list[str]:
     return sorted(p.stem for p in (_config_root() / kind).glob("*.yaml"))
 
 
+RENAMED = {("network", "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"): "recommended"}
+"""Old shipped names (kind, name) -> their new name, accepted until the next release, with one line on stderr."""
+_warned: set[tuple[str, str]] = set()
+
+
+def _renamed(kind: str, text: str) -> str:
+    """The current shipped name of ``text``, saying once per process on stderr when ``text`` is an old one."""
+    new = RENAMED.get((kind, text))
+    if new is None:
+        return text
+    if (kind, text) not in _warned:
+        _warned.add((kind, text))
+        print(f"cpgctl: {kind} '{text}' is now called '{new}'; the old name will be removed in the next release",
+              file=sys.stderr)
+    return new
+
+
 def resolve_path(kind: str, name_or_path: str | Path) -> Path:
-    """A shipped name or a path to a YAML file, as a path; ConfigError if neither exists."""
+    """A shipped name or a path to a YAML file, as a path; ConfigError if neither exists. An old shipped name
+    (``RENAMED``) gives the renamed file."""
     text = str(name_or_path)
     path = Path(text)
     has_shipped = (_config_root() / kind).is_dir()  # a run file is always a path
@@ -30,6 +51,7 @@ def resolve_path(kind: str, name_or_path: str | Path) -> Path:
             allowed = f"a {kind} is a shipped name or a YAML file" if has_shipped else f"a {kind} file is YAML"
             raise ConfigError(f"{path}: {what} ({allowed})")
         return path
+    text = _renamed(kind, text)
     shipped_path = _config_root() / kind / f"{text}.yaml"
     if not _NAME.fullmatch(text) or not shipped_path.is_file():
         raise ConfigError(f"{kind} '{text}': not a file and not a shipped {kind} (one of: {', '.join(shipped(kind))})")
@@ -55,6 +77,10 @@ def _field_message(err: ValidationError) -> str:
 
 def validate(kind: str, data: dict, source: str) -> _Model:
     """Validate a mapping as a config of ``kind``; ConfigError names ``source`` and the field."""
+    moved = [k for k in data if k in MODULATION_FIELDS] if kind == "robot" else []
+    if moved:
+        raise ConfigError(f"{source}: {moved[0]}: a field of the modulation since 0.2, not of the robot; move it "
+                          f"to a modulation config (configs/modulation/, --modulation)")
     try:
         return KINDS[kind].model_validate(data)
     except ValidationError as err:
@@ -111,7 +137,8 @@ def load(kind: str, name_or_path: str | Path):
     return validate(kind, read_yaml(path), str(path))
 
 
-RUN_DEFAULTS = {"gait": "tripod", "architecture": "proposed", "robot": "phantomx", "network": "paper", "training": "paper"}
+RUN_DEFAULTS = {"gait": "tripod", "architecture": "proposed", "robot": "phantomx", "modulation": "phantomx",
+                "network": "paper", "training": "paper"}
 """The shipped parts a run takes when neither an option nor the run file names one."""
 
 
@@ -129,24 +156,34 @@ def load_run(
     network: str | Path | None = None,
     training: str | Path | None = None,
     config: str | Path | None = None,
+    modulation: str | Path | None = None,
     **training_overrides,
 ) -> RunConfig:
     """Resolve a run: each part by name or path; a run file (``config``) may name or inline any part.
 
     Precedence: an argument that is not None (a command-line option) beats the run file, which beats
     RUN_DEFAULTS. ``training_overrides`` (seed, duration, log_every) replace training values when
-    not None, whatever the run file says.
+    not None, whatever the run file says. A run file of an earlier layout (``config.yaml`` of a 0.1 run
+    folder) is read through ``upgrade_run``; a 0.1 robot name (``ROBOT_ALIASES``) stands for its robot and
+    modulation, with one deprecation line.
     """
-    given = {"gait": gait, "architecture": architecture, "robot": robot, "network": network, "training": training}
+    given = {"gait": gait, "architecture": architecture, "robot": robot, "modulation": modulation,
+             "network": network, "training": training}
     parts: dict[str, object] = dict(RUN_DEFAULTS)
-    source = "run config"
+    source, data = "run config", {}
     if config is not None:
         path = resolve_path("run", config)
         source = str(path)
         data = read_yaml(path)
-        unknown = set(data) - set(parts)
+        unknown = set(data) - set(parts) - {"schema_version"}
         if unknown:
-            raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: {', '.join(parts)})")
+            raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: schema_version, "
+                              f"{', '.join(parts)})")
+        try:
+            data = upgrade_run(data)
+        except ConfigError as err:
+            raise ConfigError(f"{path}: {err}") from None
+        del data["schema_version"]
         for key, value in data.items():
             if isinstance(value, dict):
                 validate(key, value, f"{path} [{key}]")
@@ -154,6 +191,13 @@ def load_run(
                 raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
             parts[key] = value
     parts.update({k: v for k, v in given.items() if v is not None})
+    pair = alias(parts["robot"]) if isinstance(parts["robot"], str) else None
+    if pair is not None:
+        deprecated(f"robot '{parts['robot']}' is robot '{pair[0]}' with modulation '{pair[1]}' since 0.2 "
+                   f"(--robot {pair[0]} --modulation {pair[1]}); the old name goes in 0.3")
+        parts["robot"] = pair[0]
+        if modulation is None and (robot is not None or data.get("modulation") is None):
+            parts["modulation"] = pair[1]
     resolved = {}
     for key, value in parts.items():
         resolved[key] = value if isinstance(value, dict) else load(key, value).model_dump()

@@ -20,7 +20,14 @@ Protocol
   the run config, the start state, the robot model, the MuJoCo version and the source of the
   modules that compute the loop, so a retrained run or changed physics/controller code remakes
   it). Like every log it is written as ``reference.running.h5`` and renamed when complete; the
-  evaluation holds the folder's lock, so no other writer sees half a reference.
+  evaluation holds the folder's lock, so no other writer sees half a reference. It keeps a snapshot of
+  its full state (physics and controller) every ``snapshot.SNAPSHOT_EVERY`` seconds.
+* **Shared prefix.** A scenario is the reference run until its disturbance first acts (step n0 - 1,
+  whose forced p[n0] is the shifted one). It starts from the reference's last snapshot before that, its
+  log's rows before the snapshot copied from the reference log; its log equals, dataset for dataset, the
+  log of the same scenario run from t = 0 (tests/test_snapshot.py). Robustness scenarios, runs with
+  frequency adaptation and a reference whose log lacks the scenario's series (another log level) run
+  from t = 0 (``shared_start``).
 * **Scenario.** The joints coxa(k), femur(k) of the forced legs (k in ``forced_legs``) replay
   the reference: after the controller step t their commanded angle p[t+1] is overwritten with
   p^ref(t+1 - Delta [t+1 >= t_shift]) (the reference log's ``control/p``, float64); the other
@@ -60,7 +67,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from cpgctl.engine import robustness
+from cpgctl.engine import robustness, snapshot
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.neuro import adaptation
@@ -70,7 +77,7 @@ from cpgctl.config import (
 from cpgctl.neuro.controller import ControllerState, PhaseController
 from cpgctl.engine.disturbance import _TIME_EPS, ScenarioDisturbance, cut_sensor_indices, leg_joints, shift_start
 from cpgctl.robot.hexapod import Hexapod
-from cpgctl.store.log import LogError, LogWriter, load_arrays, open_log, read_status
+from cpgctl.store.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 from cpgctl.engine.batch import Job, run_jobs
 from cpgctl.engine.loop import Member
 from cpgctl.engine.stop import Stop
@@ -116,7 +123,7 @@ def load_trained(run_dir: Path) -> TrainedRun:
     if status is None:
         raise LogError(f"{path}: not a readable HDF5 log")
     with open_log(path, kind="train") as f:
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        attrs = decode_attrs(f.attrs)  # a 0.1 log's config in this layout
         steps = int(f["time"].shape[0]) if "time" in f else 0
     if status != "complete":
         raise LogError(f"{path}: training is '{status}', not complete (retrain with cpgctl train --force)")
@@ -161,7 +168,7 @@ def make_controller(run: RunConfig, state: ControllerState, omega: float | None 
                     frozen: bool = False) -> PhaseController:
     """``omega``: the trained frequency factor of a run with frequency adaptation (else None); ``frozen``:
     it stays there (follow and Hebbian gains 0: omega + dt 0, exactly; scenario ``omega: frozen``)."""
-    modulation = Modulation.from_robot(run.robot)
+    modulation = Modulation.from_config(run.modulation)
     net = run.network
     if frozen and net.adaptation.enabled:
         frozen_rule = net.adaptation.model_copy(update={"follow_gain": 0.0, "hebbian_gain": 0.0})
@@ -182,22 +189,34 @@ class _Logged:
     def __init__(self, trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                  disturbance: ScenarioDisturbance | None,
                  finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None, log: str = "full",
-                 frozen: bool = False):
+                 frozen: bool = False, snapshot_every: int | None = None, start: snapshot.Snapshot | None = None):
         run = trained.run
         self.name, self.finish, self.result, self.fault = name, finish, None, None
+        self.start, self.p_before = start, None  # a scenario from a snapshot of the reference: its rows before it
         self.world = None  # a robustness scenario's changed world (cpgctl.robot.world.World)
-        controller = make_controller(run, start_state(trained, Modulation.from_robot(run.robot)),
+        controller = make_controller(run, start_state(trained, Modulation.from_config(run.modulation)),
                                      adaptation.trained_omega(trained.attrs), frozen)
         self.net = run.network
-        series = step_series(log, kind)
+        self.series = series = step_series(log, kind)
+        self.reference = trained.folder / REFERENCE_LOG
         self.writer = runfolder.new_log(trained.folder, name, kind,
                                         {**log_attrs(run, hexapod, {"log_level": log}), **attrs}, series)
-        member = Member(self.writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=self.stopped)
+        member = Member(self.writer, series, n_steps, disturbance=disturbance, keep_p=True, finish=self.stopped,
+                        start=start, snapshot_every=snapshot_every)
         self.job = Job(run, controller, member, offset=trained.train_steps)
+
+    def write_prefix(self) -> None:
+        """A run from a snapshot: the rows before it, the reference's (the same run up to there), into its log."""
+        if self.start is not None and self.p_before is None:
+            self.p_before = snapshot.copy_prefix(self.reference, self.writer, self.series, self.start.step)
 
     def stopped(self, outcome) -> None:
         status, extra = "failed", {}
+        if self.p_before is not None and outcome.p is not None:  # p of every step, from step 0
+            outcome.p = np.concatenate([self.p_before, outcome.p])
         try:
+            if outcome.snapshots:
+                snapshot.write(self.writer, outcome.snapshots)
             if outcome.omega is not None:  # frequency adaptation: omega over the run
                 self.writer.flush()
                 extra = adaptation.write_omega(self.writer, outcome.omega, self.net)
@@ -229,6 +248,8 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
     logs of runs that did not stop close as interrupted (failed on a full disk)."""
     status = "interrupted"
     try:
+        for r in runs:
+            r.write_prefix()
         run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=physics, stop=stop)
     except LogError:
         status = "failed"
@@ -242,12 +263,13 @@ def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
 def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, attrs: dict, n_steps: int,
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
                 desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
-                log: str = "full", frozen: bool = False, stop: Stop | None = None) -> tuple[Path, str, int]:
+                log: str = "full", frozen: bool = False, snapshot_every: int | None = None,
+                stop: Stop | None = None) -> tuple[Path, str, int]:
     """One frozen-weight run (a batch of one); returns (path, status, steps)."""
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     try:
         (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log,
-                                        frozen)], bar, stop=stop)
+                                        frozen, snapshot_every)], bar, stop=stop)
     finally:
         _close_progress(bar)
     return result
@@ -260,7 +282,7 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
     the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
-    state = start_state(trained, Modulation.from_robot(trained.run.robot))
+    state = start_state(trained, Modulation.from_config(trained.run.modulation))
     fp = fingerprint(trained.run, state, hexapod.mjcf_xml)
     reused = reference_ok(path, n_steps, fp)
     if not reused:
@@ -276,6 +298,8 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
             f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
             frozen=True, stop=stop,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
+            # the scenarios start from its snapshots (no run with frequency adaptation: the loop does not restore it)
+            snapshot_every=None if trained.run.network.adaptation.enabled else snapshot.every(dt),
         )
         if status != "complete":
             raise LogError(
@@ -289,8 +313,8 @@ def reference_fingerprint(run_dir: Path) -> str:
     """The fingerprint that the reference of the folder's ``train.h5`` has when made now (a scenario log keeps
     its reference's as ``reference_fingerprint``): a log whose fingerprint is another was made otherwise."""
     trained = load_trained(run_dir)
-    state = start_state(trained, Modulation.from_robot(trained.run.robot))
-    return fingerprint(trained.run, state, make_hexapod(trained.run.robot).mjcf_xml)
+    state = start_state(trained, Modulation.from_config(trained.run.modulation))
+    return fingerprint(trained.run, state, make_hexapod(trained.run).mjcf_xml)
 
 
 # --------------------------------------------------------------------------- scenario
@@ -400,9 +424,9 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
     with runfolder.FolderLock(run_dir):
         prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log, stop) for sc in scenarios]
         run = prepared[0][0].job.run
-        groups: dict[str, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
-        for r, _ in prepared:
-            groups.setdefault(r.world.key if r.world else "", []).append(r)
+        groups: dict[tuple, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
+        for r, _ in prepared:  # and per start step (one loop runs its members from one step)
+            groups.setdefault((r.world.key if r.world else "", r.start.step if r.start else 0), []).append(r)
         try:
             for group in groups.values():
                 longest = max(r.job.member.n_steps for r in group)
@@ -419,6 +443,23 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
         return [result() for _, result in prepared]
 
 
+def shared_start(trained: TrainedRun, run: RunConfig, sc: ScenarioConfig, setup, n0: int,
+                 series: dict) -> snapshot.Snapshot | None:
+    """The snapshot of the reference a scenario starts from, or None (it runs from t = 0).
+
+    The scenario is the reference run (same controller, start, model, frozen weights) until its disturbance first
+    acts: the forced joints' p[n0] is set after step n0 - 1, the sensors are cut from step n0. So it starts from the
+    reference's last snapshot at or before step n0 - 1, its rows before that copied from the reference log (which
+    must hold its series). A robustness scenario runs from t = 0: a changed world differs from the start, and sensor
+    noise or a locked leg carry state from t = 0 (the delay ring); so does a run with frequency adaptation (its
+    omega filters are not in a snapshot)."""
+    if setup is not None or run.network.adaptation.enabled or n0 < 2:
+        return None
+    path = trained.folder / REFERENCE_LOG
+    start = snapshot.latest(path, n0 - 1)
+    return start if start is not None and snapshot.holds(path, series, start.step) else None
+
+
 def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
                      progress_factory: ProgressFactory | None, log: str,
                      stop: Stop | None = None) -> tuple["_Logged", Callable[[], ScenarioResult]]:
@@ -430,7 +471,7 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     dt = run.network.dt
     n_steps = int(round(sc.duration / dt))
     time = np.arange(n_steps) * dt
-    hexapod = make_hexapod(run.robot)  # one robot for the reference and the scenario
+    hexapod = make_hexapod(run)  # one robot for the reference and the scenario
     mjcf_matches = trained.attrs.get("mjcf") == hexapod.mjcf_xml
     if not mjcf_matches and trained.attrs.get("mjcf") is not None:
         warnings.warn(f"{trained.folder / TRAIN_LOG}: the robot model differs from the one it was trained on", stacklevel=2)
@@ -486,7 +527,8 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
         holder["summary"] = summary
         return {"summary": summary.to_json()}
 
-    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen")
+    logged = _Logged(trained, hexapod, sc.name, kind, attrs, n_steps, disturbance, finish, log, sc.omega == "frozen",
+                     start=shared_start(trained, run, sc, setup, n0, step_series(log, kind)))
     logged.world = setup.world if setup is not None else None
 
     def result() -> ScenarioResult:

@@ -1,14 +1,14 @@
 """Fig. 11 (beyond the paper, issue 13): the controllers on every robustness scenario, mean and 95 % CI over seeds.
 
-Drawn from a robustness table: the sweep table of ``configs/sweep/robustness.yaml`` (``results.csv``) or its
-reduction committed as ``results/robustness-study.csv`` (:func:`reduce_table`). A controller is the
+Drawn from a robustness table: the sweep table of ``research/robustness-study/sweep.yaml`` (``results.csv``) or its
+reduction committed as ``research/robustness-study/robustness-study.csv`` (:func:`reduce_table`). A controller is the
 architecture with its network (``proposed + issue-12 network`` for the recommended one). Panels: (a) speed
 retained (net speed / the undisturbed run's; a fallen run counts 0), (b) falls (fraction of seeds whose robot
 flipped, with a 95 % Wilson interval), (c) gait phase error over all legs, (d) the motor CPGs' phase coherence
 over the last 30 s. Bars: the mean over seeds; whiskers: the 95 % percentile-bootstrap CI of the mean
 (``analysis.statistics.bootstrap_ci``).
 
-    python -m cpgctl.figures.fig11_robustness results/robustness-study.csv results/figures   # fig11.png + fig11.txt
+    python -m cpgctl.figures.fig11_robustness research/robustness-study/robustness-study.csv research/robustness-study/figures   # fig11.png + fig11.txt
 """
 
 from __future__ import annotations
@@ -19,11 +19,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from cpgctl.analysis.statistics import bootstrap_ci
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import new_figure, panel, save, set_caption, styled
-from cpgctl.analysis.statistics import bootstrap_ci
+from cpgctl.store.log import LogError
+from cpgctl.store.runfolder import FolderLock
 
-RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
 KEEP = ["point", "seed", "architecture", "network", "scenario", "scenario_kind", "status",
         "robustness_net_speed", "robustness_reference_net_speed", "robustness_progress_speed", "robustness_speed_retained",
         "robustness_straightness", "robustness_heading_drift", "robustness_torso_height",
@@ -136,17 +137,14 @@ def is_robustness_table(path) -> bool:
 
 
 def draw_table(table_file, fmt: str = "png") -> Path:
-    """Fig. 11 from a robustness sweep table (or its reduced form, results/robustness-study.csv) into
+    """Fig. 11 from a robustness sweep table (or its reduced form, research/robustness-study/robustness-study.csv) into
     ``figures/`` beside it."""
-    from cpgctl.store.log import LogError
-    from cpgctl.store.runfolder import FolderLock
-
     table_file = Path(table_file)
     table = pd.read_parquet(table_file) if table_file.suffix == ".parquet" else pd.read_csv(table_file)
     missing = [c for c in ("architecture", "scenario", "seed", "robustness_speed_retained") if c not in table]
     if missing:
         raise LogError(f"{table_file}: has no column '{missing[0]}' (figure 11 needs a robustness sweep table, "
-                       "e.g. of configs/sweep/robustness.yaml)")
+                       "e.g. of research/robustness-study/sweep.yaml)")
     if "controller" not in table:
         table = reduce_table(table)
     out = table_file.parent / "figures"

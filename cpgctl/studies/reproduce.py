@@ -30,7 +30,7 @@ from cpgctl.analysis import claims
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.engine.batch import BATCH
-from cpgctl.config import PAPER_SCENARIOS, RunConfig, ScenarioConfig, load, load_run
+from cpgctl.config import PAPER_SCENARIOS, RunConfig, ScenarioConfig, design_name, load, load_run
 from cpgctl.engine.robustness import report_lines as robustness_report
 from cpgctl.store.log import LogError, load_arrays
 from cpgctl.neuro import matsuoka
@@ -39,7 +39,7 @@ from cpgctl.neuro.routing import BACK1
 from cpgctl.store.runfolder import RunExists
 from cpgctl.studies.sweep import (SweepError, connect, folder_task, kept_log, new_stop, stop_study,
                                   train_batch_task)
-from cpgctl.analysis.summary import PAPER_OVERLAP, TRAIN_NAMES, TRIPOD_GROUPS, TrainSummary, stepping_lines, train_summary
+from cpgctl.analysis.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary, stepping_lines
 
 TRAININGS = [("tripod", "proposed"), ("ripple", "proposed"), ("caterpillar", "proposed"),
              ("tripod", "self-sense"), ("tripod", "circ-sense")]
@@ -109,7 +109,7 @@ def scenario_configs(duration: float | None, extras: bool) -> tuple[ScenarioConf
 
 def studies(out: Path, seeds: int, extra: int, duration: float | None, eval_duration: float | None, log: str,
             jobs: int) -> list[list[Training]]:
-    """The reproduction as batches of trainings (each of one robot and log level): the paper's trainings (seeds
+    """The reproduction as batches of trainings (each of one design and log level): the paper's trainings (seeds
     0..seeds-1; its tripod runs' scenarios after each), then beyond the paper (seeds 0..extra-1) the
     recommended controller's (the paper's two scenarios) and the gait designs' (one batch per design)."""
     def run(gait, arch, seed, **parts):
@@ -121,9 +121,9 @@ def studies(out: Path, seeds: int, extra: int, duration: float | None, eval_dura
     recommended = [Training(run("tripod", arch, seed, network=RECOMMENDED),
                             folder_of(out / "recommended", "tripod", arch, seed), seed_log(seed, log),
                             scenario_configs(eval_duration, False)) for seed in range(extra) for arch in ARCHITECTURES]
-    designs = [[Training(run(gait, "proposed", seed, robot=robot, network=network),
-                         design_folder(out, gait, robot, network, seed), seed_log(seed, log)) for seed in range(extra)]
-               for gait, robot, network in GAIT_DESIGNS]
+    designs = [[Training(run(gait, "proposed", seed, modulation=modulation, network=network),
+                         design_folder(out, gait, modulation, network, seed), seed_log(seed, log)) for seed in range(extra)]
+               for gait, modulation, network in GAIT_DESIGNS]
     groups = split(paper, max(jobs, -(-len(paper) // BATCH))) + split(recommended, min(jobs, len(recommended)))
     return [batch for group in groups + designs for batch in by_level(group)]
 
@@ -297,13 +297,8 @@ def _summary(path: Path) -> dict:
 
 
 def _train_summary(path: Path) -> TrainSummary:
-    """The log's training summary; one stored before the stepping metrics (issue 15) is measured again
-    from the log's own series, so that a kept older log is reported with them."""
-    text = _summary_text(path)
-    if "steps_per_cycle" in json.loads(text):
-        return TrainSummary.from_json(text)
-    arrays, attrs = load_arrays(path, TRAIN_NAMES)
-    return train_summary(arrays, json.loads(attrs["config"]))
+    """The log's training summary."""
+    return TrainSummary.from_json(_summary_text(path))
 
 
 def training_claims(folder: Path, gait: str) -> list[Claim]:
@@ -506,17 +501,17 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra:
 
 
 # --------------------------------------------------------------------------- beyond the paper: gaits that walk
-#: Issue 15: (gait, robot, network) of each gait design trained beside the paper's configs (README, "Gaits that
-#: walk (beyond the paper)"; docs/gait-study.md); a design's gait file is named after the paper's gait it
-#: changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
-GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
-                ("ripple-short-retraction", "phantomx-coxa-stance", "paper"),
-                ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep", "paper")]
+#: Issue 15: (gait, modulation, network) of each gait design trained beside the paper's configs on the phantomx
+#: (README, "Gaits that walk (beyond the paper)"; research/gait-study/README.md); a design's gait file is named
+#: after the paper's gait it changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
+GAIT_DESIGNS = [("tripod", "femur-peak", "paper"),
+                ("ripple-short-retraction", "coxa-stance", "paper"),
+                ("caterpillar-middle-early-retraction", "coxa-stance-ends-middle-sweep", "paper")]
 
 
-def design_folder(out: Path, gait: str, robot: str, network: str, seed: int) -> Path:
-    """The run folder of a gait design's training (``GAIT_DESIGNS``)."""
-    return out / "designs" / f"{gait}-{robot}-{network}-seed{seed}"
+def design_folder(out: Path, gait: str, modulation: str, network: str, seed: int) -> Path:
+    """The run folder of a gait design's training (``GAIT_DESIGNS``): ``<gait>-phantomx-<modulation>-<network>-seed<N>``."""
+    return out / "designs" / f"{gait}-{design_name('phantomx', modulation)}-{network}-seed{seed}"
 
 
 def paper_gait(gait: str) -> str:
@@ -526,14 +521,14 @@ def paper_gait(gait: str) -> str:
 
 def add_gait_designs(report: Path, out: Path, seeds: int) -> None:
     """Append to the report a table of the walking and stepping of every design of GAIT_DESIGNS (proposed
-    architecture, seeds 0..seeds-1, trained by the reproduction into ``OUT/designs/<gait>-<robot>-<network>-seed<N>/``)
-    beside the paper's configs, from their logs."""
+    architecture, seeds 0..seeds-1, trained by the reproduction into
+    ``OUT/designs/<gait>-phantomx-<modulation>-<network>-seed<N>/``) beside the paper's configs, from their logs."""
     lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
-             "Each gait design (README, \"Gaits that walk\"; docs/gait-study.md) beside the paper's configs, over "
+             "Each gait design (README, \"Gaits that walk\"; research/gait-study/README.md) beside the paper's configs, over "
              "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", ""]
-    for gait, robot, network in GAIT_DESIGNS:
-        for seed, folder in enumerate(design_folder(out, gait, robot, network, s) for s in range(seeds)):
-            for name, what, path in ((gait, f"{robot} / {network}", folder / "train.h5"),
+    for gait, modulation, network in GAIT_DESIGNS:
+        for seed, folder in enumerate(design_folder(out, gait, modulation, network, s) for s in range(seeds)):
+            for name, what, path in ((gait, f"{design_name('phantomx', modulation)} / {network}", folder / "train.h5"),
                                      (paper_gait(gait), "phantomx / paper (the paper's)",
                                       folder_of(out, paper_gait(gait), "proposed", seed) / "train.h5")):
                 if not path.is_file():
@@ -562,7 +557,7 @@ def design_figures(out: Path) -> list[str]:
     from cpgctl.figures.fig2_robot import write_walk_video
     from cpgctl.store.log import LogError
 
-    designs = [design_folder(out, gait, robot, network, 0) for gait, robot, network in GAIT_DESIGNS]
+    designs = [design_folder(out, gait, modulation, network, 0) for gait, modulation, network in GAIT_DESIGNS]
     designs = [d for d in designs if (d / "train.h5").is_file()]
     paper = [folder_of(out, gait, "proposed", 0) for gait in dict.fromkeys(g for g, _ in TRAININGS)]
     paper = [d for d in paper if (d / "train.h5").is_file()]
@@ -659,8 +654,8 @@ def write_reproduction(out: Path, seeds: int, extra: int, start: float, runs_wal
 
 
 # --------------------------------------------------------------------------- beyond the paper: issue 12
-#: The network config the synchronisation search recommends (docs/synchronisation-search.md, issue 12).
-RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
+#: The network config the synchronisation search recommends (research/synchronisation-search/README.md, issue 12).
+RECOMMENDED = "recommended"
 
 
 def add_recommended_section(out: Path, report: Path, seeds: int) -> None:
@@ -684,7 +679,7 @@ def add_recommended_section(out: Path, report: Path, seeds: int) -> None:
     finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in done]
               for a in ARCHITECTURES for kind in SCENARIOS}
     lines = ["", f"## Beyond the paper: the recommended controller (`configs/network/{RECOMMENDED}.yaml`)", "",
-             "Issue 12 / docs/synchronisation-search.md: the paper's network with the threshold of eq. (10) moved onto "
+             "Issue 12 / research/synchronisation-search/README.md: the paper's network with the threshold of eq. (10) moved onto "
              "each sensory RBF activation (theta 0.5), the motor CPGs coupled linearly and more strongly (lambda1 0, "
              "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3). The tripod's three architectures are "
              "trained with it (the paper's training) and run through the same two scenarios as the paper's "
