@@ -243,7 +243,7 @@ def run_studies(batches: list[list[Training]], *, scheduler: str | None, jobs: i
         client.close()
         if cluster is not None:
             cluster.close()
-    fallen = f" ({fell} of them runs that fell or diverged: results, kept)" if fell else ""
+    fallen = f"; {fell} of them fell or diverged: a result, kept as such" if fell else ""
     print(f"reproduce: nothing to simulate: {kept} logs complete{fallen}" if not made else
           f"reproduce: {made} runs simulated, {kept} logs kept{fallen}", file=sys.stderr)
     if failed:
