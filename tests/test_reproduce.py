@@ -246,7 +246,8 @@ def test_forced_reproduce_simulates_each_run_once(finished, monkeypatch, capfd):
     import cpgctl.engine.train
 
     out, _ = finished
-    logs = [p for p in out.glob("**/*.h5") if "figures" not in p.parts]
+    # every log but the references: derived data, reused while their fingerprint holds (engine.reference)
+    logs = [p for p in out.glob("**/*.h5") if "figures" not in p.parts and p.name != "reference.h5"]
     before = {p: p.stat().st_mtime_ns for p in logs}
     calls = []
     for module, name in ((cpgctl.engine.train, "train_many"), (cpgctl.engine.evaluate, "evaluate_many")):
@@ -256,7 +257,7 @@ def test_forced_reproduce_simulates_each_run_once(finished, monkeypatch, capfd):
     reproduce(out, duration=TRAIN_S, eval_duration=EVAL_S, jobs=2, force=True)
     assert calls == []
     assert all(p.stat().st_mtime_ns != before[p] for p in logs)
-    assert f"reproduce: {len(logs) - 6} runs simulated, 0 logs kept" in capfd.readouterr().err  # 6 references
+    assert f"reproduce: {len(logs)} runs simulated, 0 logs kept" in capfd.readouterr().err
 
 
 def test_reproduce_on_a_scheduler_that_is_not_there_is_one_line(tmp_path):
