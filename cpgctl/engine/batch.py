@@ -17,7 +17,8 @@ from typing import Callable
 from cpgctl.config import EtaConfig, RunConfig
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.robot.physics import PhysicsError, make_physics
-from cpgctl.engine.loop import Cancelled, Member, Outcome, run_loop
+from cpgctl.engine.loop import Member, Outcome, run_loop
+from cpgctl.engine.stop import Stop, Stopped
 from cpgctl.store.log import LogError
 from cpgctl.neuro.targets import Drive, gait_events
 
@@ -53,11 +54,12 @@ def split(jobs: list[Job], k: int) -> list[list[int]]:
 
 
 def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
-             nthread: int | None = None, physics: str = "mujoco", world=None) -> list[Outcome]:
+             nthread: int | None = None, physics: str = "mujoco", world=None, stop: Stop | None = None) -> list[Outcome]:
     """Run the jobs together (they must share the robot config and standing pose, ``modulation.p_rest``); returns
     their outcomes in order, on ``physics`` (``cpgctl.robot.physics.KINDS``) of the plain robot or of ``world``
     (a ``world.World``: a scenario's model). A physics that overflows its buffers stops the batch with LogError
-    (one line): its logs are kept as failed.
+    (one line): its logs are kept as failed. ``stop``: the caller's (cpgctl.engine.stop), looked at every check
+    (``Stopped`` once requested).
 
     On MuJoCo C and several cores (``nthread``, default every core) the batch runs as lanes, one per core, each a batch of
     its own (its members' physics on one thread, ``mujoco.batch``) in a thread of its own: the physics
@@ -68,12 +70,12 @@ def run_jobs(jobs: list[Job], *, progress: Callable[[int], None] | None = None,
     if any(j.run.robot != robot or j.run.modulation.p_rest != p_rest for j in jobs):
         raise ValueError("the jobs of one batch must share the robot config and its standing pose (modulation.p_rest)")
     try:
-        return _run_jobs(jobs, robot, p_rest, progress, nthread, physics, world)
+        return _run_jobs(jobs, robot, p_rest, progress, nthread, physics, world, stop)
     except PhysicsError as err:
         raise LogError(str(err)) from None
 
 
-def _run_jobs(jobs, robot, p_rest, progress, nthread, kind, world) -> list[Outcome]:
+def _run_jobs(jobs, robot, p_rest, progress, nthread, kind, world, stop) -> list[Outcome]:
     def physics(n: int, threads: int | None):
         if world is None:
             return make_physics(kind, robot, n, threads, p_rest=p_rest)
@@ -81,18 +83,20 @@ def _run_jobs(jobs, robot, p_rest, progress, nthread, kind, world) -> list[Outco
 
     groups = split(jobs, 1 if kind == "warp" else lanes(len(jobs), nthread))
     if len(groups) == 1:
-        return run_loop(**_lane(jobs, physics(len(jobs), nthread)), progress=progress)
+        return run_loop(**_lane(jobs, physics(len(jobs), nthread)), progress=progress, stop=stop)
     # every lane built here, in order, before any thread starts (models, controllers, drives)
     lanes_ = [_lane([jobs[i] for i in g], physics(len(g), 1)) for g in groups]
     longest = max(range(len(groups)), key=lambda k: max(jobs[i].member.n_steps for i in groups[k]))
-    cancel, errors, done = threading.Event(), [], [None] * len(groups)
+    # a lane that stops sets the batch's stop; the caller's is looked at in the caller's thread (lane 0) only
+    batch, errors, done = Stop(), [], [None] * len(groups)
+    stops = [Stop(None, batch, stop)] + [batch] * (len(groups) - 1)
 
     def lane(k: int) -> None:
         try:
-            done[k] = run_loop(**lanes_[k], progress=progress if k == longest else None, cancel=cancel)
+            done[k] = run_loop(**lanes_[k], progress=progress if k == longest else None, stop=stops[k])
         except BaseException as err:  # noqa: BLE001 (re-raised in the caller's thread)
             errors.append(err)
-            cancel.set()
+            batch.set()
 
     threads = [threading.Thread(target=lane, args=(k,), name=f"cpgctl-lane-{k}", daemon=True)
                for k in range(1, len(groups))]
@@ -103,11 +107,11 @@ def _run_jobs(jobs, robot, p_rest, progress, nthread, kind, world) -> list[Outco
         for th in threads:
             th.join()
     except BaseException:  # Ctrl-C in the caller's thread: every lane stops and writes its rows first
-        cancel.set()
+        batch.set()
         for th in threads:
             th.join()
         raise
-    first = next((e for e in errors if not isinstance(e, Cancelled)), errors[0] if errors else None)
+    first = next((e for e in errors if type(e) is not Stopped), errors[0] if errors else None)
     if first is not None:
         raise first
     outcomes: list[Outcome | None] = [None] * len(jobs)

@@ -81,6 +81,7 @@ from cpgctl.robot.world import check_physics as check_world_physics
 from cpgctl.store.log import LogError, LogWriter, decode_attrs, load_arrays, open_log, read_status
 from cpgctl.engine.batch import Job, run_jobs
 from cpgctl.engine.loop import Member
+from cpgctl.engine.stop import Stop
 from cpgctl.neuro.modulation import Modulation
 from cpgctl.engine.reference import REFERENCE_LOG, fingerprint, load_reference, reference_ok
 from cpgctl.neuro.routing import routing_matrix, unbound_joints
@@ -245,14 +246,16 @@ class _Logged:
 
 
 def run_logged(runs: list[_Logged], progress=None, nthread: int | None = None,
-               world=None) -> list[tuple[Path, str, int]]:
+               world=None, stop: Stop | None = None) -> list[tuple[Path, str, int]]:
     """Run evaluation runs together as one batch (on their physics, of ``world``, default the plain robot:
-    batch.run_jobs); logs of runs that did not stop close as interrupted (failed on a full disk)."""
+    batch.run_jobs); logs of runs that did not stop close as interrupted (failed on a full disk); ``stop``
+    (cpgctl.engine.stop) stops them."""
     status = "interrupted"
     try:
         for r in runs:
             r.write_prefix()
-        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=runs[0].physics, world=world)
+        run_jobs([r.job for r in runs], progress=progress, nthread=nthread, physics=runs[0].physics, world=world,
+                 stop=stop)
     except LogError:
         status = "failed"
         raise
@@ -266,12 +269,12 @@ def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, att
                 disturbance: ScenarioDisturbance | None, progress_factory: ProgressFactory | None,
                 desc: str, finish: Callable[[LogWriter, str, int, np.ndarray], dict] | None = None,
                 log: str = "full", frozen: bool = False, snapshot_every: int | None = None,
-                physics: str = "mujoco") -> tuple[Path, str, int]:
+                physics: str = "mujoco", stop: Stop | None = None) -> tuple[Path, str, int]:
     """One frozen-weight run (a batch of one); returns (path, status, steps)."""
     bar = progress_factory(n_steps, desc) if progress_factory is not None else None
     try:
         (result,) = run_logged([_Logged(trained, hexapod, name, kind, attrs, n_steps, disturbance, finish, log,
-                                        frozen, snapshot_every, physics=physics)], bar)
+                                        frozen, snapshot_every, physics=physics)], bar, stop=stop)
     finally:
         _close_progress(bar)
     return result
@@ -280,7 +283,7 @@ def _run_logged(trained: TrainedRun, hexapod: Hexapod, name: str, kind: str, att
 # --------------------------------------------------------------------------- reference
 def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
                      progress_factory: ProgressFactory | None = None, log: str = "full",
-                     physics: str = "mujoco") -> tuple[np.ndarray, bool, str]:
+                     physics: str = "mujoco", stop: Stop | None = None) -> tuple[np.ndarray, bool, str]:
     """p^ref (n_steps, 12), float64, from ``DIR/reference.h5``, making it if needed (the caller holds
     the folder's lock); (p_ref, reused, fingerprint)."""
     path = trained.folder / REFERENCE_LOG
@@ -299,7 +302,7 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
         kept, status, steps = _run_logged(
             trained, hexapod, runfolder.REFERENCE, "reference", attrs, n_steps, None, progress_factory,
             f"reference {trained.run.architecture.name} seed {trained.run.training.seed}", log=log,
-            frozen=True,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
+            frozen=True, stop=stop,  # frequency adaptation: the undisturbed run keeps the trained omega (its rhythm)
             # the scenarios start from its snapshots (no run with frequency adaptation: the loop does not restore it;
             # none on MuJoCo Warp, whose state rows are not MuJoCo C's: its scenarios run from t = 0)
             snapshot_every=None if trained.run.network.adaptation.enabled or physics != "mujoco" else snapshot.every(dt),
@@ -311,6 +314,14 @@ def ensure_reference(trained: TrainedRun, hexapod: Hexapod, n_steps: int,
                 f"({steps * dt:.1f} s), kept as {kept.name}; this controller cannot be evaluated"
             )
     return load_reference(path, n_steps), reused, fp
+
+
+def reference_fingerprint(run_dir: Path) -> str:
+    """The fingerprint that the reference of the folder's ``train.h5`` has when made now (a scenario log keeps
+    its reference's as ``reference_fingerprint``): a log whose fingerprint is another was made otherwise."""
+    trained = load_trained(run_dir)
+    state = start_state(trained, Modulation.from_config(trained.run.modulation))
+    return fingerprint(trained.run, state, make_hexapod(trained.run).mjcf_xml)
 
 
 # --------------------------------------------------------------------------- scenario
@@ -410,17 +421,17 @@ def evaluate(run_dir: Path, kind: str, scenario: str | Path | None = None, delta
 
 def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool = False,
                   progress_factory: ProgressFactory | None = None, log: str = "full",
-                  nthread: int | None = None, physics: str = "mujoco") -> list[ScenarioResult]:
+                  nthread: int | None = None, physics: str = "mujoco", stop: Stop | None = None) -> list[ScenarioResult]:
     """Several scenarios of one trained run folder as one batch (their reference made first, alone, if
     needed), holding the folder's lock; ``nthread`` physics threads (default: one per core) of ``physics``
-    (``physics.KINDS``)."""
+    (``physics.KINDS``); ``stop`` (cpgctl.engine.stop) stops every run of it, each log closed as interrupted."""
     if not Path(run_dir).is_dir():
         raise LogError(f"{Path(run_dir) / TRAIN_LOG}: no such log (train the run first: cpgctl train --out {run_dir})")
     for sc in scenarios:
         check_scenario(sc, load_trained(run_dir).run)  # a mistake in the inputs writes nothing, not even the lock
         check_world_physics(physics, sc)
     with runfolder.FolderLock(run_dir):
-        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log, physics)
+        prepared = [_evaluate_locked(Path(run_dir), sc.kind, sc, force, progress_factory, log, physics, stop)
                     for sc in scenarios]
         run = prepared[0][0].job.run
         groups: dict[tuple, list[_Logged]] = {}  # one physics batch per world (a changed model cannot share one)
@@ -432,7 +443,7 @@ def evaluate_many(run_dir: Path, scenarios: list[ScenarioConfig], *, force: bool
                 desc = ", ".join(r.name for r in group) + f" {run.architecture.name} seed {run.training.seed}"
                 bar = progress_factory(longest, desc) if progress_factory is not None else None
                 try:
-                    run_logged(group, progress=bar, nthread=nthread, world=group[0].world)
+                    run_logged(group, progress=bar, nthread=nthread, world=group[0].world, stop=stop)
                 finally:
                     _close_progress(bar)
         finally:
@@ -460,7 +471,7 @@ def shared_start(trained: TrainedRun, run: RunConfig, sc: ScenarioConfig, setup,
 
 def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
                      progress_factory: ProgressFactory | None, log: str,
-                     physics: str = "mujoco") -> tuple["_Logged", Callable[[], ScenarioResult]]:
+                     physics: str = "mujoco", stop: Stop | None = None) -> tuple["_Logged", Callable[[], ScenarioResult]]:
     trained = load_trained(run_dir)
     run = trained.run
     check_scenario(sc, run)  # again: train.h5 may have been replaced before the lock was taken
@@ -477,10 +488,12 @@ def _evaluate_locked(run_dir: Path, kind: str, sc: ScenarioConfig, force: bool,
     setup, given = None, sc
     if sc.kind == "period-change":  # the reference time-scaled from t_shift (cpgctl.neuro.adaptation)
         n_ref = adaptation.reference_steps(n_steps, dt, sc.t_shift, sc.period_factor)
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log, physics=physics)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_ref, progress_factory, log=log, physics=physics,
+                                             stop=stop)
         p_target = adaptation.scaled_reference(p_ref, time, sc.t_shift, sc.period_factor, dt)
     else:
-        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log, physics=physics)
+        p_ref, reused, fp = ensure_reference(trained, hexapod, n_steps, progress_factory, log=log, physics=physics,
+                                             stop=stop)
         if sc.kind in ROBUSTNESS_KINDS:  # no replay: the pose error is against the undisturbed run from the onset
             setup = robustness.Setup(sc, run, time)
             sc = sc.model_copy(update={"t_shift": setup.onset, "delta": 0.0})

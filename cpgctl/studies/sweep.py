@@ -31,7 +31,6 @@ import logging
 import math
 import os
 import re
-import signal
 import socket
 import sys
 import time
@@ -47,6 +46,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from cpgctl.config import ConfigError, CpgctlError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
 from cpgctl.config.base import MAX_SEED, Name
 from cpgctl.config.upgrade import alias, deprecated, upgrade_path
+from cpgctl.engine.stop import FolderGone, Stop, Stopped, gone, ignoring_interrupt, writable  # noqa: F401
 from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "modulation", "network", "training")
@@ -55,8 +55,6 @@ MAX_POINTS = 100_000
 """The most points a sweep file may make (a larger product of axes and seeds is refused before it is built)."""
 STOP_GRACE = 60.0
 """Seconds the client waits after Ctrl-C for running tasks to close their logs as interrupted."""
-STOP_POLL = 1.0
-"""Seconds (wall) between two looks of a running task at the sweep's stop event."""
 
 
 class SweepError(CpgctlError, RuntimeError):
@@ -352,62 +350,6 @@ def _point(index: int, values: dict[str, Any], base: dict, scenario_bases: list,
 
 
 # --------------------------------------------------------------------------- tasks (run on the workers)
-class Stopped(KeyboardInterrupt):
-    """The sweep was stopped (Ctrl-C on the client); raised inside a run, which closes its log as
-    interrupted as on a Ctrl-C of its own (a KeyboardInterrupt, not an error: not 'failed')."""
-
-
-class FolderGone(RuntimeError):
-    """The sweep folder was deleted or made read-only under a running sweep (one line)."""
-
-
-def writable(folder: Path) -> bool:
-    """``folder`` is a folder this process may write into, and not made read-only (mode bits, which also stop
-    a superuser's sweep)."""
-    try:
-        mode = folder.stat().st_mode
-    except OSError:
-        return False
-    return folder.is_dir() and bool(mode & 0o200) and os.access(folder, os.W_OK)
-
-
-def gone(folder: Path) -> str:
-    return f"{folder}: deleted or made read-only under the running sweep"
-
-
-class StopCheck:
-    """A progress callback that raises :class:`Stopped` once the sweep's Dask event is set or its scheduler
-    cannot be reached, and :class:`FolderGone` once the sweep folder ``root`` is deleted or made read-only
-    (looked at once every :data:`STOP_POLL` s; ``name`` None: never)."""
-
-    def __init__(self, name: str | None, root: Path | None = None):
-        self.name = name
-        self.root = root
-        self.next = 0.0
-        self.event = None
-
-    def __call__(self, *_args) -> None:
-        if self.name is None or time.monotonic() < self.next:
-            return
-        self.next = time.monotonic() + STOP_POLL
-        if self.root is not None and not writable(self.root):
-            raise FolderGone(gone(self.root))
-        try:
-            if self.event is None:
-                from distributed import Event
-
-                self.event = Event(self.name)
-            stopped = self.event.is_set()
-        except Exception:  # noqa: BLE001 - no scheduler (killed, or no longer reachable): stop as on Ctrl-C
-            stopped = True
-        if stopped:
-            raise Stopped
-
-    def factory(self, *_args) -> "StopCheck":
-        """As evaluate's ``progress_factory``: every run of a point looks at the same event."""
-        return self
-
-
 def _attrs(path: Path) -> dict:
     from cpgctl.store.runfolder import read_attrs
 
@@ -444,60 +386,76 @@ def _train_reason(status: str, steps: int) -> str | None:
     return None if status == "complete" else f"training {status} after {steps} steps"
 
 
-def train_task(run_json: str, folder: str, stop: str | None, log: str = "full", physics: str = "mujoco") -> dict:
-    """Train one run unless its log is complete (or diverged: deterministic); never raises.
-
-    Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
-    for an exception, 'interrupted' when the sweep was stopped."""
-    return train_batch_task([run_json], [folder], stop, log, physics)[0]
+def train_task(run_json: str, folder: str, stop: str | None, log: str = "full", force: bool = False,
+               physics: str = "mujoco", root: str | None = None) -> dict:
+    """Train one run unless its log is kept (complete, or diverged: deterministic, with this config); never
+    raises. Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message for
+    an exception, 'interrupted' when the study was stopped."""
+    return train_batch_task([(run_json, folder)], stop, log, force, physics, root)[0]
 
 
 WARP_BATCH = 1024
 """Trainings of one robot model that a worker runs as one Warp batch (``--physics warp``)."""
 
 
-def train_batch_task(run_jsons: list[str], folders: list[str], stop: str | None, log: str = "full",
-                     physics: str = "mujoco") -> list[dict]:
-    """Train the runs (one robot config) as one batch on ``physics``, each unless its log is complete (or diverged)
-    with the same config on the same physics; never raises. One ``train_task`` result per run, in order (the
-    batch's wall time shared by the runs it trained)."""
+def train_batch_task(runs: list[tuple[str, str]], stop: str | None, log: str = "full",
+                     force: bool = False, physics: str = "mujoco", root: str | None = None) -> list[dict]:
+    """Train the runs (run config JSON, folder; one robot) whose logs are not kept (all with ``force``) as one
+    batch; if the batch cannot be made or fails, one by one, so that each failure is its own. Never raises;
+    one ``train_task`` result per run, in order (the batch's wall time shared by its members). A log kept from
+    the other ``physics`` is made again; on a deleted or read-only study folder (``root``, default the sweep's:
+    ``_root``) nothing is made again."""
     from cpgctl.engine.train import train_many
     from cpgctl.robot.physics import kind_of
     from cpgctl.store.runfolder import TRAIN
 
-    check = StopCheck(stop, _root(folders[0]))
-    start = time.perf_counter()
-    out: list[dict | None] = [None] * len(folders)
+    root = Path(root) if root is not None else _root(runs[0][1])
+    check = Stop(stop, root=root)
+    if not writable(root):  # nothing made again under a deleted folder
+        return [dict(status="failed", reason=f"training: {gone(root)}", summary=None, wall_time=0.0,
+                     host=socket.gethostname(), kept=False) for _ in runs]
+    results: list[dict | None] = [None] * len(runs)
     todo = []
-    try:
-        if not writable(_root(folders[0])):  # nothing made again under a deleted folder
-            raise FolderGone(gone(_root(folders[0])))
-        for i, (run_json, folder) in enumerate(zip(run_jsons, folders)):
-            path = _kept_log(Path(folder), TRAIN)
+    for i, (run_json, folder) in enumerate(runs):
+        try:
+            path = None if force else kept_log(Path(folder), TRAIN)
             attrs = _attrs(path) if path is not None else {}
-            if attrs.get("config") == run_json and kind_of(attrs.get("physics")) == physics:
-                kept = _times(Path(folder)).get("train", {})
-                out[i] = dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
-                              summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"))
-            else:
-                todo.append(i)
-        if todo:
-            check()
-            results = train_many([(RunConfig.from_json(run_jsons[i]), Path(folders[i])) for i in todo], force=True,
-                                 progress=check, log=log, batch=len(todo), physics=physics)
-            wall = time.perf_counter() - start
-            for i, result in zip(todo, results):
-                _record_time(Path(folders[i]), "train", wall)
-                out[i] = dict(status=result.status, reason=_train_reason(result.status, result.steps),
-                              summary=_summary(result.path), wall_time=wall, host=socket.gethostname())
-    except Stopped:
-        fill = dict(status="interrupted", reason="sweep stopped")
-    except Exception as err:  # a failing point is a row of the table, not the end of the sweep
-        fill = dict(status="failed", reason=f"training: {_reason(err)}")
-    else:
-        return out
-    return [row or dict(fill, summary=None, wall_time=time.perf_counter() - start, host=socket.gethostname())
-            for row in out]
+        except Exception:  # noqa: BLE001 - an unreadable log is trained again
+            path, attrs = None, {}
+        if path is not None and attrs.get("config") == run_json and kind_of(attrs.get("physics")) == physics:
+            kept = _times(Path(folder)).get("train", {})
+            results[i] = dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
+                              summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"), kept=True)
+        else:
+            todo.append(i)
+
+    def train(keys: list[int]) -> None:
+        start = time.perf_counter()
+        check.check()
+        made = train_many([(RunConfig.from_json(runs[k][0]), Path(runs[k][1])) for k in keys], force=True, log=log,
+                          batch=len(keys), nthread=1, stop=check, physics=physics)
+        wall = time.perf_counter() - start
+        for k, result in zip(keys, made):
+            _record_time(Path(runs[k][1]), "train", wall)
+            results[k] = dict(status=result.status, reason=_train_reason(result.status, result.steps),
+                              summary=_summary(result.path), wall_time=wall, host=socket.gethostname(), kept=False)
+
+    for keys in ([todo] if len(todo) > 1 else []) + [[k] for k in todo]:
+        if all(results[k] is not None for k in keys):
+            continue
+        start = time.perf_counter()
+        try:
+            train(keys)
+        except Stopped:
+            for k in keys:
+                results[k] = dict(status="interrupted", reason="study stopped", summary=None,
+                                  wall_time=time.perf_counter() - start, host=socket.gethostname(), kept=False)
+        except Exception as err:  # noqa: BLE001 - a failing run is a row of the table, not the end of the study
+            if len(keys) > 1:
+                continue  # each run is tried alone next, which names its own failure
+            results[keys[0]] = dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
+                                    wall_time=time.perf_counter() - start, host=socket.gethostname(), kept=False)
+    return results
 
 
 def _pick(rows: list[dict], i: int) -> dict:
@@ -506,11 +464,11 @@ def _pick(rows: list[dict], i: int) -> dict:
 
 
 def _root(folder: str | Path) -> Path:
-    """The sweep folder DIR of a run folder DIR/runs/<name>."""
+    """The sweep folder DIR of a run folder DIR/runs/<name> (reproduce: OUT of OUT/<kind>/<name>)."""
     return Path(folder).parent.parent
 
 
-def _kept_log(folder: Path, name: str) -> Path | None:
+def kept_log(folder: Path, name: str) -> Path | None:
     """The log ``name`` of a run folder (complete, or kept beside it as diverged) if it is complete or
     diverged (deterministic, so kept), else None (missing, interrupted, failed: to be made again)."""
     from cpgctl.store.log import read_status
@@ -520,42 +478,51 @@ def _kept_log(folder: Path, name: str) -> Path | None:
     return path if path is not None and read_status(path) in ("complete", "diverged") else None
 
 
-def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str, physics: str = "mujoco") -> dict | None:
-    """The summary of a kept scenario log made from this training with this config on this physics, or None."""
+def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str, fingerprint: Callable[[], str],
+                   physics: str = "mujoco") -> dict | None:
+    """The summary of a kept scenario log made from this training with this config on this physics, or None: a
+    complete one, or a diverged one (a robot that fell: deterministic, a result) while what made it is unchanged,
+    its reference ``fingerprint()`` (run, start, model, versions, code: cpgctl.engine.reference) the same now."""
     from cpgctl.robot.physics import kind_of
 
-    path = _kept_log(folder, scenario.name)
+    path = kept_log(folder, scenario.name)
     attrs = _attrs(path) if path is not None else {}
     same = (attrs.get("scenario") == json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
             and attrs.get("train_created") == train_created and attrs.get("summary")
             and kind_of(attrs.get("physics")) == physics)
+    if same and attrs.get("status") != "complete":
+        same = attrs.get("reference_fingerprint") == fingerprint()
     return json.loads(attrs["summary"]) if same else None
 
 
 def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full",
-               physics: str = "mujoco") -> dict:
+               force: bool = False, physics: str = "mujoco", root: str | None = None) -> dict:
     """Evaluate one point's scenarios on its trained run folder; never raises.
 
     The scenarios whose logs are not kept run as one batch (``evaluate_many``: one loop, their
     physics stepped together, each log bit-identical to the scenario run alone); if the batch
     cannot be made or fails, they run one by one so that each failure is attributed to its
     scenario. Returns {"train": trained, "scenarios": [one result mapping per scenario]}."""
+    from cpgctl.engine.evaluate import reference_fingerprint
     from cpgctl.store.runfolder import TRAIN, log_path
 
-    check = StopCheck(stop, _root(folder))
+    root = Path(root) if root is not None else _root(folder)
+    check = Stop(stop, root=root)
+    fingerprint = _once(lambda: reference_fingerprint(Path(folder)))
     configs = [ScenarioConfig.model_validate(item) for item in scenarios]
     rows = [dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
                  host=socket.gethostname()) for _ in configs]
     if trained["status"] != "complete":
         return {"train": trained, "scenarios": rows}
-    if not writable(_root(folder)):
+    if not writable(root):
         for row in rows:
-            row.update(status="failed", reason=gone(_root(folder)))
+            row.update(status="failed", reason=gone(root))
         return {"train": trained, "scenarios": rows}
     pending = []
     for sc, row in zip(configs, rows):
         try:
-            kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")), physics)
+            kept = None if force else _scenario_done(
+                Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")), fingerprint, physics)
         except Exception as err:
             row.update(status="failed", reason=f"{sc.name}: {_reason(err)}")
             continue
@@ -564,7 +531,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
         else:
             times = _times(Path(folder)).get(sc.name, {})
             row.update(status=kept["status"], summary=kept, wall_time=times.get("wall_time"), host=times.get("host"),
-                       reason=_scenario_reason(sc, kept))
+                       reason=_scenario_reason(sc, kept), kept=True)
     if len(pending) > 1:
         try:
             _evaluate_rows(pending, folder, check, log, physics)
@@ -586,11 +553,11 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
 
 
 def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full",
-                physics: str = "mujoco") -> list[dict]:
+                force: bool = False, physics: str = "mujoco", root: str | None = None) -> list[dict]:
     """Every point of one run folder (one training) in one task: their scenarios, each once, as one
     batch (``point_task``); returns one ``point_task`` result per point, in order; never raises."""
     unique = {item["name"]: item for scenarios in points for item in scenarios}
-    done = point_task(list(unique.values()), folder, trained, stop, log, physics)
+    done = point_task(list(unique.values()), folder, trained, stop, log, force, physics, root)
     row = dict(zip(unique, done["scenarios"]))
     return [{"train": trained, "scenarios": [dict(row[item["name"]]) for item in scenarios]} for scenarios in points]
 
@@ -600,14 +567,20 @@ def _scenario_reason(sc: ScenarioConfig, summary: dict) -> str | None:
     return None if status == "complete" else f"{sc.name} {status} after {summary.get('duration', float('nan')):.4g} s"
 
 
-def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: "StopCheck", log: str,
+def _once(make: Callable[[], Any]) -> Callable[[], Any]:
+    """``make``, called at most once (its value kept)."""
+    kept = []
+    return lambda: kept[0] if kept else kept.append(make()) or kept[0]
+
+
+def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: Stop, log: str,
                    physics: str = "mujoco") -> None:
     """Run the scenarios of ``items`` on ``folder`` as one batch and fill their rows (status, summary,
     wall time: the batch's, shared by its members)."""
     from cpgctl.engine.evaluate import evaluate_many
     from cpgctl.store.runfolder import write_text
 
-    check()
+    check.check()
     start = time.perf_counter()
     specs = []
     for sc, _ in items:
@@ -615,8 +588,7 @@ def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check:
         spec.parent.mkdir(exist_ok=True)
         write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
         specs.append(sc)
-    results = evaluate_many(Path(folder), specs, force=True, progress_factory=check.factory, log=log, nthread=1,
-                            physics=physics)
+    results = evaluate_many(Path(folder), specs, force=True, log=log, nthread=1, stop=check, physics=physics)
     wall = time.perf_counter() - start
     for (sc, row), result in zip(items, results):
         summary = _summary(result.path)
@@ -678,16 +650,27 @@ def connect(scheduler: str | None, workers: int | None):
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as err:
             raise SweepError(f"--scheduler {scheduler}: cannot connect ({' '.join(str(err).split())})") from None
-    # the workers ignore the terminal's Ctrl-C (inherited SIG_IGN): the client stops them through the
-    # sweep's stop event, so that each closes its log as interrupted instead of dying mid-write
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
+    # the workers ignore the terminal's Ctrl-C: the client stops them through the study's stop
+    # (cpgctl.engine.stop), so that each closes its log as interrupted instead of dying mid-write
+    with ignoring_interrupt():
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR,
                                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})  # its HTTP routes: any free port
-    finally:
-        signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
+
+
+def new_stop() -> str:
+    """The name of a new study's stop (a Dask event that its tasks look at: cpgctl.engine.stop.Stop)."""
+    return f"cpgctl-stop-{uuid.uuid4().hex}"
+
+
+def stop_study(client, stop: str, pending: list) -> None:
+    """After Ctrl-C on the client: request the study's stop, so that every running task closes its logs as
+    interrupted (a queued one stops at once), and wait up to :data:`STOP_GRACE` s for ``pending``."""
+    from distributed import wait
+
+    Stop(stop).set(client)
+    wait(pending, timeout=STOP_GRACE)
 
 
 def point_counts(table: pd.DataFrame) -> dict[str, int]:
@@ -723,7 +706,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
     KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
     table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again.
     SweepError (one line) for a folder deleted or made read-only under the sweep, or a scheduler lost: the
-    running tasks stop (within :data:`STOP_POLL` s of their next look), the queued ones are dropped.
+    running tasks stop (within ``engine.stop.POLL`` s of their next look), the queued ones are dropped.
     FolderBusy (one line) while another sweep runs into ``out``."""
     from cpgctl.store.runfolder import FolderLock
 
@@ -736,7 +719,7 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
 
 def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int | None, log: str, progress: bool,
                say: Callable[[str], None] | None, physics: str = "mujoco") -> pd.DataFrame:
-    from distributed import Event, as_completed, wait
+    from distributed import as_completed
     from tqdm import tqdm
 
     from cpgctl.store.runfolder import write_text
@@ -747,7 +730,7 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
     say(f"sweep {sweep.name}: {len(sweep.points)} points, {len({p.folder for p in sweep.points})} trainings, "
         f"into {out}, on {where}")
     logging.getLogger("distributed.client").setLevel(logging.CRITICAL)  # what goes wrong is in the table
-    stop = f"cpgctl-sweep-stop-{uuid.uuid4().hex}"
+    stop = new_stop()
     rows: dict[int, list[dict]] = {}
     futures: dict = {}
     bar = tqdm(total=len(sweep.points), desc=f"sweep {sweep.name}", unit="point", file=sys.stderr, mininterval=1.0,
@@ -762,7 +745,7 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
         for p in sweep.points:
             if p.folder not in trains and physics != "warp":
                 trains[p.folder] = client.submit(train_task, p.run.to_json(), str(runs / p.folder), stop, log,
-                                                 physics, key=f"train-{p.folder}-{stop[-8:]}", pure=False)
+                                                 physics=physics, key=f"train-{p.folder}-{stop[-8:]}", pure=False)
             groups.setdefault(p.folder, []).append(p)
         if physics == "warp":  # one Warp batch per robot model: a task per batch, a row of it per folder
             models: dict[str, list] = {}
@@ -771,14 +754,13 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
             for k, (model, items) in enumerate(models.items()):
                 for j in range(0, len(items), WARP_BATCH):
                     chunk = items[j:j + WARP_BATCH]
-                    fut = client.submit(train_batch_task, [r.to_json() for _, r in chunk],
-                                        [str(runs / name) for name, _ in chunk], stop, log, physics,
-                                        key=f"train-warp-{k}-{j}-{stop[-8:]}", pure=False)
+                    fut = client.submit(train_batch_task, [(r.to_json(), str(runs / name)) for name, r in chunk],
+                                        stop, log, physics=physics, key=f"train-warp-{k}-{j}-{stop[-8:]}", pure=False)
                     for i, (name, _) in enumerate(chunk):
                         trains[name] = client.submit(_pick, fut, i, key=f"train-{name}-{stop[-8:]}", pure=False)
         for name, group in groups.items():  # the points of one training: one task, their scenarios one batch
             payload = [[sc.model_dump(mode="json") for _, sc in p.scenarios] for p in group]
-            fut = client.submit(folder_task, payload, str(runs / name), trains[name], stop, log, physics,
+            fut = client.submit(folder_task, payload, str(runs / name), trains[name], stop, log, physics=physics,
                                 key=f"points-{name}-{stop[-8:]}", pure=False)
             futures[fut] = group
         written, trained = 0.0, 0
@@ -799,8 +781,8 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
                 written = time.monotonic()
         return _write(rows, out)
     except SweepError:  # the folder gone, the scheduler lost: the running tasks stop, the queued ones are dropped
-        if client.status == "running":  # else no scheduler to tell: its workers stop on their own (StopCheck)
-            Event(stop, client=client).set()
+        if client.status == "running":  # else no scheduler to tell: its workers stop on their own (engine.stop)
+            Stop(stop).set(client)
             client.cancel([*trains.values(), *futures])
         if writable(out):
             for p in sweep.points:
@@ -809,9 +791,8 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
         raise
     except KeyboardInterrupt:
         say("sweep: stopping; running points close their logs as interrupted")
-        Event(stop, client=client).set()
         pending = [f for f, group in futures.items() if any(p.index not in rows for p in group)]
-        wait(pending, timeout=STOP_GRACE)
+        stop_study(client, stop, pending)
         for fut in pending:
             group = futures[fut]
             done = _collect(group, fut) if fut.status == "finished" else \
