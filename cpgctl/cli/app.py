@@ -93,9 +93,10 @@ def train(
         None, help="Robot config name or YAML file (default phantomx).", autocompletion=shipped_names("robot")),
     network: Optional[str] = typer.Option(
         None, help="Network config name or YAML file (default paper).", autocompletion=shipped_names("network")),
-    config: Optional[Path] = typer.Option(
-        None, help="A run YAML naming or inlining gait, architecture, robot, network, training; "
-        "an option given here beats it."),
+    config: Optional[str] = typer.Option(
+        None, help="A run file: a shipped name (recommended-tripod, recommended-ripple, recommended-caterpillar) "
+        "or a YAML naming or inlining gait, architecture, robot, network, training; an option given here beats it.",
+        autocompletion=shipped_names("run")),
     seed: Optional[int] = typer.Option(None, help="Random seed, 0..2^32-1 (default 0)."),
     duration: Optional[float] = typer.Option(
         None, help="Simulated seconds, one gait period to 100000 (default 400)."),

@@ -76,6 +76,7 @@ from cpgctl.config.files import (  # noqa: F401
     load,
     RUN_DEFAULTS,
     load_run,
+    read_run_file,
 )
 
 __all__ = [
@@ -127,4 +128,5 @@ __all__ = [
     "load",
     "RUN_DEFAULTS",
     "load_run",
+    "read_run_file",
 ]

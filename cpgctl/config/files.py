@@ -122,6 +122,22 @@ def _option(loc: list[str], options: dict) -> str | None:
     return None
 
 
+def read_run_file(config: str | Path) -> tuple[Path, dict[str, str | dict]]:
+    """A run file (a shipped name of ``configs/run/`` or a path) as (its path, the parts it names or inlines);
+    each inline part validated, ConfigError (one line: the file, the key) for anything else."""
+    path = resolve_path("run", config)
+    data = read_yaml(path)
+    unknown = set(data) - set(RUN_DEFAULTS)
+    if unknown:
+        raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: {', '.join(RUN_DEFAULTS)})")
+    for key, value in data.items():
+        if isinstance(value, dict):
+            validate(key, value, f"{path} [{key}]")
+        elif not isinstance(value, str):
+            raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
+    return path, data
+
+
 def load_run(
     gait: str | Path | None = None,
     architecture: str | Path | None = None,
@@ -141,18 +157,9 @@ def load_run(
     parts: dict[str, object] = dict(RUN_DEFAULTS)
     source = "run config"
     if config is not None:
-        path = resolve_path("run", config)
+        path, data = read_run_file(config)
         source = str(path)
-        data = read_yaml(path)
-        unknown = set(data) - set(parts)
-        if unknown:
-            raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: {', '.join(parts)})")
-        for key, value in data.items():
-            if isinstance(value, dict):
-                validate(key, value, f"{path} [{key}]")
-            elif not isinstance(value, str):
-                raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
-            parts[key] = value
+        parts.update(data)
     parts.update({k: v for k, v in given.items() if v is not None})
     resolved = {}
     for key, value in parts.items():

@@ -1,7 +1,8 @@
 """Parameter studies on Dask distributed: ``cpgctl sweep run SWEEP.yaml`` (issue 11).
 
 A sweep file names a base run (``gait``, ``architecture``, ``robot``, ``network``, ``training``,
-each a shipped name, a path or an inline mapping, as a run file does), the ``scenarios`` evaluated
+each a shipped name, a path or an inline mapping, as a run file does; or ``run``: a run file whose
+parts the sweep file's own beat), the ``scenarios`` evaluated
 after each training, ``axes`` (a config field by its dotted path, or a whole part by name, mapped
 to the list of its values), an optional ``zip`` of axes that vary together, and ``seeds`` (a list,
 a count N for 0..N-1, or ``{start, stop}`` with stop excluded). The points are the Cartesian
@@ -43,7 +44,7 @@ import pandas as pd
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+from cpgctl.config import ConfigError, RunConfig, ScenarioConfig, load, read_run_file, read_yaml, resolve_path, validate
 from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "network", "training")
@@ -78,6 +79,8 @@ class SweepFile(_Strict):
     """What a sweep file may hold (validated before any point is made)."""
 
     name: str | None = None
+    run: str | None = None
+    """A run file (``configs/run/`` name or path) as the base; a part the sweep file names beats it."""
     gait: str | dict = "tripod"
     architecture: str | dict = "proposed"
     robot: str | dict = "phantomx"
@@ -224,6 +227,26 @@ def run_folder_name(run: RunConfig) -> str:
     return f"{_token(run.gait.name)}-{_token(run.architecture.name)}-seed{run.training.seed}-{digest}"
 
 
+def _base_parts(spec: SweepFile, source: Path) -> dict[str, tuple[Any, str]]:
+    """Each part of the base run as (value, where it was given): the sweep file's own, else its run file's
+    (``run``), else the sweep file's default."""
+    run_path, run_parts = (None, {}) if spec.run is None else _run_file(spec.run, source)
+    parts = {}
+    for part in PARTS:
+        if part not in spec.model_fields_set and part in run_parts:
+            parts[part] = (run_parts[part], f"{run_path} [{part}]")
+        else:
+            parts[part] = (getattr(spec, part), f"{source} [{part}]")
+    return parts
+
+
+def _run_file(name: str, source: Path) -> tuple[Path, dict]:
+    try:
+        return read_run_file(name)
+    except ConfigError as err:
+        raise ConfigError(f"{source}: run: {err}") from None
+
+
 def load_sweep(path: str | Path) -> Sweep:
     """Read and validate a sweep file (a shipped name or a path) and every one of its points.
 
@@ -232,7 +255,7 @@ def load_sweep(path: str | Path) -> Sweep:
     source = resolve_path("sweep", path)
     data = read_yaml(source)
     spec = _validate(SweepFile, data, source, {})
-    base = {part: _part(part, getattr(spec, part), f"{source} [{part}]") for part in PARTS}
+    base = {part: _part(part, value, where) for part, (value, where) in _base_parts(spec, source).items()}
     for axis in spec.axes:
         _check_path(axis, base, source)
     scenario_bases = []
