@@ -27,7 +27,8 @@ def finished(tmp_path_factory):
 def test_report_has_a_row_for_every_claim(finished):
     out, report = finished
     text = report.read_text()
-    claims_part = text.split("## Beyond the paper", 1)[0]  # the sections beyond the paper have tables of their own
+    # the answer table first (issue 23) and the sections beyond the paper have tables of their own
+    claims_part = text.split("## The paper's claims", 1)[1].split("## Beyond the paper", 1)[0]
     rows = [line for line in claims_part.splitlines() if line.startswith("| ") and not line.startswith("| claim")]
     expected = [
         "intrinsic period T0",
@@ -50,6 +51,25 @@ def test_report_has_a_row_for_every_claim(finished):
     for n in range(1, 10):
         assert f"figures/fig{n}" in text, n
         assert any(p.name.startswith(f"fig{n}") and p.suffix == ".png" for p in (out / "figures").iterdir())
+
+
+def test_report_leads_with_the_answer(finished):
+    import re
+
+    from cpgctl.studies.reproduce import RECOMMENDED_RUN
+
+    out, report = finished
+    text = report.read_text()
+    answer = text.split("## The answer", 1)[1].split("\n## ", 1)[0]
+    assert text.index("## The answer") < text.index("## The paper's claims") and RECOMMENDED_RUN in answer
+    rows = {line.split(" | ")[0][2:]: line for line in answer.splitlines()
+            if line.startswith("| ") and not line.startswith("| claim")}
+    for claim in ("final sensory overlap", "walks the tripod gait", "phase-shift: self-sense fails",
+                  "sensory-cut: proposed ends with the lowest", "ripple: steps cleanly", "caterpillar: coxa weights"):
+        (row,) = [r for c, r in rows.items() if claim in c]
+        cells = row.rstrip(" |").split(" | ")[2:]
+        assert len(cells) == 2 and all(re.match(r"\d+/1 \(", c) for c in cells), row  # held / run, both sides
+    assert not any("just before t_shift" in c for c in rows)
 
 
 def test_report_has_the_recommended_controller_section(finished):

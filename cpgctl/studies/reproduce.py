@@ -128,7 +128,7 @@ def _kept_training(gait: str, arch: str, seed: int, folder: Path, duration: floa
 @worker_job
 def train_batch_job(items: list[tuple], duration: float | None, force: bool,
                     log: str) -> list[tuple[str, str, str, Path]]:
-    """Train the runs of ``items`` (gait, architecture, seed, folder[, robot, network]; one robot) as one
+    """Train the runs of ``items`` (gait, architecture, seed, folder[, load_run's keywords]; one robot) as one
     batch (per log level), each unless its complete (or deterministically diverged) log is there;
     [(message, status, gait, folder)]."""
     from cpgctl.engine.train import train_many
@@ -143,15 +143,16 @@ def train_batch_job(items: list[tuple], duration: float | None, force: bool,
     for level in sorted({seed_log(items[k][2], log) for k, _ in todo}):
         keys = [(k, why) for k, why in todo if seed_log(items[k][2], log) == level]
         runs = [(load_run(gait=items[k][0], architecture=items[k][1], seed=items[k][2], duration=duration,
-                          **_robot_network(items[k])), items[k][3]) for k, _ in keys]
+                          **_run_keywords(items[k])), items[k][3]) for k, _ in keys]
         for (k, why), result in zip(keys, train_many(runs, force=True, log=level, batch=len(runs), nthread=1)):
             done[k] = (f"{items[k][3].name}: trained ({result.status}){why}", result.status)
     return [(*done[k], items[k][0], items[k][3]) for k in range(len(items))]
 
 
-def _robot_network(item: tuple) -> dict:
-    """``load_run``'s robot and network of a training item (None: the defaults)."""
-    return dict(robot=item[4], network=item[5]) if len(item) > 4 else dict(robot=None, network=None)
+def _run_keywords(item: tuple) -> dict:
+    """``load_run``'s keywords of a training item besides its gait, architecture and seed: a run file
+    (``config``) or a robot and a network; none for the paper's configs."""
+    return item[4] if len(item) > 4 else {}
 
 
 def short_t_shift(duration: float | None) -> float | None:
@@ -456,9 +457,18 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra:
 #: Issue 15: (gait, robot, network) of each gait design trained beside the paper's configs (README, "Gaits that
 #: walk (beyond the paper)"; docs/gait-study.md); a design's gait file is named after the paper's gait it
 #: changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
-GAIT_DESIGNS = [("tripod", "phantomx-femur-peak", "paper"),
-                ("ripple-short-retraction", "phantomx-coxa-stance", "paper"),
-                ("caterpillar-middle-early-retraction", "phantomx-coxa-stance-ends-middle-sweep", "paper")]
+#: Issue 23: the designs are the recommended run files (configs/run/), each the design of issue 15 with the
+#: recommended network.
+RECOMMENDED_RUNS = ("recommended-tripod", "recommended-ripple", "recommended-caterpillar")
+
+
+def _design(run_file: str) -> tuple[str, str, str]:
+    """(gait, robot, network) names of a run file."""
+    _, parts = config.read_run_file(run_file)
+    return parts["gait"], parts["robot"], parts["network"]
+
+
+GAIT_DESIGNS = [_design(name) for name in RECOMMENDED_RUNS]
 
 
 def design_folder(out: Path, gait: str, robot: str, network: str, seed: int) -> Path:
@@ -507,6 +517,46 @@ def add_gait_designs(report: Path, out: Path, seeds: int, duration: float | None
                     f"{' / '.join(f'{sm.overlap[k].min:.3f}' for k in PAPER_OVERLAP)}")
     lines += design_figures(out)
     runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
+
+
+def design_claims(out: Path, seeds: int) -> list[list[Claim]]:
+    """The training claims of the ripple's and the caterpillar's designs (``GAIT_DESIGNS``) per seed of 0..seeds-1
+    whose design trainings are all complete, named as the paper's gait's claims."""
+    designs = [(paper_gait(g), [design_folder(out, g, r, n, s) for s in range(seeds)]) for g, r, n in GAIT_DESIGNS
+               if paper_gait(g) != "tripod"]
+    return [[c for gait, folders in designs for c in training_claims(folders[s], gait)] for s in range(seeds)
+            if all((folders[s] / "train.h5").is_file() for _, folders in designs)]
+
+
+def answer_lines(paper: list[list[Claim]], recommended: list[list[list[Claim]]]) -> list[str]:
+    """The report's first table (issue 23): each claim of the paper side by side for the paper's configuration and
+    the recommended run files (``RECOMMENDED_RUNS``; ``recommended``: sets of claims per seed, e.g. the tripod's and
+    the other designs'): seeds on which it holds / seeds run, and the mean measured value; '-' where the
+    recommended side has no value."""
+    theirs = {r.first.claim: r for per_seed in recommended if per_seed for r in aggregate(per_seed)}
+    lines = ["## The answer: the paper's claims, its configuration beside the recommended one", "",
+             f"Paper: the paper's configs over seeds {seeds_text(len(paper))}. Recommended: `cpgctl train --config "
+             f"{RECOMMENDED_RUN}` (the Fig. 8 claims from its three architectures) and, for the ripple and the "
+             f"caterpillar, {' and '.join(f'`{n}`' for n in RECOMMENDED_RUNS[1:])} (configs/run/, "
+             "research/recommended/README.md), over the seeds of the sections beyond the paper. Each cell: seeds on "
+             "which the claim holds / seeds run (mean measured value). The sections below give every value.", "",
+             "| claim | paper says | paper's configuration | recommended |", "|---|---|---|---|"]
+
+    def cell(r: ClaimOverSeeds | None) -> str:
+        return "-" if r is None or r.rate is None else f"{r.rate} ({_fmt(r.mean)} {r.first.unit})"
+
+    for claim, r in {r.first.claim: r for r in aggregate(paper)}.items():
+        if r.rate is None or "just before t_shift" in claim:
+            continue
+        lines.append(f"| {claim} | {r.first.paper} | {cell(r)} | {cell(theirs.get(claim))} |")
+    return lines + [""]
+
+
+def lead_with_answer(report: Path, lines: list[str]) -> None:
+    """Put ``lines`` (``answer_lines``) first in the report, before the paper's claims."""
+    text = report.read_text()
+    head, sep, rest = text.partition("## The paper's claims")
+    runfolder.write_text(report, head + "\n".join(lines) + "\n" + sep + rest)
 
 
 def design_figures(out: Path) -> list[str]:
@@ -581,7 +631,7 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     paper = [(gait, arch, seed, folder_of(out, gait, arch, seed)) for seed in range(seeds) for gait, arch in TRAININGS]
     recommended = recommended_items(out, extra)
     check_recommended(recommended, duration, force)
-    designs = [[(gait, "proposed", seed, design_folder(out, gait, robot, network, seed), robot, network)
+    designs = [[(gait, "proposed", seed, design_folder(out, gait, robot, network, seed), dict(robot=robot, network=network))
                 for seed in range(extra)] for gait, robot, network in GAIT_DESIGNS]
     total = seeds * (len(TRAININGS) + len(ARCHITECTURES)) + 2 * len(recommended) + sum(map(len, designs))
     bar = tqdm(total=total, desc="reproduce", unit="job", file=sys.stderr)
@@ -647,7 +697,9 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
     report = write_report(out, seeds, sorted(figures), paper_wall, extra)
     # their runs were made (or redone, with force) in the pool above: here the sections keep every log they find
     add_gait_designs(report, out, extra, duration, False, log)
-    add_recommended_section(out, report, extra, duration, eval_duration, jobs, False, log)
+    recommended = add_recommended_section(out, report, extra, duration, eval_duration, jobs, False, log)
+    lead_with_answer(report, answer_lines([all_claims(out, s) for s in range(seeds)],
+                                          [recommended, design_claims(out, extra)]))
     wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(
@@ -658,34 +710,39 @@ def _reproduce(out: Path, seeds: int, duration: float | None, eval_duration: flo
 
 
 def recommended_items(out: Path, seeds: int) -> list[tuple]:
-    """The recommended controller's trainings (gait, architecture, seed, folder, robot, network), as
-    ``train_batch_job`` takes them."""
-    return [("tripod", arch, seed, folder_of(out / "recommended", "tripod", arch, seed), None, RECOMMENDED)
+    """The recommended controller's trainings (gait, architecture, seed, folder, {"config": RECOMMENDED_RUN}),
+    as ``train_batch_job`` takes them: the run file's three architectures."""
+    return [("tripod", arch, seed, folder_of(out / "recommended", "tripod", arch, seed), {"config": RECOMMENDED_RUN})
             for seed in range(seeds) for arch in ARCHITECTURES]
 
 
 def check_recommended(items: list[tuple], duration: float | None, force: bool) -> None:
-    """RunExists for a kept training of the recommended controller's folders made with another network."""
-    for gait, arch, seed, folder, _, network in items:
-        run = load_run(gait=gait, architecture=arch, network=network, seed=seed, duration=duration)
+    """RunExists for a kept training of the recommended controller's folders made with another robot or network
+    than its run file's."""
+    for gait, arch, seed, folder, keywords in items:
+        run = json.loads(load_run(gait=gait, architecture=arch, seed=seed, duration=duration, **keywords).to_json())
         _, status = _kept_training(gait, arch, seed, folder, duration, force)
-        if status is not None and (folder / "train.h5").is_file() and runfolder.run_of(
-                runfolder.read_attrs(folder / "train.h5"))["network"] != json.loads(run.to_json())["network"]:
-            raise RunExists(f"{folder / 'train.h5'} was not made with the network {network}; use --force or another --out")
+        kept = runfolder.run_of(runfolder.read_attrs(folder / "train.h5")) if (folder / "train.h5").is_file() else None
+        if status is not None and kept is not None and any(kept[k] != run[k] for k in ("robot", "network")):
+            raise RunExists(f"{folder / 'train.h5'} was not made with the run file {keywords['config']}; use --force "
+                            "or another --out")
 
 
 # --------------------------------------------------------------------------- beyond the paper: issue 12
 #: The network config the synchronisation search recommends (docs/synchronisation-search.md, issue 12).
 RECOMMENDED = "threshold-per-activation-motor-l1-0-l2-0.3-sensory-l2-0.3"
+#: The recommended tripod (issue 23, research/recommended/README.md): its robot and ``RECOMMENDED``, one run file.
+RECOMMENDED_RUN = "recommended-tripod"
 
 
 def add_recommended_section(out: Path, report: Path, seeds: int, duration: float | None,
-                            eval_duration: float | None, jobs: int, force: bool, log: str) -> None:
-    """Beyond the paper (issue 12, item 5): the tripod's three architectures trained with the network
-    ``RECOMMENDED`` into ``OUT/recommended/tripod-<architecture>-seed<N>/``, each through the paper's two
+                            eval_duration: float | None, jobs: int, force: bool, log: str) -> list[list[Claim]]:
+    """Beyond the paper (issue 12, item 5; issue 23): the tripod's three architectures trained from the run file
+    ``RECOMMENDED_RUN`` into ``OUT/recommended/tripod-<architecture>-seed<N>/``, each through the paper's two
     scenarios (150 s, front legs lagging by T/4), its own Fig. 8 (``OUT/recommended/figures/``), and its
     claims appended to ``report`` as a section of their own. The paper's parameters stay the default and
-    are reported above it as measured. Work whose log is there is kept (as the rest of reproduce)."""
+    are reported above it as measured. Work whose log is there is kept (as the rest of reproduce). Returns its
+    claims per seed whose three trainings are complete (``answer_lines``)."""
     import time
 
     from cpgctl.engine.evaluate import evaluate_many, resolve_scenario
@@ -696,9 +753,9 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
     base = out / "recommended"
     items = recommended_items(out, seeds)
     check_recommended(items, duration, force)
-    folders = {(arch, seed): folder for _, arch, seed, folder, _, _ in items}
-    todo = [(load_run(gait=gait, architecture=arch, network=network, seed=seed, duration=duration), folder,
-             seed_log(seed, log)) for gait, arch, seed, folder, _, network in items
+    folders = {(arch, seed): folder for _, arch, seed, folder, _ in items}
+    todo = [(load_run(gait=gait, architecture=arch, seed=seed, duration=duration, **keywords), folder,
+             seed_log(seed, log)) for gait, arch, seed, folder, keywords in items
             if _kept_training(gait, arch, seed, folder, duration, force)[1] is None]
     for level in sorted({lv for _, _, lv in todo}):
         train_many([(r, f) for r, f, lv in todo if lv == level], force=True, log=level, batch=BATCH, nthread=jobs)
@@ -720,8 +777,9 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
     per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in done]
     finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in done]
               for a in ARCHITECTURES for kind in SCENARIOS}
-    lines = ["", f"## Beyond the paper: the recommended controller (`configs/network/{RECOMMENDED}.yaml`)", "",
-             "Issue 12 / docs/synchronisation-search.md: the paper's network with the threshold of eq. (10) moved onto "
+    lines = ["", f"## Beyond the paper: the recommended controller (`configs/run/{RECOMMENDED_RUN}.yaml`)", "",
+             f"Issue 23 / research/recommended/README.md: its robot and its network `configs/network/{RECOMMENDED}.yaml` "
+             "(issue 12 / docs/synchronisation-search.md): the paper's network with the threshold of eq. (10) moved onto "
              "each sensory RBF activation (theta 0.5), the motor CPGs coupled linearly and more strongly (lambda1 0, "
              "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3). The tripod's three architectures are "
              "trained with it (the paper's training) and run through the same two scenarios as the paper's "
@@ -749,3 +807,4 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
         text = caption.read_text().strip() if caption.is_file() else fig.stem
         lines += [f"![recommended {fig.stem}]({Path(fig).resolve().relative_to(out.resolve())})", "", f"*{text}*", ""]
     runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
+    return per_seed
