@@ -781,11 +781,12 @@ def add_recommended_section(out: Path, report: Path, seeds: int, duration: float
              f"Issue 23 / research/recommended/README.md: its robot and its network `configs/network/{RECOMMENDED}.yaml` "
              "(issue 12 / docs/synchronisation-search.md): the paper's network with the threshold of eq. (10) moved onto "
              "each sensory RBF activation (theta 0.5), the motor CPGs coupled linearly and more strongly (lambda1 0, "
-             "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3). The tripod's three architectures are "
-             "trained with it (the paper's training) and run through the same two scenarios as the paper's "
-             "claims above (front legs lagging by T/4); the proposed architecture's training claims come from its "
-             "own training. The search measured all three Fig. 8 claims on 9/15 (seed, shift) pairs at 150 s and "
-             "14/15 at 300 s; at the paper's parameters on 0/15.", "",
+             "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3); its robot `phantomx-recommended` (a femur "
+             "peak threshold, so that every leg steps once per cycle, and a longer coxa stroke). The tripod's three "
+             "architectures are trained from the run file (the paper's training) and run through the same two "
+             "scenarios as the paper's claims above (front legs lagging by T/4); the proposed architecture's "
+             "training claims come from its own training. research/recommended/README.md gives its checks on "
+             "held-out seeds and why the femur rest stays at +20 deg.", "",
              f"Runs: `recommended/tripod-<architecture>-seed<N>/`; extra cost: {len(folders)} trainings and "
              f"{len(folders) * len(SCENARIOS)} scenarios (`cpgctl reproduce` runs them in its worker processes beside "
              f"the paper's; logs already there are kept, not redone; {(time.perf_counter() - start) / 60:.1f} min of "

@@ -71,3 +71,14 @@ def test_train_from_a_run_file(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "cpgctl", "train", "--config", "recommended-tripd"], cwd=tmp_path,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and "recommended-tripd" in proc.stderr
+
+
+def test_reproduce_trains_the_run_files():
+    from cpgctl.studies import reproduce
+
+    for (gait, robot, network), name in zip(reproduce.GAIT_DESIGNS, reproduce.RECOMMENDED_RUNS):
+        run = load_run(config=name)
+        assert (gait, robot) == (run.gait.name, run.robot.name)
+        assert load_run(network=network).network == run.network
+    (item, *_) = reproduce.recommended_items(Path("out"), 1)
+    assert item[4] == {"config": reproduce.RECOMMENDED_RUN} and reproduce.RECOMMENDED_RUN in NAMES

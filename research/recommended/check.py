@@ -1,0 +1,148 @@
+"""The promises of issue 23, item 2, read from a check sweep's table (and, for the sensory cut over legs 3-5, its logs).
+
+    python research/recommended/check.py SWEEP_DIR [--legs345 CSV] [--gaits GAITS_CSV]
+
+SWEEP_DIR: a folder made by ``cpgctl sweep run research/recommended/sweeps/check-sync.yaml``. Prints, per promise,
+on how many seeds (or seed x shift pairs) it holds. With ``--legs345`` it also writes the sensory cut's final error
+over legs 3-5 of every architecture and seed (read from the logs: the RMS over their coxa and femur of
+p(t) - p_ref(t - Delta), mean over the last 20 s, as the pose error of protocol §7 over fewer legs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from cpgctl.analysis.summary import PAPER_OVERLAP
+
+SHIFTS = {"phase-shift": "lag T/4", "phase-shift-lag8": "lag T/8", "phase-shift-lead4": "lead T/4"}
+THRESHOLD = 5.0
+
+
+def training(table: pd.DataFrame) -> list[str]:
+    """The trainings' promises, one row per training of the proposed architecture."""
+    runs = table[table["architecture"] == "proposed"].drop_duplicates("run")
+    inside = np.ones(len(runs), bool)
+    for kind, (lo, _) in PAPER_OVERLAP.items():
+        inside &= runs[f"overlap_{kind}_min"].to_numpy() >= lo
+    n = len(runs)
+    return [f"trainings (proposed, seeds {sorted(runs.seed)}): overlap minima within the paper's bounds {inside.sum()}/{n} "
+            f"(sensory {runs.overlap_sensory_min.min():.3f}-{runs.overlap_sensory_min.max():.3f}, extensor "
+            f"{runs.overlap_extensor_min.min():.4f}-, flexor {runs.overlap_flexor_min.min():.4f}-); steps cleanly "
+            f"{int(runs.steps_cleanly.sum())}/{n}; net speed {100 * runs.net_speed.min():.2f}-"
+            f"{100 * runs.net_speed.max():.2f} cm/s (>= 8: {(runs.net_speed >= 0.08).sum()}/{n}); straightness "
+            f">= {runs.straightness.min():.3f}; tripod groups within {runs.tripod_spread.max():.1f} deg and "
+            f">= {runs.tripod_antiphase.min():.1f} deg apart"]
+
+
+def synchronisation(table: pd.DataFrame) -> list[str]:
+    final = table.pivot_table(index=["seed", "scenario_log"], columns="architecture", values="final_error")
+    recovered = table.pivot_table(index=["seed", "scenario_log"], columns="architecture", values="recovery_time")
+    lines = []
+    ps = [s for s in final.index.get_level_values(1).unique() if s.split("-duration")[0] in SHIFTS]
+    pairs = final.loc[(slice(None), ps), :]
+    rec = recovered.loc[pairs.index, "proposed"]
+    prop_ok = (pairs["proposed"] < THRESHOLD) & rec.notna()
+    lowest = (pairs["proposed"] < pairs["self-sense"]) & (pairs["proposed"] < pairs["circ-sense"])
+    self_fails = pairs["self-sense"] >= THRESHOLD
+    circ_ok = pairs["circ-sense"] < THRESHOLD
+    n = len(pairs)
+    lines.append(f"phase shift, {n} seed x shift pairs: proposed re-synchronises (cycle-RMS error < 5 deg to the end) "
+                 f"{prop_ok.sum()}/{n} ({100 * prop_ok.mean():.0f} %), ends lowest {lowest.sum()}/{n}, self-sense fails "
+                 f"{self_fails.sum()}/{n}, circ-sense recovers (final < 5 deg) {circ_ok.sum()}/{n}")
+    for name in ps:
+        sub = final.xs(name, level=1)
+        r = recovered.xs(name, level=1)["proposed"]
+        lines.append(f"  {SHIFTS[name.split('-duration')[0]]}: final error proposed {sub.proposed.min():.2f}-"
+                     f"{sub.proposed.max():.2f} (recovered at {r.min():.0f}-{r.max():.0f} s), self-sense "
+                     f"{sub['self-sense'].min():.1f}-{sub['self-sense'].max():.1f}, circ-sense "
+                     f"{sub['circ-sense'].min():.1f}-{sub['circ-sense'].max():.1f} deg")
+    sc = [s for s in final.index.get_level_values(1).unique() if s.startswith("sensory-cut")]
+    for name in sc:
+        sub = final.xs(name, level=1)
+        low = (sub.proposed < sub["self-sense"]) & (sub.proposed < sub["circ-sense"])
+        lines.append(f"sensory cut: proposed ends lowest {low.sum()}/{len(sub)} (legs 3-6: proposed "
+                     f"{sub.proposed.min():.1f}-{sub.proposed.max():.1f}, self-sense {sub['self-sense'].min():.1f}-"
+                     f"{sub['self-sense'].max():.1f}, circ-sense {sub['circ-sense'].min():.1f}-"
+                     f"{sub['circ-sense'].max():.1f} deg)")
+    return lines
+
+
+def gaits(table: pd.DataFrame, tripod: pd.DataFrame | None) -> list[str]:
+    """Item 3: each gait's trainings (clean stepping, order, overlap, speed against recommended-tripod's on the
+    same seeds) and its phase shift (lag T/4)."""
+    lines = []
+    speed = None
+    if tripod is not None:
+        t = tripod[(tripod["architecture"] == "proposed")].drop_duplicates("run").set_index("seed")["net_speed"]
+        speed = t
+    for gait, sub in table.groupby("gait"):
+        runs = sub.drop_duplicates("run").set_index("seed")
+        n = len(runs)
+        inside = np.ones(n, bool)
+        for kind, (lo, _) in PAPER_OVERLAP.items():
+            inside &= runs[f"overlap_{kind}_min"].to_numpy() >= lo
+        ratio = "" if speed is None else (
+            f", {100 * (runs.net_speed / speed.reindex(runs.index)).min():.0f}-"
+            f"{100 * (runs.net_speed / speed.reindex(runs.index)).max():.0f} % of recommended-tripod's on the same seeds")
+        ps = sub[sub["scenario_kind"] == "phase-shift"]
+        ok = (ps.final_error < THRESHOLD) & ps.recovery_time.notna()
+        lines.append(f"{gait} (seeds {sorted(runs.index)}): steps cleanly {int(runs.steps_cleanly.sum())}/{n}, phase "
+                     f"error to the pattern {runs.gait_phase_error.min():.1f}-{runs.gait_phase_error.max():.1f} deg, "
+                     f"overlap within the paper's bounds {inside.sum()}/{n} (sensory min {runs.overlap_sensory_min.min():.3f}); "
+                     f"net speed {100 * runs.net_speed.min():.2f}-{100 * runs.net_speed.max():.2f} cm/s{ratio}, straightness "
+                     f">= {runs.straightness.min():.2f}; phase shift (lag T/4): re-synchronises {ok.sum()}/{len(ps)} "
+                     f"(final {ps.final_error.min():.2f}-{ps.final_error.max():.2f} deg)")
+    return lines
+
+
+def legs345(folder: Path, table: pd.DataFrame) -> pd.DataFrame:
+    """The sensory cut's final error over legs 3-5, from each run's scenario log and reference."""
+    rows = []
+    for _, row in table[table["scenario_kind"] == "sensory-cut"].iterrows():
+        run = folder / row["run"]
+        with h5py.File(run / f"{row['scenario_log']}.h5", "r") as sc, h5py.File(run / "reference.h5", "r") as ref:
+            p, pr, t = sc["control/p"][:], ref["control/p"][:], sc["time"][:]
+            steps = int(round(row["delta"] / 0.01))
+            shift = int(round(row["t_shift"] / 0.01))
+            target = pr.copy()
+            target[shift:] = pr[shift - steps:len(pr) - steps]
+            cols = [2, 3, 4, 8, 9, 10]  # coxa and femur of legs 3, 4, 5
+            e = np.sqrt(np.mean((p[:, cols] - target[:, cols]) ** 2, axis=1))
+            last = t >= t[-1] - 20.0
+            rows.append({"seed": row["seed"], "architecture": row["architecture"],
+                         "final_error_legs345": float(e[last].mean()), "final_error_legs3456": row["final_error"]})
+    return pd.DataFrame(rows)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("sweep")
+    ap.add_argument("--legs345")
+    ap.add_argument("--gaits", help="the results.csv of sweeps/check-gaits.yaml (item 3)")
+    args = ap.parse_args()
+    folder = Path(args.sweep)
+    table = pd.read_csv(folder / "results.csv")
+    table = table[table["status"] == "complete"]
+    for line in training(table) + synchronisation(table):
+        print(line)
+    if args.gaits:
+        other = pd.read_csv(args.gaits)
+        for line in gaits(other[other["status"] == "complete"], table):
+            print(line)
+    if args.legs345:
+        cut = legs345(folder, table)
+        cut.to_csv(args.legs345, index=False)
+        prop = cut[cut.architecture == "proposed"]
+        print(f"sensory cut over legs 3-5: proposed {prop.final_error_legs345.min():.2f}-"
+              f"{prop.final_error_legs345.max():.2f} deg (< 5: {(prop.final_error_legs345 < 5).sum()}/{len(prop)})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
