@@ -41,20 +41,26 @@ def training(table: pd.DataFrame) -> list[str]:
 
 
 def synchronisation(table: pd.DataFrame) -> list[str]:
-    final = table.pivot_table(index=["seed", "scenario_log"], columns="architecture", values="final_error")
-    recovered = table.pivot_table(index=["seed", "scenario_log"], columns="architecture", values="recovery_time")
+    archs = ["proposed", "self-sense", "circ-sense"]  # a partial table (a sweep still running) reads NaN, not held
+    final = table.pivot_table(index=["seed", "scenario_log"], columns="architecture", values="final_error",
+                              dropna=False).reindex(columns=archs)
+    recovered = table.pivot_table(index=["seed", "scenario_log"], columns="architecture", values="recovery_time",
+                                  dropna=False).reindex(columns=archs)
     lines = []
     ps = [s for s in final.index.get_level_values(1).unique() if s.split("-duration")[0] in SHIFTS]
     pairs = final.loc[(slice(None), ps), :]
     rec = recovered.loc[pairs.index, "proposed"]
+    has = pairs.notna()
     prop_ok = (pairs["proposed"] < THRESHOLD) & rec.notna()
+    all3 = has.all(axis=1)
     lowest = (pairs["proposed"] < pairs["self-sense"]) & (pairs["proposed"] < pairs["circ-sense"])
     self_fails = pairs["self-sense"] >= THRESHOLD
     circ_ok = pairs["circ-sense"] < THRESHOLD
-    n = len(pairs)
-    lines.append(f"phase shift, {n} seed x shift pairs: proposed re-synchronises (cycle-RMS error < 5 deg to the end) "
-                 f"{prop_ok.sum()}/{n} ({100 * prop_ok.mean():.0f} %), ends lowest {lowest.sum()}/{n}, self-sense fails "
-                 f"{self_fails.sum()}/{n}, circ-sense recovers (final < 5 deg) {circ_ok.sum()}/{n}")
+    lines.append(f"phase shift, seed x shift pairs: proposed re-synchronises (cycle-RMS error < 5 deg to the end) "
+                 f"{prop_ok.sum()}/{has.proposed.sum()} ({100 * prop_ok.sum() / max(has.proposed.sum(), 1):.0f} %), "
+                 f"ends lowest {(lowest & all3).sum()}/{all3.sum()}, self-sense fails "
+                 f"{self_fails.sum()}/{has['self-sense'].sum()}, circ-sense recovers (final < 5 deg) "
+                 f"{circ_ok.sum()}/{has['circ-sense'].sum()}")
     for name in ps:
         sub = final.xs(name, level=1)
         r = recovered.xs(name, level=1)["proposed"]
@@ -66,7 +72,7 @@ def synchronisation(table: pd.DataFrame) -> list[str]:
     for name in sc:
         sub = final.xs(name, level=1)
         low = (sub.proposed < sub["self-sense"]) & (sub.proposed < sub["circ-sense"])
-        lines.append(f"sensory cut: proposed ends lowest {low.sum()}/{len(sub)} (legs 3-6: proposed "
+        lines.append(f"sensory cut: proposed ends lowest {low.sum()}/{sub.notna().all(axis=1).sum()} (legs 3-6: proposed "
                      f"{sub.proposed.min():.1f}-{sub.proposed.max():.1f}, self-sense {sub['self-sense'].min():.1f}-"
                      f"{sub['self-sense'].max():.1f}, circ-sense {sub['circ-sense'].min():.1f}-"
                      f"{sub['circ-sense'].max():.1f} deg)")
@@ -120,6 +126,25 @@ def legs345(folder: Path, table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def period_ratios(folder: Path, table: pd.DataFrame) -> list[str]:
+    """The period-change scenarios: the period of legs 3-6's coxa commands over the last 50 s (median of their
+    upward mean crossings) against the forced front leg 1's, per seed and scenario."""
+    lines = []
+    for _, row in table[table["scenario_kind"] == "period-change"].iterrows():
+        with h5py.File(folder / row["run"] / f"{row['scenario_log']}.h5", "r") as sc:
+            p = sc["control/p"][-5000:].astype(float)
+
+        def period(x: np.ndarray) -> float:
+            x = x - x.mean()
+            return float(np.median(np.diff(np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))))) * 0.01
+
+        forced, own = period(p[:, 0]), [period(p[:, k - 1]) for k in (3, 4, 5, 6)]
+        lines.append(f"{row['scenario']} seed {row['seed']}: front legs {forced:.2f} s, legs 3-6 "
+                     f"{min(own):.2f}-{max(own):.2f} s (ratio {min(own) / forced:.3f}-{max(own) / forced:.3f}); final "
+                     f"error {row['final_error']:.1f} deg")
+    return lines
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("sweep")
@@ -129,6 +154,10 @@ def main() -> int:
     folder = Path(args.sweep)
     table = pd.read_csv(folder / "results.csv")
     table = table[table["status"] == "complete"]
+    if (table["scenario_kind"] == "period-change").all():
+        for line in period_ratios(folder, table):
+            print(line)
+        return 0
     for line in training(table) + synchronisation(table):
         print(line)
     if args.gaits:

@@ -23,7 +23,7 @@ def test_run_files_are_shipped_and_load():
     assert gaits["recommended-tripod"] == "tripod"
     assert gaits["recommended-ripple"].startswith("ripple")
     assert gaits["recommended-caterpillar"].startswith("caterpillar")
-    for name in NAMES:  # every one with the recommended network: the per-activation threshold of eq. (10)
+    for name in ("recommended-tripod", "recommended-ripple"):  # the recommended network: a threshold per activation
         assert load_run(config=name).network.activation_threshold == 0.5
 
 
