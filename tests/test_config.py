@@ -21,7 +21,8 @@ def test_shipped_names():
     assert shipped("architecture") == ["circ-sense", "proposed", "self-sense"]
     assert {"phase-shift", "sensory-cut"} <= set(shipped("scenario"))
     assert shipped("robot") == ["phantomx"]
-    assert shipped("modulation") == ["coxa-stance", "coxa-stance-ends-middle-sweep", "femur-peak", "phantomx"]
+    assert shipped("modulation") == ["coxa-stance", "coxa-stance-ends-middle-sweep", "femur-peak", "phantomx", "recommended"]
+    assert shipped("run") == ["recommended-caterpillar", "recommended-ripple", "recommended-tripod"]
     assert shipped("network") == ["adaptive", "adaptive-drive", "paper", "recommended"]  # names say what, not values
 
 

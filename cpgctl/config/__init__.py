@@ -87,6 +87,7 @@ from cpgctl.config.files import (  # noqa: F401
     load,
     RUN_DEFAULTS,
     load_run,
+    read_run_file,
 )
 
 __all__ = [
@@ -145,4 +146,5 @@ __all__ = [
     "load",
     "RUN_DEFAULTS",
     "load_run",
+    "read_run_file",
 ]

@@ -149,6 +149,29 @@ def _option(loc: list[str], options: dict) -> str | None:
     return None
 
 
+def read_run_file(config: str | Path) -> tuple[Path, dict[str, str | dict]]:
+    """A run file (a shipped name of ``configs/run/`` or a path) as (its path, the parts it names or inlines);
+    a file of an earlier layout (``config.yaml`` of a 0.1 run folder) read through ``upgrade_run``; each inline
+    part validated, ConfigError (one line: the file, the key) for anything else."""
+    path = resolve_path("run", config)
+    data = read_yaml(path)
+    unknown = set(data) - set(RUN_DEFAULTS) - {"schema_version"}
+    if unknown:
+        raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: schema_version, "
+                          f"{', '.join(RUN_DEFAULTS)})")
+    try:
+        data = upgrade_run(data)
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+    del data["schema_version"]
+    for key, value in data.items():
+        if isinstance(value, dict):
+            validate(key, value, f"{path} [{key}]")
+        elif not isinstance(value, str):
+            raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
+    return path, data
+
+
 def load_run(
     gait: str | Path | None = None,
     architecture: str | Path | None = None,
@@ -172,24 +195,9 @@ def load_run(
     parts: dict[str, object] = dict(RUN_DEFAULTS)
     source, data = "run config", {}
     if config is not None:
-        path = resolve_path("run", config)
+        path, data = read_run_file(config)
         source = str(path)
-        data = read_yaml(path)
-        unknown = set(data) - set(parts) - {"schema_version"}
-        if unknown:
-            raise ConfigError(f"{path}: {sorted(map(str, unknown))[0]}: unknown key (allowed: schema_version, "
-                              f"{', '.join(parts)})")
-        try:
-            data = upgrade_run(data)
-        except ConfigError as err:
-            raise ConfigError(f"{path}: {err}") from None
-        del data["schema_version"]
-        for key, value in data.items():
-            if isinstance(value, dict):
-                validate(key, value, f"{path} [{key}]")
-            elif not isinstance(value, str):
-                raise ConfigError(f"{path}: {key}: must be a shipped name, a YAML file or a mapping, got {value!r}")
-            parts[key] = value
+        parts.update(data)
     from_file = {k for k in parts if config is not None and k in data and given[k] is None}
     parts.update({k: v for k, v in given.items() if v is not None})
     pair = alias(parts["robot"]) if isinstance(parts["robot"], str) else None

@@ -30,7 +30,7 @@ from cpgctl.analysis import claims
 from cpgctl.analysis import metrics
 from cpgctl.store import runfolder
 from cpgctl.engine.batch import BATCH
-from cpgctl.config import PAPER_SCENARIOS, RunConfig, ScenarioConfig, design_name, load, load_run
+from cpgctl.config import PAPER_SCENARIOS, RunConfig, ScenarioConfig, design_name, load, load_run, read_run_file
 from cpgctl.engine.robustness import report_lines as robustness_report
 from cpgctl.store.log import LogError, load_arrays
 from cpgctl.neuro import matsuoka
@@ -118,7 +118,7 @@ def studies(out: Path, seeds: int, extra: int, duration: float | None, eval_dura
     paper = [Training(run(gait, arch, seed), folder_of(out, gait, arch, seed), seed_log(seed, log),
                       scenario_configs(eval_duration, seed < extra) if gait == "tripod" else ())
              for seed in range(seeds) for gait, arch in TRAININGS]
-    recommended = [Training(run("tripod", arch, seed, network=RECOMMENDED),
+    recommended = [Training(run("tripod", arch, seed, config=RECOMMENDED_RUN),
                             folder_of(out / "recommended", "tripod", arch, seed), seed_log(seed, log),
                             scenario_configs(eval_duration, False)) for seed in range(extra) for arch in ARCHITECTURES]
     designs = [[Training(run(gait, "proposed", seed, modulation=modulation, network=network),
@@ -508,9 +508,18 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra:
 #: Issue 15: (gait, modulation, network) of each gait design trained beside the paper's configs on the phantomx
 #: (README, "Gaits that walk (beyond the paper)"; research/gait-study/README.md); a design's gait file is named
 #: after the paper's gait it changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
-GAIT_DESIGNS = [("tripod", "femur-peak", "paper"),
-                ("ripple-short-retraction", "coxa-stance", "paper"),
-                ("caterpillar-middle-early-retraction", "coxa-stance-ends-middle-sweep", "paper")]
+#: Issue 23: the designs are the recommended run files (configs/run/): the tripod's with the recommended network
+#: and modulation, the ripple's and the caterpillar's the walking designs of issue 15.
+RECOMMENDED_RUNS = ("recommended-tripod", "recommended-ripple", "recommended-caterpillar")
+
+
+def _design(run_file: str) -> tuple[str, str, str]:
+    """(gait, modulation, network) names of a run file."""
+    _, parts = read_run_file(run_file)
+    return parts["gait"], parts["modulation"], parts["network"]
+
+
+GAIT_DESIGNS = [_design(name) for name in RECOMMENDED_RUNS]
 
 
 def design_folder(out: Path, gait: str, modulation: str, network: str, seed: int) -> Path:
@@ -550,6 +559,46 @@ def add_gait_designs(report: Path, out: Path, seeds: int) -> None:
                     f"{' / '.join(f'{sm.overlap[k].min:.3f}' for k in PAPER_OVERLAP)}")
     lines += design_figures(out)
     runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
+
+
+def design_claims(out: Path, seeds: int) -> list[list[Claim]]:
+    """The training claims of the ripple's and the caterpillar's designs (``GAIT_DESIGNS``) per seed of 0..seeds-1
+    whose design trainings are all complete, named as the paper's gait's claims."""
+    designs = [(paper_gait(g), [design_folder(out, g, r, n, s) for s in range(seeds)]) for g, r, n in GAIT_DESIGNS
+               if paper_gait(g) != "tripod"]
+    return [[c for gait, folders in designs for c in training_claims(folders[s], gait)] for s in range(seeds)
+            if all((folders[s] / "train.h5").is_file() for _, folders in designs)]
+
+
+def answer_lines(paper: list[list[Claim]], recommended: list[list[list[Claim]]]) -> list[str]:
+    """The report's first table (issue 23): each claim of the paper side by side for the paper's configuration and
+    the recommended run files (``RECOMMENDED_RUNS``; ``recommended``: sets of claims per seed, e.g. the tripod's and
+    the other designs'): seeds on which it holds / seeds run, and the mean measured value; '-' where the
+    recommended side has no value."""
+    theirs = {r.first.claim: r for per_seed in recommended if per_seed for r in aggregate(per_seed)}
+    lines = ["## The answer: the paper's claims, its configuration beside the recommended one", "",
+             f"Paper: the paper's configs over seeds {seeds_text(len(paper))}. Recommended: `cpgctl train --config "
+             f"{RECOMMENDED_RUN}` (the Fig. 8 claims from its three architectures) and, for the ripple and the "
+             f"caterpillar, {' and '.join(f'`{n}`' for n in RECOMMENDED_RUNS[1:])} (configs/run/, "
+             "research/recommended/README.md), over the seeds of the sections beyond the paper. Each cell: seeds on "
+             "which the claim holds / seeds run (mean measured value). The sections below give every value.", "",
+             "| claim | paper says | paper's configuration | recommended |", "|---|---|---|---|"]
+
+    def cell(r: ClaimOverSeeds | None) -> str:
+        return "-" if r is None or r.rate is None else f"{r.rate} ({_fmt(r.mean)} {r.first.unit})"
+
+    for claim, r in {r.first.claim: r for r in aggregate(paper)}.items():
+        if r.rate is None or "just before t_shift" in claim:
+            continue
+        lines.append(f"| {claim} | {r.first.paper} | {cell(r)} | {cell(theirs.get(claim))} |")
+    return lines + [""]
+
+
+def lead_with_answer(report: Path, lines: list[str]) -> None:
+    """Put ``lines`` (``answer_lines``) first in the report, before the paper's claims."""
+    text = report.read_text()
+    head, sep, rest = text.partition("## The paper's claims")
+    runfolder.write_text(report, head + "\n".join(lines) + "\n" + sep + rest)
 
 
 def design_figures(out: Path) -> list[str]:
@@ -647,7 +696,9 @@ def write_reproduction(out: Path, seeds: int, extra: int, start: float, runs_wal
     paper_wall = time.perf_counter() - start
     report = write_report(out, seeds, sorted(figures), paper_wall, extra)
     add_gait_designs(report, out, extra)
-    add_recommended_section(out, report, extra)
+    recommended = add_recommended_section(out, report, extra)
+    lead_with_answer(report, answer_lines([all_claims(out, s) for s in range(seeds)],
+                                          [recommended, design_claims(out, extra)]))
     wall = time.perf_counter() - start  # the report's wall time is the whole call's, the sections beyond the paper included
     head = f"Wall time of this reproduction: {paper_wall / 60:.1f} min."
     runfolder.write_text(report, report.read_text().replace(
@@ -660,14 +711,17 @@ def write_reproduction(out: Path, seeds: int, extra: int, start: float, runs_wal
 # --------------------------------------------------------------------------- beyond the paper: issue 12
 #: The network config the synchronisation search recommends (research/synchronisation-search/README.md, issue 12).
 RECOMMENDED = "recommended"
+#: The recommended tripod (issue 23, research/recommended/README.md): its modulation and ``RECOMMENDED``, one run file.
+RECOMMENDED_RUN = "recommended-tripod"
 
 
-def add_recommended_section(out: Path, report: Path, seeds: int) -> None:
-    """Beyond the paper (issue 12, item 5): the tripod's three architectures trained with the network
-    ``RECOMMENDED`` into ``OUT/recommended/tripod-<architecture>-seed<N>/`` (by the reproduction's studies),
+def add_recommended_section(out: Path, report: Path, seeds: int) -> list[list[Claim]]:
+    """Beyond the paper (issue 12, item 5; issue 23): the tripod's three architectures trained from the run file
+    ``RECOMMENDED_RUN`` into ``OUT/recommended/tripod-<architecture>-seed<N>/`` (by the reproduction's studies),
     each through the paper's two scenarios (150 s, front legs lagging by T/4): its own Fig. 8
     (``OUT/recommended/figures/``) and its claims appended to ``report`` as a section of their own, from
-    their logs. The paper's parameters stay the default and are reported above it as measured."""
+    their logs. The paper's parameters stay the default and are reported above it as measured. Returns its
+    claims per seed whose three trainings are complete (``answer_lines``)."""
     import time
 
     from cpgctl.figures import draw
@@ -682,14 +736,17 @@ def add_recommended_section(out: Path, report: Path, seeds: int) -> None:
     per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in done]
     finals = {(a, kind): [_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in done]
               for a in ARCHITECTURES for kind in SCENARIOS}
-    lines = ["", f"## Beyond the paper: the recommended controller (`configs/network/{RECOMMENDED}.yaml`)", "",
-             "Issue 12 / research/synchronisation-search/README.md: the paper's network with the threshold of eq. (10) moved onto "
+    lines = ["", f"## Beyond the paper: the recommended controller (`configs/run/{RECOMMENDED_RUN}.yaml`)", "",
+             f"Issue 23 / research/recommended/README.md: its modulation `configs/modulation/{RECOMMENDED}.yaml` and its "
+             f"network `configs/network/{RECOMMENDED}.yaml` (issue 12 / research/synchronisation-search/README.md): "
+             "the paper's network with the threshold of eq. (10) moved onto "
              "each sensory RBF activation (theta 0.5), the motor CPGs coupled linearly and more strongly (lambda1 0, "
-             "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3). The tripod's three architectures are "
-             "trained with it (the paper's training) and run through the same two scenarios as the paper's "
-             "claims above (front legs lagging by T/4); the proposed architecture's training claims come from its "
-             "own training. The search measured all three Fig. 8 claims on 9/15 (seed, shift) pairs at 150 s and "
-             "14/15 at 300 s; at the paper's parameters on 0/15.", "",
+             "lambda2 0.3) and the sensory CPGs more strongly (lambda2 0.3); its modulation (a femur "
+             "peak threshold, so that every leg steps once per cycle, and a longer coxa stroke). The tripod's three "
+             "architectures are trained from the run file (the paper's training) and run through the same two "
+             "scenarios as the paper's claims above (front legs lagging by T/4); the proposed architecture's "
+             "training claims come from its own training. research/recommended/README.md gives its checks on "
+             "held-out seeds and why the femur rest stays at +20 deg.", "",
              f"Runs: `recommended/tripod-<architecture>-seed<N>/`; extra cost: {len(folders)} trainings and "
              f"{len(folders) * len(SCENARIOS)} scenarios (`cpgctl reproduce` runs them in its worker processes beside "
              f"the paper's; logs already there are kept, not redone; {(time.perf_counter() - start) / 60:.1f} min of "
@@ -711,3 +768,4 @@ def add_recommended_section(out: Path, report: Path, seeds: int) -> None:
         text = caption.read_text().strip() if caption.is_file() else fig.stem
         lines += [f"![recommended {fig.stem}]({Path(fig).resolve().relative_to(out.resolve())})", "", f"*{text}*", ""]
     runfolder.write_text(report, report.read_text() + "\n".join(lines) + "\n")
+    return per_seed
