@@ -49,7 +49,7 @@ from cpgctl.config import (
 )
 from cpgctl.config.base import MAX_SEED, Name
 from cpgctl.config.upgrade import alias, deprecated, upgrade_path
-from cpgctl.engine.stop import FolderGone, Stop, Stopped, gone, ignoring_interrupt, writable  # noqa: F401
+from cpgctl.engine.stop import FolderGone, Stop, Stopped, ignoring_interrupt, writable  # noqa: F401
 from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "modulation", "network", "training")
@@ -481,6 +481,10 @@ def train_batch_task(runs: list[tuple[str, str]], stop: str | None, log: str = "
             results[keys[0]] = dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
                                     wall_time=time.perf_counter() - start, host=socket.gethostname(), kept=False)
     return results
+
+
+def gone(folder: Path) -> str:
+    return f"{folder}: deleted or made read-only under the running sweep"
 
 
 def _pick(rows: list[dict], i: int) -> dict:
