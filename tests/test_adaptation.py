@@ -15,6 +15,7 @@ from cpgctl.config import (
 from cpgctl.neuro.controller import PhaseController
 from cpgctl.neuro.matsuoka import Coefficients, derivative, period, simulate, uv
 from cpgctl.engine.train import train_many
+from helpers import assert_logs_equal
 
 
 def adaptive(run: RunConfig, **gains) -> RunConfig:
@@ -130,13 +131,8 @@ def test_mixed_batch_members_equal_their_runs_alone(tmp_path):
     runs = [adaptive(load_run(gait="tripod-2p0", seed=1, duration=2.5)), load_run(seed=2, duration=2.3)]
     alone = [train_many([(r, tmp_path / f"a{i}")], log="full")[0] for i, r in enumerate(runs)]
     together = train_many([(r, tmp_path / f"b{i}") for i, r in enumerate(runs)], log="full")
-    for one, member in zip(alone, together):
-        with h5py.File(one.path) as f1, h5py.File(member.path) as f2:
-            for name in ("motor_cpg/y", "sensory_cpg/y", "control/p", "robot/base_pos"):
-                assert f1[name][()].tobytes() == f2[name][()].tobytes(), name
-            assert ("adaptation" in f1) == ("adaptation" in f2)
-            if "adaptation" in f1:
-                assert f1["adaptation/omega"][()].tobytes() == f2["adaptation/omega"][()].tobytes()
+    names = [assert_logs_equal(one.path, m.path) for one, m in zip(alone, together)]  # all but the wall time
+    assert "adaptation/omega" in names[0] and {"motor_cpg/y", "control/p", "robot/base_pos"} <= set(names[1])
     with h5py.File(together[1].path) as f:
         assert "adaptation" not in f and "adaptation" not in f.attrs
 

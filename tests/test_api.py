@@ -17,21 +17,20 @@ from cpgctl.config import ConfigError, LEGS, joint_names, sensor_names
 from cpgctl.store.log import LogError
 from cpgctl.store.runfolder import RunExists
 from cpgctl.store.table import write_table
+from helpers import copy_run
 
 ROOT = Path(__file__).resolve().parents[1]
 T_SHIFT, DURATION = 2.0, 5.0
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    result = cpgctl.train(seed=0, duration=4, out=tmp_path_factory.mktemp("api") / "run", progress=False)
-    assert result.status == "complete"
-    return result
+def trained(trained_run):  # the shared 4 s training, seed 0 (tests/conftest.py): its folder holds train.h5 only
+    return trained_run
 
 
 @pytest.fixture(scope="module")
-def shifted(trained):
-    return cpgctl.evaluate(trained, "phase-shift", t_shift=T_SHIFT, duration=DURATION, progress=False)
+def shifted(shifted_run):  # the shared phase shift (T_SHIFT, DURATION) of a copy of it: train, reference, phase-shift
+    return shifted_run
 
 
 def cli_error(args: list[str]) -> str:
@@ -110,8 +109,8 @@ def test_train_dataset_is_labelled_and_lazy(trained):
 
 
 def test_scenario_dataset_has_the_onset(trained, shifted):
-    assert shifted.status == "complete" and shifted.path == trained.folder / "phase-shift.h5"
-    run = cpgctl.open_run(trained.folder)
+    assert shifted.status == "complete" and shifted.path == shifted.folder / "phase-shift.h5"
+    run = cpgctl.open_run(shifted.folder)
     assert run.logs == ["phase-shift", "reference", "train"]
     ds = run["phase-shift"]
     assert ds.attrs["onset"] == T_SHIFT and ds.sizes["time"] == 500
@@ -157,24 +156,25 @@ def test_bad_input_raises_the_cli_line(tmp_path, call, args):
 
 
 def test_impossible_scenario_value_and_existing_results_are_refused(trained, shifted):
-    logs = {p: _same_file(p) for p in trained.folder.glob("*.h5")}
+    folder = shifted.folder  # the training and its phase shift
+    logs = {p: _same_file(p) for f in (trained.folder, folder) for p in f.glob("*.h5")}
     with pytest.raises(cpgctl.CpgctlError) as err:
         cpgctl.evaluate(trained, "phase-shift", delta=99.0, progress=False)
     assert "delta: must be in [0, 2.23) s" in str(err.value)
     assert cli_error(["evaluate", "phase-shift", "--run", str(trained.folder), "--delta", "99"]) == f"error: {err.value}"
     with pytest.raises(RunExists) as err:
-        cpgctl.train(seed=0, duration=4, out=trained.folder, progress=False)
-    assert str(err.value) == f"{trained.path} exists (status complete); use --force to replace it"
+        cpgctl.train(seed=0, duration=4, out=folder, progress=False)
+    assert str(err.value) == f"{folder / 'train.h5'} exists (status complete); use --force to replace it"
     with pytest.raises(RunExists):
-        cpgctl.evaluate(trained.folder, "phase-shift", t_shift=T_SHIFT, duration=DURATION, progress=False)
+        cpgctl.evaluate(folder, "phase-shift", t_shift=T_SHIFT, duration=DURATION, progress=False)
     with pytest.raises(cpgctl.CpgctlError, match="kind 'sideways'"):
-        cpgctl.evaluate(trained.folder, "sideways", progress=False)
+        cpgctl.evaluate(folder, "sideways", progress=False)
     with pytest.raises(cpgctl.CpgctlError, match="RunConfig is resolved already; give seed"):
-        cpgctl.train(config=trained.config, seed=1, out=trained.folder / "other", progress=False)
-    assert {p: _same_file(p) for p in trained.folder.glob("*.h5")} == logs  # nothing replaced, nothing added
+        cpgctl.train(config=trained.config, seed=1, out=folder / "other", progress=False)
+    assert {p: _same_file(p) for f in (trained.folder, folder) for p in f.glob("*.h5")} == logs  # nothing replaced, added
 
 
-def test_open_run_errors_are_one_line(tmp_path, trained):
+def test_open_run_errors_are_one_line(tmp_path, shifted):
     with pytest.raises(cpgctl.CpgctlError, match="no such run folder"):
         cpgctl.open_run(tmp_path / "nope")
     (tmp_path / "file").write_text("x")
@@ -183,7 +183,7 @@ def test_open_run_errors_are_one_line(tmp_path, trained):
     with pytest.raises(cpgctl.CpgctlError, match="no log in it"):
         cpgctl.open_run(tmp_path)
     with pytest.raises(cpgctl.CpgctlError, match=r"sensory-cut.h5: no such log \(logs in .*: phase-shift, reference, train\)"):
-        cpgctl.open_run(trained.folder)["sensory-cut"]
+        cpgctl.open_run(shifted.folder)["sensory-cut"]
 
 
 def test_progress_callable_gets_the_steps(tmp_path):
@@ -251,10 +251,11 @@ def test_sweep_runs_and_opens(tmp_path):
     assert folder.run(table.iloc[0]).folder == run.folder
 
 
-def test_interrupted_training_keeps_its_log_and_the_earlier_result(trained):
+def test_interrupted_training_keeps_its_log_and_the_earlier_result(trained, tmp_path):
     """Ctrl-C in a notebook (KeyboardInterrupt, here raised by the progress callback): the log so far is kept as
     train.interrupted.h5, readable as a Dataset, and the complete train.h5 beside it is left as it was."""
-    before = _same_file(trained.path)
+    folder = copy_run(trained.folder, tmp_path / "run")
+    before = _same_file(folder / "train.h5")
 
     def factory(total, desc):
         def update(t):
@@ -264,11 +265,10 @@ def test_interrupted_training_keeps_its_log_and_the_earlier_result(trained):
         return update
 
     with pytest.raises(KeyboardInterrupt):
-        cpgctl.train(seed=0, duration=4, out=trained.folder, force=True, progress=factory)
-    assert _same_file(trained.path) == before
-    run = cpgctl.open_run(trained.folder)
+        cpgctl.train(seed=0, duration=4, out=folder, force=True, progress=factory)
+    assert _same_file(folder / "train.h5") == before
+    run = cpgctl.open_run(folder)
     assert "train.interrupted" in run.logs and run.status("train.interrupted") == "interrupted"
     partial = run["train.interrupted"]
     assert partial.attrs["status"] == "interrupted" and 0 < partial.sizes["time"] < 400
     assert np.isfinite(partial.control_p.values).all()
-    (trained.folder / "train.interrupted.h5").unlink()  # the module's other tests see the folder as it was

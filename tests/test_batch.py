@@ -12,16 +12,7 @@ from cpgctl.store.log import LogWriter
 from cpgctl.engine.loop import Member
 from cpgctl.store.schema import step_series
 from cpgctl.engine.train import train_many
-
-
-def datasets(path):
-    """Every dataset of a log as (dtype, shape, bytes); the attributes that describe the run."""
-    out = {}
-    with h5py.File(path) as f:
-        f.visititems(lambda n, o: out.__setitem__(n, (o.dtype.str, o.shape, o[()].tobytes()))
-                     if isinstance(o, h5py.Dataset) else None)
-        attrs = {k: f.attrs.get(k) for k in ("status", "steps", "config", "seed")}
-    return out, attrs
+from helpers import assert_logs_equal
 
 
 def members():
@@ -42,12 +33,7 @@ def test_batched_trainings_equal_the_runs_alone(tmp_path, log, nthread):
     together = train_many([(r, tmp_path / f"batch{i}") for i, r in enumerate(runs)], log=log, nthread=nthread)
     for one, member in zip(alone, together):
         assert one.status == member.status == "complete"
-        d1, a1 = datasets(one.path)
-        d2, a2 = datasets(member.path)
-        assert a1 == a2
-        assert d1.keys() == d2.keys() and len(d1) > 5
-        for name in d1:
-            assert d1[name] == d2[name], name
+        assert len(assert_logs_equal(one.path, member.path)) > 5  # every dataset and attribute but ``created``
         assert one.summary.to_json() == member.summary.to_json()  # NaN-safe
 
 
@@ -76,9 +62,7 @@ def test_a_disturbed_member_equals_its_run_alone(tmp_path):
         job.member.writer.close("complete")
     for k in (0, 1):
         np.testing.assert_array_equal(alone[k].p, together[k].p)
-        d1, _ = datasets(tmp_path / f"alone{k}.h5")
-        d2, _ = datasets(tmp_path / f"batch{k}.h5")
-        assert d1 == d2
+        assert_logs_equal(tmp_path / f"alone{k}.h5", tmp_path / f"batch{k}.h5", attrs=False)  # alone: never closed
     x = h5py.File(tmp_path / "batch1.h5")["sensors/x"][()]
     assert (x[50:, [5, 11, 17]] == 0).all() and x[:50, [5, 11, 17]].any()  # the cut reached the member's log
     assert (together[1].p[1:, [0, 6]] == 5.0).all()  # and so did the forced joints

@@ -3,7 +3,6 @@ drive's row, and whole logs against CPGCTL_KERNEL=off (numpy everywhere)."""
 
 from pathlib import Path
 
-import h5py
 import numpy as np
 import pytest
 
@@ -12,6 +11,7 @@ from cpgctl.config import load_run
 from cpgctl.robot.hexapod import HexapodBatch
 from cpgctl.neuro.targets import Drive, gait_events
 from cpgctl.engine.train import train_many
+from helpers import assert_logs_equal
 
 
 def test_copies_are_used_unless_turned_off(monkeypatch):
@@ -68,15 +68,9 @@ def test_copies_are_cached(name):
     assert list(Path(fn.stats.cache_path).glob(f"rows.{name}-*.nbi"))
 
 
-def test_logs_equal_numpy_everywhere(tmp_path, monkeypatch):
-    """A training with the compiled step and copies writes the log numpy alone writes (CPGCTL_KERNEL=off)."""
-    run = load_run(duration=4.0, seed=3)
-    train_many([(run, tmp_path / "fast")], log="full")
+def test_logs_equal_numpy_everywhere(trained_run, tmp_path, monkeypatch):
+    """A training with the compiled step and copies (the shared one, tests/conftest.py) writes the log numpy alone
+    writes (CPGCTL_KERNEL=off)."""
     monkeypatch.setenv("CPGCTL_KERNEL", "off")
-    train_many([(run, tmp_path / "numpy")], log="full")
-    with h5py.File(tmp_path / "fast" / "train.h5") as a, h5py.File(tmp_path / "numpy" / "train.h5") as b:
-        names = []
-        a.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
-        assert len(names) > 20
-        for name in names:
-            assert np.array_equal(a[name][()], b[name][()]), name
+    (numpy,) = train_many([(trained_run.config, tmp_path / "numpy")], log="full")
+    assert len(assert_logs_equal(trained_run.path, numpy.path)) > 20

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from cpgctl.analysis import metrics
 from cpgctl.cli.app import app
-from cpgctl.config import ConfigError, load_run
+from cpgctl.config import ConfigError
 from cpgctl.engine.evaluate import (
     REFERENCE_LOG,
     ScenarioSummary,
@@ -21,7 +21,8 @@ from cpgctl.engine.evaluate import (
     leg_joints,
 )
 from cpgctl.store.log import LogError, load_arrays
-from cpgctl.engine.train import RunExists, train
+from cpgctl.engine.train import RunExists
+from helpers import copy_run
 
 T_SHIFT, DURATION, DT = 2.0, 5.0, 0.01
 N0 = int(round(T_SHIFT / DT))
@@ -29,21 +30,18 @@ SCEN = dict(t_shift=T_SHIFT, duration=DURATION)
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("run") / "tripod-proposed-seed0"
-    result = train(load_run(seed=0, duration=4), folder)
-    assert result.status == "complete"
-    return folder
+def run_dir(evaluated_run):  # the shared 4 s training with both scenarios of SCEN (tests/conftest.py); read-only
+    return evaluated_run.folder
 
 
 @pytest.fixture(scope="module")
-def phase_shift(run_dir):
-    return evaluate(run_dir, "phase-shift", **SCEN)
+def phase_shift(shifted_run):  # the shared phase shift (SCEN), the first scenario of its folder
+    return shifted_run
 
 
 @pytest.fixture(scope="module")
-def sensory_cut(run_dir, phase_shift):  # after phase_shift: reuses its reference
-    return evaluate(run_dir, "sensory-cut", **SCEN)
+def sensory_cut(evaluated_run):  # the shared sensory cut (SCEN), made after the phase shift: reuses its reference
+    return evaluated_run
 
 
 def read(path, names):
@@ -57,7 +55,7 @@ def test_helpers_index_order():
 
 
 def test_phase_shift_log_and_error(phase_shift, run_dir):
-    assert phase_shift.path == run_dir / "phase-shift.h5"
+    assert phase_shift.path == phase_shift.folder / "phase-shift.h5"
     assert phase_shift.status == "complete"
     arrays, attrs = read(phase_shift.path, ["time", "control/p", "evaluation/error", "evaluation/p_ref_shifted"])
     n = int(round(DURATION / DT))
@@ -134,7 +132,8 @@ def test_sensory_cut_zeroes_leg6_after_shift(sensory_cut):
     np.testing.assert_array_equal(arrays["control/p"][:, forced], arrays["evaluation/p_ref_shifted"][:, forced])
 
 
-def test_reference_reused(run_dir, phase_shift, sensory_cut):
+def test_reference_reused(run_dir, phase_shift, sensory_cut, tmp_path):
+    run_dir = copy_run(run_dir, tmp_path / "run")  # forced scenarios below: on a copy of the shared run
     ref = run_dir / REFERENCE_LOG
     assert not phase_shift.reference_reused
     assert sensory_cut.reference_reused
@@ -146,8 +145,7 @@ def test_reference_reused(run_dir, phase_shift, sensory_cut):
     assert again.reference_reused and ref.stat().st_mtime_ns == mtime
     with h5py.File(ref, "r") as f:
         assert f.attrs["created"] == created
-    # the scenario with the full duration again (leaves the module's phase-shift log as it was)
-    evaluate(run_dir, "phase-shift", force=True, **SCEN)
+    evaluate(run_dir, "phase-shift", force=True, **SCEN)  # the scenario with the full duration again
     assert ref.stat().st_mtime_ns == mtime
 
 
@@ -160,13 +158,7 @@ def _scenario_file(tmp_path, kind, name):
 
 @pytest.fixture
 def run_copy(run_dir, tmp_path):
-    import shutil
-
-    dest = tmp_path / "copy"
-    shutil.copytree(run_dir, dest)
-    for name in ("phase-shift.h5", "sensory-cut.h5"):
-        (dest / name).unlink(missing_ok=True)
-    return dest
+    return copy_run(run_dir, tmp_path / "copy", drop=("phase-shift.h5", "sensory-cut.h5"))
 
 
 def test_delta_zero_on_copy(run_copy, tmp_path):
@@ -215,15 +207,15 @@ def test_scenario_overrides_validated(run_dir):
         evaluate(run_dir, "phase-shift", scenario="sensory-cut")
 
 
-def test_compare_table(run_dir, phase_shift, sensory_cut):
+def test_compare_table(run_dir, phase_shift, sensory_cut, tmp_path):
     table = compare_table([run_dir])
     assert list(table["scenario"]) == ["phase-shift", "sensory-cut"]
     assert {"final_error", "recovery_time", "pre_shift_error", "architecture", "gait", "seed"} <= set(table.columns)
     assert (table["pre_shift_error"] < 1e-6).all()
     runner = CliRunner()
-    res = runner.invoke(app, ["evaluate", "compare", str(run_dir), "--csv", str(run_dir / "compare.csv")])
+    res = runner.invoke(app, ["evaluate", "compare", str(run_dir), "--csv", str(tmp_path / "compare.csv")])
     assert res.exit_code == 0, res.output
-    assert (run_dir / "compare.csv").is_file()
+    assert (tmp_path / "compare.csv").is_file()
 
 
 class _Interrupt:

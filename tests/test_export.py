@@ -13,7 +13,7 @@ from cpgctl.cli.app import app
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
+def run(tmp_path_factory):  # its own: a compact log (no sensors/x, the tables' columns), not the shared full one
     folder = tmp_path_factory.mktemp("export") / "run"
     assert cpgctl.train(seed=0, duration=3, out=folder, progress=False, log="compact").status == "complete"
     cpgctl.evaluate(folder, "phase-shift", t_shift=1.5, duration=3, progress=False)

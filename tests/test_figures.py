@@ -26,6 +26,7 @@ from cpgctl.store.log import LogError
 from cpgctl.store.schema import STEP_SERIES, WEIGHT_SERIES
 from cpgctl.neuro.routing import routing_matrix
 from cpgctl.neuro.targets import gait_events, targets
+from helpers import copy_run
 
 DT = 0.01
 ROWS = 450  # 4.5 s: two gait cycles
@@ -342,15 +343,8 @@ def test_diverged_log_still_draws(tmp_path, mjcf):
 
 # --------------------------------------------------------------------------- a real run
 @pytest.mark.slow
-def test_real_short_run(tmp_path):
-    from cpgctl.engine.evaluate import evaluate
-    from cpgctl.engine.train import train
-
-    folder = tmp_path / "tripod-proposed-seed0"
-    result = train(load_run(duration=3), folder)
-    assert result.status == "complete"
-    for kind in ("phase-shift", "sensory-cut"):
-        evaluate(folder, kind, duration=4.0, t_shift=2.0)
+def test_real_short_run(evaluated_run, tmp_path):
+    folder = copy_run(evaluated_run.folder, tmp_path / "tripod-proposed-seed0")  # the shared training and scenarios
     paths = draw([folder])
     assert sorted(p.name for p in paths) == [f"fig{n}.png" for n in FIGURES if n != "9"]  # 9: long scenarios
     assert all(p.parent == folder / "figures" and p.stat().st_size > 1000 for p in paths)

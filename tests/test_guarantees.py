@@ -18,6 +18,9 @@ import numpy as np
 import pytest
 import yaml
 
+from cpgctl import api
+from helpers import copy_run
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -97,11 +100,8 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, files, args, names):
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("trained")
-    proc = cpgctl("train", "--duration", "3", "--out", "run", cwd=folder)
-    assert proc.returncode == 0, proc.stderr
-    return folder
+def trained(trained_run):  # the shared training (tests/conftest.py): a folder with train.h5 alone, read-only
+    return trained_run.folder
 
 
 @pytest.mark.parametrize("args, names", [
@@ -110,7 +110,7 @@ def trained(tmp_path_factory):
 ], ids=["duration-under-a-period", "delta-a-whole-period"])
 def test_scenario_checked_against_the_trained_gait_before_anything_runs(trained, args, names):
     before = snapshot(trained)
-    proc = cpgctl("evaluate", "phase-shift", "--run", "run", "--t-shift", "1", *args, cwd=trained)
+    proc = cpgctl("evaluate", "phase-shift", "--run", trained.name, "--t-shift", "1", *args, cwd=trained.parent)
     lines = proc.stderr.strip().splitlines()
     assert (proc.returncode, len(lines)) == (2, 1) and all(n in lines[0] for n in names), proc.stderr
     assert snapshot(trained) == before  # no reference.h5 either
@@ -233,19 +233,16 @@ def digest(folder: Path) -> dict:
 
 
 @pytest.fixture(scope="module")
-def evaluated(tmp_path_factory):
-    """A complete 3 s training and a short phase-shift evaluation of it."""
-    folder = tmp_path_factory.mktemp("g") / "tripod-proposed-seed0"
-    assert run_cli("train", "--duration", 3, "--out", folder).returncode == 0
-    assert run_cli("evaluate", "phase-shift", "--run", folder, "--duration", 4, "--t-shift", 2).returncode == 0
-    return folder
+def evaluated(shifted_run):
+    """A complete 4 s training and a short phase-shift evaluation of it, shared (tests/conftest.py): read-only. The
+    API made them; what is tried here is what the command line then does to such a folder."""
+    return shifted_run.folder
 
 
 @pytest.fixture
 def result(evaluated, tmp_path):
     """A copy of the trained folder, with the hashes of its files."""
-    folder = tmp_path / "run"
-    shutil.copytree(evaluated, folder)
+    folder = copy_run(evaluated, tmp_path / "run")
     return folder, digest(folder)
 
 
@@ -399,7 +396,7 @@ def test_logs_use_only_standard_filters_with_checksums(evaluated):
 def test_compare_and_figure_8_refuse_a_log_of_another_training(result, tmp_path):
     folder, _ = result
     other = tmp_path / "other"
-    assert run_cli("train", "--duration", 3, "--gait", "ripple", "--out", other).returncode == 0
+    assert api.train(gait="ripple", duration=3, out=other, progress=False).status == "complete"
     shutil.copy(other / "train.h5", folder / "train.h5")  # the folder retrained: its phase-shift.h5 is stale
     for args in (["evaluate", "compare", folder, "--csv", tmp_path / "c.csv"], ["plot", folder, "--figure", "8"]):
         res = run_cli(*args)
@@ -410,9 +407,8 @@ def test_compare_and_figure_8_refuse_a_log_of_another_training(result, tmp_path)
 
 def test_figure_8_refuses_a_ripple_run_in_a_panel(tmp_path):
     folder = tmp_path / "ripple-self-sense-seed0"
-    assert run_cli("train", "--duration", 3, "--gait", "ripple", "--architecture", "self-sense",
-                  "--out", folder).returncode == 0
-    assert run_cli("evaluate", "phase-shift", "--run", folder, "--duration", 4, "--t-shift", 2).returncode == 0
+    assert api.train("ripple", "self-sense", duration=3, out=folder, progress=False).status == "complete"
+    assert api.evaluate(folder, "phase-shift", duration=4, t_shift=2, progress=False).status == "complete"
     res = run_cli("plot", folder, "--figure", "8")
     line = one_line_error(res)
     assert res.returncode == 2 and "ripple" in line and "figure 8" in line

@@ -13,13 +13,7 @@ from cpgctl.config import load_run
 from cpgctl.neuro.controller import PhaseController, compiled_kernel, kernel_agrees, kernel_covers
 from cpgctl.neuro.modulation import Modulation
 from cpgctl.engine.train import train_many
-
-
-def log_bytes(path):
-    out = {}
-    with h5py.File(path) as f:
-        f.visititems(lambda n, o: out.__setitem__(n, o[()].tobytes()) if isinstance(o, h5py.Dataset) else None)
-    return out
+from helpers import assert_logs_equal
 
 
 def test_the_default_controller_is_compiled():
@@ -50,10 +44,7 @@ def test_training_logs_of_both_paths_are_identical(tmp_path, monkeypatch):
     assert not PhaseController.from_run(runs[0]).compiled
     numpy = train_all("n")
     for a, b in zip(kernel, numpy):
-        la, lb = log_bytes(a), log_bytes(b)
-        assert la.keys() == lb.keys() and len(la) > 20
-        for name in la:
-            assert la[name] == lb[name], name
+        assert len(assert_logs_equal(a, b)) > 20
 
 
 def test_a_changed_step_is_caught():

@@ -13,13 +13,13 @@ from typer.testing import CliRunner
 
 from cpgctl.engine import robustness
 from cpgctl.cli.app import app
-from cpgctl.config import ROBUSTNESS_KINDS, ConfigError, load, load_run, shipped, validate
+from cpgctl.config import ROBUSTNESS_KINDS, ConfigError, load, shipped, validate
 from cpgctl.engine.disturbance import RobustnessDisturbance
 from cpgctl.engine.evaluate import compare_table, evaluate_many
 from cpgctl.store.log import load_arrays
 from cpgctl.store.runfolder import read_attrs
-from cpgctl.engine.train import train
 from cpgctl.robot.world import World, terrain_heights, world_spec
+from helpers import assert_logs_equal, copy_run
 
 ROBOT = load("robot", "phantomx")
 BASE = dict(duration=5.0, forced_legs=[], cut_legs=[])
@@ -180,10 +180,8 @@ def test_measures_against_the_reference():
 
 # --------------------------------------------------------------------------- evaluation of a run folder
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("robust") / "tripod-proposed-seed0"
-    assert train(load_run(seed=0, duration=4), folder).status == "complete"
-    return folder
+def run_dir(trained_run, tmp_path_factory):  # the tests add logs: a copy of the shared training (tests/conftest.py)
+    return copy_run(trained_run.folder, tmp_path_factory.mktemp("robust") / trained_run.folder.name)
 
 
 def test_evaluate_every_kind(run_dir):
@@ -231,9 +229,7 @@ def test_batched_with_others_as_alone(run_dir, tmp_path):
     alone = evaluate_many(run_dir, [noise.model_copy(update={"name": "noise-b"}),
                                     heavy.model_copy(update={"name": "heavy-b"})])
     for a, b in zip(("noise-a", "heavy-a"), alone):
-        x, _ = load_arrays(together[a], ["control/p", "robot/base_pos"])
-        y, _ = load_arrays(b.path, ["control/p", "robot/base_pos"])
-        assert all(np.array_equal(x[k], y[k]) for k in x)
+        assert len(assert_logs_equal(together[a], b.path, attrs=False)) > 15  # every dataset; the names differ
 
 
 def test_cli_evaluate_payload(run_dir, tmp_path):

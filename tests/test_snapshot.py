@@ -8,35 +8,21 @@ import h5py
 import numpy as np
 import pytest
 
-from cpgctl.config import load_run
 from cpgctl.engine import evaluate as ev
 from cpgctl.engine import snapshot
-from cpgctl.engine.train import train
+from helpers import assert_logs_equal, copy_run, log_attrs
 
 T_SHIFT, DURATION, DT = 2.0, 5.0, 0.01
 N0 = int(round(T_SHIFT / DT))
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("snap") / "tripod-proposed-seed0"
-    assert train(load_run(seed=0, duration=4), folder, log="full").status == "complete"
-    return folder
+def trained(trained_run):  # the shared 4 s training, log full (tests/conftest.py); each test works on a copy
+    return trained_run.folder
 
 
 def scenarios():
     return [ev.resolve_scenario(kind, t_shift=T_SHIFT, duration=DURATION) for kind in ("phase-shift", "sensory-cut")]
-
-
-def logged(path):
-    """Every dataset as (dtype, shape, bytes) and every attribute but the wall time ``created``."""
-    out = {}
-    with h5py.File(path) as f:
-        f.visititems(lambda n, o: out.__setitem__(n, (o.dtype.str, o.shape, o[()].tobytes()))
-                     if isinstance(o, h5py.Dataset) else None)
-        attrs = {k: (v.dtype.str, v.tobytes()) if isinstance(v, np.ndarray) else v
-                 for k, v in f.attrs.items() if k != "created"}
-    return out, attrs
 
 
 def evaluate_both(folder, monkeypatch, log, nthread=None):
@@ -57,22 +43,18 @@ def evaluate_both(folder, monkeypatch, log, nthread=None):
 @pytest.mark.parametrize("log, nthread", [("full", 1), ("summary", 2)])
 def test_a_scenario_from_the_snapshot_equals_its_run_from_the_start(trained, tmp_path, monkeypatch, log, nthread):
     folder = tmp_path / "run"
-    shutil.copytree(trained, folder)
+    copy_run(trained, folder)
     copied, pairs = evaluate_both(folder, monkeypatch, log, nthread)
     every = snapshot.every(DT)
     assert copied == [(N0 - 1) // every * every] * 2 and copied[0] > 0  # both started from the snapshot before the onset
     for shared, alone in pairs:
-        d1, a1 = logged(shared)
-        d2, a2 = logged(alone)
-        assert a1 == a2 and a1["status"] == "complete"
-        assert d1.keys() == d2.keys() and "evaluation/error" in d1
-        for name in d1:
-            assert d1[name] == d2[name], name
+        assert "evaluation/error" in assert_logs_equal(shared, alone)  # every dataset and attribute but ``created``
+        assert log_attrs(shared)["status"] == "complete"
 
 
 def test_the_reference_keeps_its_snapshots(trained, tmp_path):
     folder = tmp_path / "run"
-    shutil.copytree(trained, folder)
+    copy_run(trained, folder)
     ev.evaluate(folder, "phase-shift", t_shift=T_SHIFT, duration=DURATION)
     with h5py.File(folder / ev.REFERENCE_LOG) as f:
         steps = f["snapshot/step"][()]
@@ -87,7 +69,7 @@ def test_the_reference_keeps_its_snapshots(trained, tmp_path):
 def test_a_reference_that_lacks_the_scenarios_rows_means_a_run_from_the_start(trained, tmp_path, monkeypatch):
     """A reference logged at ``summary`` holds too few series for a ``full`` scenario log: it runs from t = 0."""
     folder = tmp_path / "run"
-    shutil.copytree(trained, folder)
+    copy_run(trained, folder)
     ev.evaluate(folder, "phase-shift", t_shift=T_SHIFT, duration=DURATION, log="summary")
     copied = []
     monkeypatch.setattr(snapshot, "copy_prefix", lambda *args: copied.append(args))

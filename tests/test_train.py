@@ -20,15 +20,14 @@ from cpgctl.store.log import load_arrays, read_status
 from cpgctl.store.schema import STEP_SERIES, TRAIN_TAIL, WEIGHT_SERIES
 from cpgctl.analysis.summary import TRAIN_NAMES, train_summary
 from cpgctl.engine.train import RunExists, train, train_many
+from helpers import assert_logs_equal
 
-DURATION = 3.0
+DURATION, SEED = 4.0, 0  # the shared training's (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")
-def short_run(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("run") / "tripod"
-    result = train(load_run(duration=DURATION, seed=1), folder)
-    return result
+def short_run(trained_run):  # the shared 4 s training of the default run (tests/conftest.py); read-only
+    return trained_run
 
 
 def test_log_has_every_dataset_finite(short_run):
@@ -47,7 +46,7 @@ def test_log_has_every_dataset_finite(short_run):
                     "mujoco_version", "created"):
             assert key in f.attrs, key
         assert f.attrs["kind"] == "train" and f.attrs["status"] == "complete"
-        assert f.attrs["seed"] == 1 and f.attrs["dt"] == 0.01 and f.attrs["log_every"] == 10
+        assert f.attrs["seed"] == SEED and f.attrs["dt"] == 0.01 and f.attrs["log_every"] == 10
         assert json.loads(f.attrs["config"])["gait"]["name"] == "tripod"
         assert "<mujoco" in f.attrs["mjcf"]
         assert f["control/p"].attrs["units"] == "deg" and f["robot/q"].attrs["units"] == "rad"
@@ -63,18 +62,17 @@ def test_log_has_every_dataset_finite(short_run):
 
 
 def test_training_is_deterministic_for_a_seed(short_run, tmp_path):
-    again = train(load_run(duration=DURATION, seed=1), tmp_path / "again")
+    again = train(load_run(duration=DURATION, seed=SEED), tmp_path / "again")
     other = train(load_run(duration=DURATION, seed=2), tmp_path / "other")
-    with h5py.File(short_run.path) as a, h5py.File(again.path) as b, h5py.File(other.path) as c:
-        for name in ("control/p", "robot/base_pos", "weights/sensory_m", "sensors/x"):
-            np.testing.assert_array_equal(a[name][()], b[name][()], err_msg=name)
+    assert len(assert_logs_equal(short_run.path, again.path)) > 20  # every dataset and attribute but ``created``
+    with h5py.File(short_run.path) as a, h5py.File(other.path) as c:
         assert not np.array_equal(a["control/p"][()], c["control/p"][()])
 
 
 def test_existing_result_is_not_replaced(short_run):
     before = short_run.path.stat().st_mtime_ns
     with pytest.raises(RunExists, match="--force"):
-        train(load_run(duration=DURATION, seed=1), short_run.path.parent)
+        train(load_run(duration=DURATION, seed=SEED), short_run.path.parent)
     assert short_run.path.stat().st_mtime_ns == before
 
 
@@ -141,7 +139,7 @@ def test_cli_unknown_gait_name(tmp_path):
 
 
 def test_cli_existing_result_needs_force(short_run):
-    result = runner.invoke(app, ["train", "--duration", "3", "--seed", "1", "--out", str(short_run.path.parent)])
+    result = runner.invoke(app, ["train", "--duration", "4", "--seed", "0", "--out", str(short_run.path.parent)])
     assert result.exit_code == 2 and "--force" in result.output and "Traceback" not in result.output
 
 
