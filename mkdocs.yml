@@ -61,5 +61,6 @@ nav:
       - examples/quickstart.ipynb
   - Results: results.md
   - Performance: performance.md
+  - MuJoCo Warp: warp.md
   - Studies:
       - studies/index.md

@@ -278,7 +278,7 @@ def shipped_configs(root: Path) -> str:
     out = ["# Shipped configs", "",
            "Every config that ships with cpgctl (the repository's `configs/`, installed as the package "
            "`cpgctl.configs`), listed from the folder when the site is built (`docs/hooks.py`), each with the "
-           "comment at its top. An option that takes a gait, an architecture, a scenario, a robot, a network or a "
+           "comment at its top. An option that takes a gait, an architecture, a scenario, a robot, a modulation, a network or a "
            "training takes the name (the file name without `.yaml`) or a path to a YAML file of your own. The "
            "fields: [Configuration reference](config.md).", ""]
     for folder in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(("_", "."))):

@@ -11,6 +11,10 @@ import numpy as np
 
 from cpgctl.store.runfolder import LOCK_FILE
 
+CONTROLLER_PATH = ("controller_path", "controller_path_reason")
+"""The attributes that say which controller step wrote a log (compiled or numpy) and why: what two logs of the two
+paths differ in, and nothing else but the wall time."""
+
 
 def copy_run(folder: Path, dest: Path, *, drop: tuple[str, ...] = ()) -> Path:
     """A copy of the run folder ``folder`` at ``dest`` (files' times kept, its lock file left out), without the

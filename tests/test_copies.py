@@ -11,7 +11,7 @@ from cpgctl.config import load_run
 from cpgctl.robot.hexapod import HexapodBatch
 from cpgctl.neuro.targets import Drive, gait_events
 from cpgctl.engine.train import train_many
-from helpers import assert_logs_equal
+from helpers import CONTROLLER_PATH, assert_logs_equal
 
 
 def test_copies_are_used_unless_turned_off(monkeypatch):
@@ -73,4 +73,4 @@ def test_logs_equal_numpy_everywhere(trained_run, tmp_path, monkeypatch):
     writes (CPGCTL_KERNEL=off)."""
     monkeypatch.setenv("CPGCTL_KERNEL", "off")
     (numpy,) = train_many([(trained_run.config, tmp_path / "numpy")], log="full")
-    assert len(assert_logs_equal(trained_run.path, numpy.path)) > 20
+    assert len(assert_logs_equal(trained_run.path, numpy.path, skip_attrs=("created", *CONTROLLER_PATH))) > 20

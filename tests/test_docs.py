@@ -41,7 +41,8 @@ def test_config_reference_has_every_field_of_every_model():
             assert f"| `{name}` |" in section, (model.__name__, name)
     robot = page.split("## RobotConfig ", 1)[1].split("\n## ", 1)[0]
     assert "| `servo_kp` | float | `15` | 0 &lt; x ≤ 1000 |" in robot
-    assert "sigma\\_e must be positive" in robot  # a check across fields, from the validator's message
+    modulation = page.split("## ModulationConfig ", 1)[1].split("\n## ", 1)[0]
+    assert "sigma\\_e must be positive" in modulation  # a check across fields, from the validator's message
 
 
 def test_cli_reference_has_every_command_and_option():

@@ -131,7 +131,7 @@ def test_command_line_beats_run_file_beats_defaults(tmp_path):
 
 def test_version():
     proc = cpgctl("--version", cwd=ROOT)
-    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.1.0")
+    assert (proc.returncode, proc.stdout.strip()) == (0, "cpgctl 0.2.0")
 
 
 def test_shell_completion_offers_shipped_names():
@@ -162,7 +162,7 @@ def test_wheel_installs_and_runs_from_any_folder(tmp_path):
     shipped = {f"cpgctl/configs/{p.relative_to(ROOT / 'configs')}" for p in (ROOT / "configs").rglob("*.yaml")}
     modules = {str(p.relative_to(ROOT)) for p in (ROOT / "cpgctl").rglob("*.py")}
     assert shipped | modules | {"cpgctl/robot/models/phantomx.xml"} <= names
-    studies_only = {"robot/phantomx-femur-peak-search.yaml", "robot/phantomx-coxa-stance-ends.yaml",
+    studies_only = {"modulation/femur-peak-search.yaml", "modulation/coxa-stance-ends.yaml",
                     "gait/caterpillar-middle-brake.yaml", "sweep/synchronisation.yaml", "sweep/robustness.yaml",
                     "sweep/frequency.yaml"}  # research/<study>/ holds them; the wheel ships what a user needs
     assert not {f"cpgctl/configs/{n}" for n in studies_only} & names and not any(n.startswith("research/") for n in names)
@@ -188,7 +188,8 @@ def test_wheel_installs_and_runs_from_any_folder(tmp_path):
     run = elsewhere / "results" / "ripple-proposed-seed0"
     assert (run / "train.h5").is_file()
     # the training compiled the controller kernel into the installed package's cache; a new process loads it
-    hits = subprocess.run([python, "-c", "from cpgctl.neuro.controller import compiled_kernel as c; k = c(); print(sum("
+    # (the module itself, not compiled_kernel(): the cache is there whether or not this CPU passes the self-check)
+    hits = subprocess.run([python, "-c", "from cpgctl.neuro import kernel as k; print(sum("
                            "sum(f.stats.cache_hits.values()) - 10 * sum(f.stats.cache_misses.values()) for f in "
                            "(k.rbf_exponent, k.phase_velocity, k.euler_step)))"], cwd=elsewhere, check=True,
                           capture_output=True, text=True).stdout.strip()

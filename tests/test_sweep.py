@@ -18,7 +18,7 @@ from typer.testing import CliRunner
 from cpgctl.cli.app import app
 from cpgctl.store.table import comparable
 from cpgctl.studies.sweep import load_sweep, run_sweep
-from cpgctl.analysis.statistics import bootstrap_ci, claim_groups, claim_rates
+from cpgctl.analysis.statistics import CLAIMS, bootstrap_ci, claim_groups, claim_rates
 from cpgctl.studies.sweep_report import write_report
 
 TINY = """\
@@ -179,7 +179,7 @@ zip: [[robot.mjcf, robot.flip_tilt]]
     ("axes: {network.matsuoka.lambda3: [0]}", "axes.network.matsuoka.lambda3: unknown field"),
     ("axes: {network.matsuoka.lambda2: [0.1, -1]}", "axes.network.matsuoka.lambda2 = -1"),
     ("axes: {architecture: [proposed, nosuch]}", "architecture 'nosuch'"),
-    ("axes: {scenario.delta: [0.1, 0.2], robot.theta2: [0.1]}\nzip: [[scenario.delta, robot.theta2]]", "zip[0]"),
+    ("axes: {scenario.delta: [0.1, 0.2], modulation.theta2: [0.1]}\nzip: [[scenario.delta, modulation.theta2]]", "zip[0]"),
     ("axes: {scenario.nosuch: [1]}", "axes.scenario.nosuch: unknown scenario field"),
     ("seeds: {start: 3, stop: 3}", "seeds"),
     ("sedes: [0]", "sedes: unknown key"),
@@ -198,15 +198,28 @@ def test_bad_sweep_file_is_one_line_before_anything_runs(tmp_path, text, field):
 
 def test_seeds_as_count_range_and_zip_points(tmp_path):
     path = write(tmp_path / "s.yaml", "axes: {network.matsuoka.lambda1: [0, 0.5], network.matsuoka.lambda2: "
-                 "[0.05, 0.2], robot.theta2: [0.03, 0.04]}\nzip: [[network.matsuoka.lambda1, "
+                 "[0.05, 0.2], modulation.theta2: [0.03, 0.04]}\nzip: [[network.matsuoka.lambda1, "
                  "network.matsuoka.lambda2]]\nseeds: {start: 2, stop: 4}\n")
     points = load_sweep(path).points
     assert len(points) == 2 * 2 * 2
     pairs = {(p.run.network.matsuoka.lambda1, p.run.network.matsuoka.lambda2) for p in points}
     assert pairs == {(0, 0.05), (0.5, 0.2)}
     assert sorted({p.run.training.seed for p in points}) == [2, 3]
+    assert sorted({p.run.modulation.theta2 for p in points}) == [0.03, 0.04]
     write(path, "seeds: 3\n")
     assert [p.run.training.seed for p in load_sweep(path).points] == [0, 1, 2]
+
+
+def test_a_01_sweep_file_reads_as_02(tmp_path, capsys):
+    """A sweep file of 0.1 (a 0.1 robot name, an axis robot.<modulation field>, zipped) gives the points of its
+    0.2 spelling: robot phantomx, modulation femur-peak, axis modulation.theta2; deprecation lines on stderr."""
+    old = write(tmp_path / "old.yaml", "robot: phantomx-femur-peak\naxes: {robot.theta2: [0.03, 0.04], "
+                "scenario.delta: [0.1, 0.2]}\nzip: [[robot.theta2, scenario.delta]]\n")
+    new = write(tmp_path / "new.yaml", "robot: phantomx\nmodulation: femur-peak\naxes: {modulation.theta2: [0.03, "
+                "0.04], scenario.delta: [0.1, 0.2]}\nzip: [[modulation.theta2, scenario.delta]]\n")
+    a, b = load_sweep(old).points, load_sweep(new).points
+    assert [(p.run, p.values, p.folder) for p in a] == [(p.run, p.values, p.folder) for p in b] and len(a) == 2
+    assert a[0].run.modulation.name == "femur-peak" and "deprecated" in capsys.readouterr().err
 
 
 # --------------------------------------------------------------------------- report
@@ -260,7 +273,7 @@ def test_report_writes_markdown_heatmap_and_lines(tmp_path):
         {"name": "syn", "axes": {"network.matsuoka.lambda1": [0.0, 0.5], "robot.theta2": [0.03, 0.04],
                                  "architecture": ["self-sense", "circ-sense", "proposed"]}}))
     text = write_report(tmp_path).read_text()
-    assert "| network.matsuoka.lambda1 | robot.theta2 | phase-shift: self-sense fails" in text
+    assert "| network.matsuoka.lambda1 | robot.theta2 | scenarios | phase-shift: self-sense fails" in text
     # lambda1 = 0.5, self-sense phase-shift: 25 and 26 over the seeds (one seed per theta2 cell)
     assert "| 0.5 | 0.04 | phase-shift | 26 [n/a, n/a] (1) |" in text
     for name in ("sweep-heatmap", "sweep-lines"):
@@ -298,3 +311,88 @@ def test_runs_are_logged_at_the_sweep_log_level(tiny):
 def test_bad_log_level_is_one_line(tmp_path):
     res = CliRunner().invoke(app, ["sweep", "run", "example", "--log", "most", "--out", str(tmp_path / "o")])
     assert res.exit_code == 2 and res.stderr.strip() == "error: --log: must be one of full, compact, summary, got 'most'"
+
+
+def test_claims_per_pair_of_scenarios_say_why_not(tmp_path):
+    """[phase-shift, sensory-cut, phase-shift-lead]: the phase shift is judged with its sensory cut (same shift
+    and duration), the lead shift alone (its phase-shift claims only); the report names what is missing."""
+    lead = {("self-sense", "phase-shift"): 24.0, ("circ-sense", "phase-shift"): 17.0, ("proposed", "phase-shift"): 13.0}
+    table = synthetic_table({(0.0, s): PAPER for s in (0, 1)})
+    table = table.assign(delta=0.5575, t_shift=44.6, scenario_duration=150.0)
+    extra = synthetic_table({(0.0, s): lead for s in (0, 1)}).assign(
+        scenario="phase-shift-lead", delta=1.6725, t_shift=44.6, scenario_duration=600.0)
+    table = pd.concat([table, extra], ignore_index=True).assign(point=lambda t: range(len(t)))
+    table.loc[(table["architecture"] == "circ-sense") & (table["scenario"] == "sensory-cut")
+              & (table["seed"] == 1), "status"] = "failed"
+    groups = claim_groups(table, ["network.matsuoka.lambda1", "architecture"])
+    assert sorted(groups["scenarios"].unique()) == ["phase-shift + sensory-cut", "phase-shift-lead"]
+    rates = claim_rates(groups, ["scenarios"]).set_index("scenarios")
+    assert rates.loc["phase-shift + sensory-cut", "all_claims"] == 1.0
+    assert rates.loc["phase-shift + sensory-cut", "all_claims_n"] == 1  # seed 1 lacks circ-sense's sensory cut
+    assert rates.loc["phase-shift-lead", "self_fails_ps"] == 1.0 and rates.loc["phase-shift-lead", "self_fails_ps_n"] == 2
+    assert rates.loc["phase-shift-lead", "circ_recovers_ps"] == 0.0 and rates.loc["phase-shift-lead", "all_claims_n"] == 0
+    why = groups.set_index(["scenarios", "seed"])["why"]
+    assert pd.isna(why["phase-shift + sensory-cut", 0])
+    assert why["phase-shift + sensory-cut", 1] == "missing: circ-sense sensory-cut (failed)"
+    assert why["phase-shift-lead", 0] == "missing: no sensory-cut scenario with this shift and duration"
+    # two phase shifts of the same shift and duration: ambiguous, and said so
+    twin = table.assign(scenario=np.where(table["scenario"] == "phase-shift-lead", "phase-shift-twin", table["scenario"]),
+                        delta=0.5575, scenario_duration=150.0)
+    twins = claim_groups(twin, ["network.matsuoka.lambda1", "architecture"])
+    assert len(twins) == 2 and twins[[c for c, _, _ in CLAIMS]].isna().all().all()
+    assert twins["why"][0] == ("ambiguous: 2 phase-shift scenarios with this shift and duration (phase-shift, phase-shift-twin): "
+                               "which to compare?")
+    table.to_parquet(tmp_path / "results.parquet")
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump({"name": "pairs", "axes": {
+        "network.matsuoka.lambda1": [0.0], "architecture": ["self-sense", "circ-sense", "proposed"]}}))
+    text = write_report(tmp_path).read_text()
+    assert "| phase-shift-lead | 1 | 0 | n/a | 1 | n/a | n/a | 0 |" in text, text
+    assert "| phase-shift-lead | missing: no sensory-cut scenario with this shift and duration | 2 |" in text
+    assert "| phase-shift + sensory-cut | missing: circ-sense sensory-cut (failed) | 1 |" in text
+
+
+FELL = """\
+training: {duration: 4}
+scenarios: [leg-damage]
+axes:
+  robot.flip_tilt: [8]
+  scenario.duration: [6]
+  scenario.damage: [{leg: 3, mode: limp, t_damage: 1.0}]
+seeds: [0]
+"""
+
+
+def test_a_run_that_fell_is_a_result_a_rerun_keeps(tmp_path):
+    """Issue 24.1: a scenario whose robot falls is deterministic, so its diverged log is a result: a rerun keeps it
+    while its config and code fingerprint are those of now; an interrupted log, or one made by other code, is redone."""
+    from cpgctl.studies.sweep import folder_task
+
+    path = write(tmp_path / "fell.yaml", FELL)
+    out = tmp_path / "out"
+    table = run_sweep(load_sweep(path), out, workers=1, progress=False)
+    assert list(table["status"]) == ["diverged"] and table["reason"][0].startswith("leg-damage")
+    (fell,) = out.glob("runs/*/leg-damage*.diverged.h5")
+    logs = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/*.h5")}
+    again = run_sweep(load_sweep(path), out, workers=1, progress=False)
+    assert {p: p.stat().st_mtime_ns for p in out.glob("runs/*/*.h5")} == logs  # nothing simulated
+    pd.testing.assert_frame_equal(comparable(again), comparable(table))
+
+    (point,) = load_sweep(path).points
+    scenarios = [[sc.model_dump(mode="json") for _, sc in point.scenarios]]
+    trained = {"status": "complete", "reason": None}
+
+    def rerun() -> dict:
+        ((row,),) = [p["scenarios"] for p in folder_task(scenarios, str(fell.parent), trained, None)]
+        return row
+
+    assert rerun()["kept"] and fell.stat().st_mtime_ns == logs[fell]
+    with h5py.File(fell, "r+") as f:  # as if the code had changed since it fell
+        f.attrs["reference_fingerprint"] = "0" * 64
+    row = rerun()
+    assert not row.get("kept") and row["status"] == "diverged" and fell.stat().st_mtime_ns != logs[fell]
+    interrupted = fell.with_name(fell.name.replace(".diverged", ".interrupted"))
+    fell.rename(interrupted)
+    with h5py.File(interrupted, "r+") as f:
+        f.attrs["status"] = "interrupted"
+    row = rerun()
+    assert not row.get("kept") and row["status"] == "diverged" and fell.is_file()  # made again, and fell again

@@ -12,7 +12,7 @@ from typing import Optional
 
 import typer
 
-from cpgctl.cli.errors import fail, one_line_errors
+from cpgctl.cli.errors import PHYSICS_HELP, check_physics, fail, one_line, one_line_errors
 
 app = typer.Typer(
     help="Train and evaluate the CPG-RBF sensory-motor phase controller on a MuJoCo hexapod "
@@ -28,7 +28,7 @@ evaluate_app = typer.Typer(
     rich_markup_mode=None,
 )
 app.add_typer(evaluate_app, name="evaluate")
-from cpgctl.cli.sweep import sweep_app  # noqa: E402  (its own module: parameter studies on Dask)
+from cpgctl.cli.sweep import study_errors, sweep_app  # noqa: E402  (its own module: parameter studies on Dask)
 
 app.add_typer(sweep_app, name="sweep")
 
@@ -74,23 +74,28 @@ def train(
         autocompletion=shipped_names("architecture")),
     robot: Optional[str] = typer.Option(
         None, help="Robot config name or YAML file (default phantomx).", autocompletion=shipped_names("robot")),
+    modulation: Optional[str] = typer.Option(
+        None, help="Modulation (eq. 4-6) config name or YAML file (default phantomx: its calibration).",
+        autocompletion=shipped_names("modulation")),
     network: Optional[str] = typer.Option(
         None, help="Network config name or YAML file (default paper).", autocompletion=shipped_names("network")),
-    config: Optional[Path] = typer.Option(
-        None, help="A run YAML naming or inlining gait, architecture, robot, network, training; "
-        "an option given here beats it."),
+    config: Optional[str] = typer.Option(
+        None, help="A run file: a shipped name (recommended-tripod, recommended-ripple, recommended-caterpillar) "
+        "or a YAML naming or inlining gait, architecture, robot, modulation, network, training; an option given "
+        "here beats it.", autocompletion=shipped_names("run")),
     seed: Optional[int] = typer.Option(None, help="Random seed, 0..2^32-1 (default 0)."),
     duration: Optional[float] = typer.Option(
         None, help="Simulated seconds, one gait period to 100000 (default 400)."),
     out: Optional[Path] = typer.Option(None, help="Run folder (default results/<gait>-<architecture>-seed<N>)."),
     force: bool = typer.Option(False, "--force", help="Replace an existing train.h5."),
-    log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs)."),
+    log: str = typer.Option("full", "--log", help="Log level: full, compact or summary (docs: guide/logs.md)."),
+    physics: str = typer.Option("mujoco", "--physics", help=PHYSICS_HELP),
 ) -> None:
     """Train the phase controller in closed loop on the MuJoCo hexapod (Sec. V-B); writes DIR/train.h5."""
     from cpgctl import api
 
-    result = api.train(gait, architecture, robot=robot, network=network, config=config, seed=seed, duration=duration,
-                       out=out, force=force, log=log)
+    result = api.train(gait, architecture, robot=robot, modulation=modulation, network=network, config=config,
+                       seed=seed, duration=duration, out=out, force=force, log=log, physics=physics)
     if result.status != "complete":
         fail(f"run {result.status} after {result.steps} steps ({result.seconds:.1f} s); log kept at {result.path}", 1)
     typer.echo(f"wrote {result.path} ({result.status}, {result.steps} steps)")
@@ -107,11 +112,11 @@ def _check_log(log: str) -> None:
 
 # --------------------------------------------------------------------------- evaluate
 def _evaluate(kind: str, run_dir: Path, scenario: Optional[str], delta, t_shift, duration, force: bool,
-              log: str = "full") -> None:
+              log: str = "full", physics: str = "mujoco") -> None:
     from cpgctl import api
 
     result = api.evaluate(run_dir, kind, scenario=scenario, delta=delta, t_shift=t_shift, duration=duration,
-                          force=force, log=log)
+                          force=force, log=log, physics=physics)
     typer.echo(f"wrote {result.path}")
     for line in result.lines():
         typer.echo(line)
@@ -124,34 +129,36 @@ _DELTA = typer.Option(None, "--delta", help="Phase shift Delta, seconds, 0 <= De
 _TSHIFT = typer.Option(None, "--t-shift", help="Time of the shift, seconds (default 44.6).")
 _DUR = typer.Option(None, "--duration", help="Run length, seconds, one gait period to 100000 (default 150).")
 _FORCE = typer.Option(False, "--force", help="Replace an existing scenario log.")
-_LOG = typer.Option("full", "--log", help="Log level: full, compact or summary (README, Logs).")
+_LOG = typer.Option("full", "--log", help="Log level: full, compact or summary (docs: guide/logs.md).")
+_PHYSICS = typer.Option("mujoco", "--physics", help=PHYSICS_HELP)
 
 
 @evaluate_app.command("phase-shift")
 @user_errors
 def phase_shift(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
                 t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE,
-                log: str = _LOG) -> None:
+                log: str = _LOG, physics: str = _PHYSICS) -> None:
     """Front legs replay the reference shifted by Delta from t_shift on; writes DIR/phase-shift.h5."""
-    _evaluate("phase-shift", run, scenario, delta, t_shift, duration, force, log)
+    _evaluate("phase-shift", run, scenario, delta, t_shift, duration, force, log, physics)
 
 
 @evaluate_app.command("sensory-cut")
 @user_errors
 def sensory_cut(run: Path = _RUN, scenario: Optional[str] = _SCEN, delta: Optional[float] = _DELTA,
                 t_shift: Optional[float] = _TSHIFT, duration: Optional[float] = _DUR, force: bool = _FORCE,
-                log: str = _LOG) -> None:
+                log: str = _LOG, physics: str = _PHYSICS) -> None:
     """The phase shift, and leg 6's sensors read 0 from t_shift on; writes DIR/sensory-cut.h5."""
-    _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log)
+    _evaluate("sensory-cut", run, scenario, delta, t_shift, duration, force, log, physics)
 
 
 @evaluate_app.command("period-change")
 @user_errors
 def period_change(run: Path = _RUN, scenario: Optional[str] = _SCEN, t_shift: Optional[float] = _TSHIFT,
-                  duration: Optional[float] = _DUR, force: bool = _FORCE, log: str = _LOG) -> None:
+                  duration: Optional[float] = _DUR, force: bool = _FORCE, log: str = _LOG,
+                  physics: str = _PHYSICS) -> None:
     """Front legs replay the reference time-scaled to another period from t_shift on (beyond the paper;
     shipped: period-change +10 %, period-change-faster10, -slower20, -faster20); writes DIR/<name>.h5."""
-    _evaluate("period-change", run, scenario, None, t_shift, duration, force, log)
+    _evaluate("period-change", run, scenario, None, t_shift, duration, force, log, physics)
 
 
 _ROBUSTNESS_HELP = {
@@ -164,11 +171,11 @@ _ROBUSTNESS_HELP = {
 
 
 def _robustness_command(kind: str) -> None:
-    """``cpgctl evaluate <kind>`` for a robustness kind (README, Robustness scenarios): no replay, no --delta."""
+    """``cpgctl evaluate <kind>`` for a robustness kind (docs: guide/robustness.md): no replay, no --delta."""
 
     def command(run: Path = _RUN, scenario: Optional[str] = _SCEN, duration: Optional[float] = _DUR,
-                force: bool = _FORCE, log: str = _LOG) -> None:
-        _evaluate(kind, run, scenario, None, None, duration, force, log)
+                force: bool = _FORCE, log: str = _LOG, physics: str = _PHYSICS) -> None:
+        _evaluate(kind, run, scenario, None, None, duration, force, log, physics)
 
     command.__doc__ = _ROBUSTNESS_HELP[kind]
     evaluate_app.command(kind)(user_errors(command))
@@ -246,18 +253,21 @@ def plot(
 
 
 @app.command()
-@user_errors
+@one_line_errors("interrupted; the log written so far is kept and marked 'interrupted'", study_errors)
 def reproduce(
     out: Path = typer.Option(Path("results/reproduce"), help="Folder for all runs, figures and report.md."),
     seeds: int = typer.Option(1, help="Number of seeds (0..N-1)."),
     duration: Optional[float] = typer.Option(None, help="Training seconds (default 400)."),
     eval_duration: Optional[float] = typer.Option(None, help="Scenario seconds (default 150)."),
-    jobs: int = typer.Option(2, help="Parallel processes."),
+    jobs: int = typer.Option(2, help="Worker processes of the local cluster."),
     force: bool = typer.Option(False, "--force", help="Redo work whose result is already there."),
     log: str = typer.Option("summary", "--log", help="Log level of seeds 1.. (seed 0, whose figures are drawn: full)."),
     extra_seeds: Optional[int] = typer.Option(
         None, "--extra-seeds", help="Seeds (0..N-1) of the sections beyond the paper: 600 s and robustness scenarios, "
                                     "gait designs, recommended controller (default: --seeds, at most 5)."),
+    physics: str = typer.Option("mujoco", "--physics", help=PHYSICS_HELP),
+    scheduler: Optional[str] = typer.Option(None, help="An existing Dask scheduler, tcp://HOST:PORT, whose workers "
+                                            "see --out (default: a local cluster of --jobs processes)."),
 ) -> None:
     """Train every gait and architecture, run both scenarios, draw every figure, write report.md."""
     from cpgctl.config import PAPER_SCENARIOS, check_scenario, load_run
@@ -271,11 +281,12 @@ def reproduce(
     if extra_seeds is not None and not 1 <= extra_seeds <= seeds:
         fail(f"--extra-seeds: must be between 1 and --seeds ({seeds}), got {extra_seeds}")
     _check_log(log)
+    check_physics(physics)
     run = load_run(duration=duration)  # every option is checked before any work starts
     for kind in PAPER_SCENARIOS:
         check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
     report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
-                           log=log, extra=extra_seeds)
+                           log=log, extra=extra_seeds, physics=physics, scheduler=scheduler)
     typer.echo(f"wrote {report}")
 
 
@@ -285,14 +296,20 @@ def bench(
     duration: float = typer.Option(400.0, help="Simulated seconds of each timed training (default: a full training)."),
     batch: int = typer.Option(16, help="Trainings of the batched measurement."),
     log: str = typer.Option("full", "--log", help="Log level of the timed trainings."),
+    physics: str = typer.Option("mujoco", "--physics", help=PHYSICS_HELP + " With warp: trainings per hour on "
+                                "MuJoCo Warp and on MuJoCo C in the same run, for batches of 16 up to --batch "
+                                "(use a short --duration on a CPU)."),
 ) -> None:
-    """Wall time of trainings (one, and a batch on all cores) against the bare physics of the same motions."""
-    from cpgctl.studies.bench import run_bench
+    """Wall time of trainings (one, and a batch on all cores) against the bare physics of the same motions;
+    with --physics warp, trainings per hour on MuJoCo Warp against MuJoCo C."""
+    from cpgctl.studies.bench import run_bench, run_warp_bench
 
     _check_log(log)
+    check_physics(physics)
     if batch < 1:
         fail(f"--batch: must be >= 1, got {batch}")
-    for line in run_bench(duration, batch=batch, log=log, note=lambda m: typer.echo(m, err=True)):
+    bench_ = run_warp_bench if physics == "warp" else run_bench
+    for line in bench_(duration, batch=batch, log=log, note=lambda m: typer.echo(m, err=True)):
         typer.echo(line)
 
 
@@ -305,11 +322,11 @@ def main() -> None:
         code = app(prog_name="cpgctl", standalone_mode=False)
     except TyperException as err:
         message, ctx = err.format_message(), getattr(err, "ctx", None)
-        if "\n" in message:  # a command without arguments: its help (no_args_is_help)
+        if message.startswith("Usage:"):  # a command without arguments: its help (no_args_is_help)
             typer.echo(message, err=True)
         else:
             hint = f" (see {ctx.command_path} --help)" if ctx is not None else ""
-            typer.echo(f"error: {message}{hint}", err=True)
+            typer.echo(f"error: {one_line(message)}{hint}", err=True)
         sys.exit(getattr(err, "exit_code", 2))
     except typer.Abort:
         typer.echo("error: aborted", err=True)

@@ -4,34 +4,22 @@ traceback; Ctrl-C or SIGTERM as an interruption (exit 130)."""
 from __future__ import annotations
 
 import functools
-import signal
-import sys
 from typing import Callable
 
 import typer
 
+from cpgctl.engine.stop import interrupt_on_signals, redeliver_interrupt  # noqa: F401  (its home is engine.stop)
+
+
+def one_line(message: str) -> str:
+    """``message`` on one line: a character that is not printable (a newline or carriage return in a key or name
+    a file gave) written as its escape, ``\\r``."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+
 
 def fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
+    typer.echo(f"error: {one_line(message)}", err=True)
     raise typer.Exit(code)
-
-
-def _sigterm(signum, frame):
-    raise KeyboardInterrupt
-
-
-def redeliver_interrupt(unraisable) -> None:
-    """``sys.unraisablehook`` of the commands: a Ctrl-C (or SIGTERM) that lands in code whose exceptions Python
-    ignores (a weakref callback, a __del__) is raised again in the main thread, as an interruption, instead of
-    being printed as an ignored traceback and lost; anything else goes to Python's own hook."""
-    if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
-        import _thread
-        import threading
-
-        # from another thread, 10 ms on: raised here, inside the hook, it would be ignored again
-        threading.Timer(0.01, _thread.interrupt_main).start()
-        return
-    sys.__unraisablehook__(unraisable)
 
 
 def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseException], ...]] = tuple):
@@ -43,8 +31,7 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
         def wrapper(*args, **kwargs):
             from cpgctl.config import CpgctlError  # the base of ConfigError, LogError, RunExists, SweepError
 
-            signal.signal(signal.SIGTERM, _sigterm)
-            sys.unraisablehook = redeliver_interrupt
+            interrupt_on_signals()
             try:
                 return func(*args, **kwargs)
             except (CpgctlError, *extra()) as err:
@@ -55,3 +42,18 @@ def one_line_errors(interrupted: str, extra: Callable[[], tuple[type[BaseExcepti
         return wrapper
 
     return decorate
+
+
+PHYSICS_HELP = ("Physics: mujoco (MuJoCo C, default) or warp (MuJoCo Warp: a GPU when present, else Warp's CPU "
+                "device; needs the warp extra).")
+
+
+def check_physics(physics: str) -> str:
+    """The ``--physics`` value, checked before any work starts (an unknown kind, a missing extra: one line)."""
+    from cpgctl.robot.physics import PhysicsError, label
+
+    try:
+        label(physics)
+    except PhysicsError as err:
+        fail(str(err))
+    return physics

@@ -6,7 +6,6 @@ from typing import Literal
 
 from cpgctl.config.base import MAX_DURATION, MAX_SEED, Duration, _Model, between
 from pydantic import (
-    model_serializer,
     model_validator,
 )
 
@@ -61,7 +60,7 @@ class AdaptationConfig(_Model):
     """tau_d (s): low-pass of the detector (A3) and of its rate (A4)."""
     detector_weights: Literal["phasor", "drive"] = "phasor"
     """(A4) weights each CPG's rate by |z_j|^2 (phasor), or by its drive's power (drive: the low-pass then
-    does not hide a large error, -20 % is reached in 40 s, but the phase is no longer held at -10 %; README)."""
+    does not hide a large error, -20 % is reached in 40 s, but the phase is no longer held at -10 %; docs: guide/frequency-adaptation.md)."""
     dead_band: between(0, 1) = 0.004
     """Hz: a detected frequency error below this moves omega by nothing while the weights learn (CPGs
     entrained to the targets show none: omega stays at its start, tuned_period / T)."""
@@ -71,14 +70,6 @@ class AdaptationConfig(_Model):
     """Seconds after a start (training or evaluation) in which the detector's filters settle and omega stays."""
     layers: Literal["motor", "sensory", "all"] = "sensory"
     """The CPGs whose inputs and phases drive omega (the detector's training pulses are the motor joints')."""
-
-    @model_serializer(mode="wrap")
-    def _dump(self, handler):
-        """detector_weights only where it is not the default: the dumps (logs, sweep hashes) as before it."""
-        data = handler(self)
-        if data.get("detector_weights") == "phasor":
-            del data["detector_weights"]
-        return data
 
     @model_validator(mode="after")
     def _bounds(self):

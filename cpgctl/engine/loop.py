@@ -17,40 +17,16 @@ import numpy as np
 
 from cpgctl import compiled
 from cpgctl.engine.snapshot import Snapshot
+from cpgctl.engine.stop import Stop
 from cpgctl.neuro.controller import RECORD_SIZE, ControllerState, PhaseController, record_field
 from cpgctl.store.log import LogWriter
 from cpgctl.neuro.targets import Drive
+from cpgctl.robot.physics import Physics  # noqa: F401  (its home is robot.physics)
 
 CHUNK = 500
 """Rows buffered per member before they are written (and the file flushed)."""
 CHECK_EVERY = 100
 """Steps between checks for a non-finite state or a flipped robot (and progress reports)."""
-
-
-class Physics(Protocol):
-    """B robots advanced together (``hexapod.HexapodBatch`` on CPU threads; a GPU backend offers the same)."""
-
-    n: int
-    x: np.ndarray  # (B, 18) sensors, filled by read()
-    pose: np.ndarray  # (B, hexapod.POSE_SIZE): q (12), contact (6), base_pos (3), quat (4), filled by read()
-
-    def read(self) -> None:
-        """Fill ``x`` and ``pose`` from the current state."""
-
-    def command(self, p_deg: np.ndarray) -> None:
-        """Servo targets from commanded angles (B, 12), degrees."""
-
-    def step(self, members: np.ndarray | None) -> None:
-        """Advance the members (indices; None: all) by one network step."""
-
-    def healthy(self) -> np.ndarray:
-        """(B,) the member's state is finite and its robot has not flipped."""
-
-    def get_state(self, b: int) -> np.ndarray:
-        """A copy of member b's full physics state (MuJoCo: its mjSTATE_INTEGRATION row)."""
-
-    def set_state(self, b: int, row: np.ndarray) -> None:
-        """Member b's full physics state from a row of :meth:`get_state` (its derived fields follow at the next step)."""
 
 
 class Disturbance(Protocol):
@@ -61,10 +37,6 @@ class Disturbance(Protocol):
 
     def force(self, t: int, p: np.ndarray) -> None:
         """Overwrite, in place, the commanded angles p[t+1] (12,) of forced joints (replay)."""
-
-
-class Cancelled(Exception):
-    """A lane stopped because another lane of its batch stopped with an error or an interrupt (``batch.run_jobs``)."""
 
 
 @dataclass
@@ -192,7 +164,7 @@ def restore(physics: Physics, controller: PhaseController, members: list[Member]
 
 
 def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, members: list[Member],
-             progress: Callable[[int], None] | None = None, cancel=None) -> list[Outcome]:
+             progress: Callable[[int], None] | None = None, stop: Stop | None = None) -> list[Outcome]:
     """Run every member for its n_steps network steps (or until it diverges); returns their outcomes.
 
     Members with a ``start`` snapshot (all of them, at one step) run from its step (:func:`restore`); a member
@@ -202,7 +174,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     is non-finite or its robot flipped; its log then ends with the row of that step. A member's
     ``finish`` is called as soon as it stops. KeyboardInterrupt propagates after the rows recorded so
     far are written (the caller closes the logs of the members still running as interrupted); so does
-    ``Cancelled`` when ``cancel`` (a threading.Event: another lane stopped) is set at a check.
+    ``stop.Stopped`` when ``stop`` was requested at a check (cpgctl.engine.stop: a study's client, another lane).
     """
     n = len(members)
     ends = np.array([m.n_steps for m in members])
@@ -225,7 +197,7 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
     stepping = None  # physics members: None = all
     last_steps = {m.n_steps for m in members}
 
-    def stop(b: int, status: str, steps: int) -> None:
+    def stopped(b: int, status: str, steps: int) -> None:
         active[b] = False
         recorder.end[b] = steps
         recorder.flush_member(b)
@@ -271,8 +243,8 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                 advance(stepping)
                 if t % CHECK_EVERY and t + 1 not in last_steps:
                     continue
-                if cancel is not None and cancel.is_set():
-                    raise Cancelled
+                if stop is not None:
+                    stop.check()
                 due = active & ((t % CHECK_EVERY == 0) | (ends == t + 1))
                 if due.any():
                     if progress is not None:
@@ -280,9 +252,9 @@ def run_loop(*, physics: Physics, controller: PhaseController, drive: Drive, mem
                     ok = controller.is_finite() & physics.healthy()
                     for b in np.flatnonzero(due):
                         if not ok[b]:
-                            stop(b, "diverged", t + 1)
+                            stopped(b, "diverged", t + 1)
                         elif ends[b] == t + 1:
-                            stop(b, "complete", t + 1)
+                            stopped(b, "complete", t + 1)
                     if not active.any():
                         break
                     if not active.all():

@@ -29,7 +29,7 @@ from cpgctl.analysis.statistics import bootstrap_ci
 from cpgctl.config import architecture_order
 from cpgctl.figures.common import ARCH_COLOURS, new_figure, panel, save, set_caption, styled, table_path
 from cpgctl.neuro.matsuoka import period
-from cpgctl.store.log import LogError, open_log, read_dataset
+from cpgctl.store.log import LogError, decode_attrs, open_log, read_dataset
 from cpgctl.store.runfolder import FolderLock, write_text
 from cpgctl.store.table import RESULTS
 
@@ -108,7 +108,7 @@ def read_omega(path: Path) -> tuple[np.ndarray, np.ndarray, dict]:
     """(time, omega, attributes) of a log with frequency adaptation."""
     with open_log(path) as f:
         omega = read_dataset(f, "adaptation/omega").astype(float)
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+        attrs = decode_attrs(f.attrs)
     dt = float(attrs.get("dt", 0.01))
     return np.arange(len(omega)) * dt, omega, attrs
 

@@ -6,13 +6,14 @@ controller's angles with no sign arrays: coxa positive = retraction (foot backwa
 positive = descend (foot down), tibia 0 = the stance.
 
 Every name in the model is resolved once, in :class:`Hexapod`'s constructor, into index arrays;
-the per-step calls are a few numpy gathers. Angles at this API are radians; the robot config keeps
-degrees (``p_rest``, ``tibia_stance``, ``flip_tilt``).
+the per-step calls are a few numpy gathers. Angles at this API are radians; the configs keep
+degrees (the robot's ``tibia_stance``, ``flip_tilt``; the standing pose ``p_rest``, the modulation's resting
+position of eq. 6).
 
 :class:`Hexapod` is one robot on one MjData (tests, rendering, the standing pose); :class:`HexapodBatch`
 is the physics of the closed loop: B robots of one config stepped together by ``mujoco.batch.Batch``
 on a thread pool (bit-identical to one MjData each), read as (B, ...) arrays. It is the CPU backend
-of the loop's ``Physics`` interface; a GPU backend (MJX, MuJoCo Warp) would offer the same methods.
+of the loop's ``Physics`` interface (``cpgctl.robot.physics``); ``cpgctl.robot.warp`` offers the same on MuJoCo Warp.
 """
 
 from __future__ import annotations
@@ -25,13 +26,19 @@ import mujoco.batch
 import numpy as np
 
 from cpgctl import compiled
-from cpgctl.config import LEGS, RobotConfig
+from cpgctl.config import LEGS, CpgctlError, ModulationConfig, PerJoint, RobotConfig
 
 ROBOTS_DIR = Path(__file__).resolve().parent / "models"
 
 DESC_DEADBAND = 1e-3
 """rad/s: desc(k) needs femur velocity above this; a servo holding still jitters by ~1e-9 rad/s around 0,
 which would otherwise read as a random 0/1. Walking femur speeds are 0.1-10 rad/s."""
+
+
+class PhysicsError(CpgctlError, RuntimeError):
+    """The physics cannot run (a missing extra, a model it cannot simulate) or overflowed its buffers: one line
+    (raised by either backend of ``cpgctl.robot.physics``)."""
+
 
 _INTEGRATORS = {
     "Euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -76,8 +83,10 @@ class Hexapod:
     Joint order (protocol §1): coxa(1..6), femur(1..6). Sensor order: touch(1..6), desc(1..6), back(1..6).
     """
 
-    def __init__(self, robot: RobotConfig, spec: mujoco.MjSpec | None = None):
+    def __init__(self, robot: RobotConfig, spec: mujoco.MjSpec | None = None, p_rest: PerJoint | None = None):
+        """``p_rest``: the standing pose, the run's ``modulation.p_rest`` (None: the shipped calibration's)."""
         self.robot = robot
+        p_rest = ModulationConfig().p_rest if p_rest is None else p_rest
         spec = build_spec(robot) if spec is None else spec  # another spec: a changed world (cpgctl.robot.world)
         self.model: mujoco.MjModel = spec.compile()
         self.data: mujoco.MjData = mujoco.MjData(self.model)
@@ -113,9 +122,9 @@ class Hexapod:
             raise ValueError(f"{robot.mjcf}: body 'torso' must have a freejoint")
         self._root_qadr = int(m.jnt_qposadr[root])
 
-        self.rest = np.radians(np.repeat([robot.p_rest.coxa, robot.p_rest.femur], 6))  # (12,) rad
+        self.rest = np.radians(np.repeat([p_rest.coxa, p_rest.femur], 6))  # (12,) rad
         self.tibia_stance = np.radians(robot.tibia_stance)  # rad
-        self._back_threshold = np.radians(robot.p_rest.coxa)  # rad
+        self._back_threshold = np.radians(p_rest.coxa)  # rad
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -207,10 +216,11 @@ class HexapodBatch:
     """
 
     def __init__(self, robot: RobotConfig, n: int = 1, nthread: int | None = None,
-                 spec: mujoco.MjSpec | None = None):
-        self.template = Hexapod(robot, spec)
+                 spec: mujoco.MjSpec | None = None, p_rest: PerJoint | None = None):
+        self.template = Hexapod(robot, spec, p_rest)
         self.robot, self.n = robot, n
         self.model, self.mjcf_xml = self.template.model, self.template.mjcf_xml
+        self.label = f"mujoco {mujoco.__version__} (C)"  # the logs' physics attribute (physics.label)
         nthread = min(n, os.cpu_count() or 1) if nthread is None else nthread
         self.sims = mujoco.batch.Batch(self.model, n, nthread=nthread if n > 1 else 1)
         self._sensordata = self.sims.bind("sensordata")  # bound before the first call (outputs refresh per call)
@@ -285,6 +295,10 @@ class HexapodBatch:
     def step(self, members: np.ndarray | None = None) -> None:
         """Advance the members (indices; None: all) by one network step: robot.substeps physics steps."""
         self.sims.step(members, nstep=self.robot.substeps)
+
+    def set_model(self, model: mujoco.MjModel) -> None:
+        """Go on with every member on ``model`` (the same layout: a damaged robot)."""
+        self.sims.set_models(model)
 
     def get_state(self, b: int) -> np.ndarray:
         """A copy of member b's mjSTATE_INTEGRATION row (what ``mujoco.mj_getState`` gives)."""

@@ -1,7 +1,8 @@
 """Parameter studies on Dask distributed: ``cpgctl sweep run SWEEP.yaml`` (issue 11).
 
-A sweep file names a base run (``gait``, ``architecture``, ``robot``, ``network``, ``training``,
-each a shipped name, a path or an inline mapping, as a run file does), the ``scenarios`` evaluated
+A sweep file names a base run (``gait``, ``architecture``, ``robot``, ``modulation``, ``network``,
+``training``, each a shipped name, a path or an inline mapping, as a run file does; or ``run``: a run file
+whose parts the sweep file's own beat), the ``scenarios`` evaluated
 after each training, ``axes`` (a config field by its dotted path, or a whole part by name, mapped
 to the list of its values), an optional ``zip`` of axes that vary together, and ``seeds`` (a list,
 a count N for 0..N-1, or ``{start, stop}`` with stop excluded). The points are the Cartesian
@@ -28,9 +29,9 @@ import hashlib
 import itertools
 import json
 import logging
+import math
 import os
 import re
-import signal
 import socket
 import sys
 import time
@@ -43,15 +44,20 @@ import pandas as pd
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from cpgctl.config import ConfigError, CpgctlError, RunConfig, ScenarioConfig, load, read_yaml, resolve_path, validate
+from cpgctl.config import (
+    ConfigError, CpgctlError, RunConfig, ScenarioConfig, load, read_run_file, read_yaml, resolve_path, validate,
+)
+from cpgctl.config.base import MAX_SEED, Name
+from cpgctl.config.upgrade import alias, deprecated, upgrade_path
+from cpgctl.engine.stop import FolderGone, Stop, Stopped, gone, ignoring_interrupt, writable  # noqa: F401
 from cpgctl.store.table import write_table
 
-PARTS = ("gait", "architecture", "robot", "network", "training")
+PARTS = ("gait", "architecture", "robot", "modulation", "network", "training")
 RESERVED_LOGS = ("train", "reference")
+MAX_POINTS = 100_000
+"""The most points a sweep file may make (a larger product of axes and seeds is refused before it is built)."""
 STOP_GRACE = 60.0
 """Seconds the client waits after Ctrl-C for running tasks to close their logs as interrupted."""
-STOP_POLL = 1.0
-"""Seconds (wall) between two looks of a running task at the sweep's stop event."""
 
 
 class SweepError(CpgctlError, RuntimeError):
@@ -63,9 +69,12 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+Seed = Annotated[int, Field(ge=0, le=MAX_SEED)]
+
+
 class SeedRange(_Strict):
-    start: Annotated[int, Field(ge=0)] = 0
-    stop: Annotated[int, Field(ge=1)]
+    start: Seed = 0
+    stop: Annotated[int, Field(ge=1, le=MAX_SEED + 1)]
 
     @model_validator(mode="after")
     def _nonempty(self):
@@ -77,29 +86,48 @@ class SeedRange(_Strict):
 class SweepFile(_Strict):
     """What a sweep file may hold (validated before any point is made)."""
 
-    name: str | None = None
+    name: Name | None = None
+    """The sweep's name (default: the file's stem): the default folder is results/sweep/<name>."""
+    run: str | None = None
+    """A run file (``configs/run/`` name or path) as the base; a part the sweep file names beats it."""
     gait: str | dict = "tripod"
     architecture: str | dict = "proposed"
     robot: str | dict = "phantomx"
+    modulation: str | dict = "phantomx"
     network: str | dict = "paper"
     training: str | dict = "paper"
     scenarios: Annotated[list[str], Field(min_length=1)] = ["phase-shift", "sensory-cut"]
     axes: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
     zip: list[Annotated[list[str], Field(min_length=2)]] = []
-    seeds: list[Annotated[int, Field(ge=0)]] | Annotated[int, Field(ge=1)] | SeedRange = [0]
+    seeds: list[Seed] | Annotated[int, Field(ge=1, le=MAX_POINTS)] | SeedRange = [0]
 
-    @field_validator("seeds")
+    @field_validator("seeds", mode="before")
     @classmethod
-    def _distinct(cls, v):
-        if isinstance(v, list) and (not v or len(set(v)) != len(v)):
-            raise ValueError("must be distinct seeds >= 0 (a list), a count N (seeds 0..N-1) or {start, stop}")
+    def _seeds(cls, v):
+        """One message per way of giving the seeds (pydantic's union would report the first form tried)."""
+        forms = f"distinct seeds 0..{MAX_SEED} (a list), a count N 1..{MAX_POINTS} (seeds 0..N-1) or {{start, stop}}"
+        if isinstance(v, dict):
+            try:
+                return SeedRange.model_validate(v)
+            except ValidationError as err:
+                first = err.errors()[0]
+                loc = ".".join(map(str, first["loc"]))
+                msg = "unknown key" if first["type"] == "extra_forbidden" else first["msg"].removeprefix("Value error, ")
+                raise ValueError(f"{loc + ': ' if loc else ''}{msg}") from None
+        seeds = v if isinstance(v, list) else [v] if isinstance(v, int) and not isinstance(v, bool) else None
+        if seeds is None or not seeds or any(isinstance(s, bool) or not isinstance(s, int) for s in seeds):
+            raise ValueError(f"must be {forms}, got {v!r:.60}")
+        if isinstance(v, int) and not 1 <= v <= MAX_POINTS:
+            raise ValueError(f"a count must be 1..{MAX_POINTS}, got {v}")
+        if isinstance(v, list) and (len(set(v)) != len(v) or not all(0 <= s <= MAX_SEED for s in v)):
+            raise ValueError(f"must be {forms}, got {v!r:.60}")
         return v
 
-    def seed_list(self) -> list[int]:
+    def seed_list(self) -> list[int] | range:
         if isinstance(self.seeds, int):
-            return list(range(self.seeds))
+            return range(self.seeds)
         if isinstance(self.seeds, SeedRange):
-            return list(range(self.seeds.start, self.seeds.stop))
+            return range(self.seeds.start, self.seeds.stop)
         return list(self.seeds)
 
 
@@ -142,6 +170,26 @@ def _part(kind: str, value: Any, where: str) -> dict:
         return load(kind, value).model_dump(mode="json")
     except ConfigError as err:
         raise ConfigError(f"{where}: {err}") from None
+
+
+def _upgraded(data: dict, source: Path) -> dict:
+    """A sweep file of the 0.1 layout read as 0.2 (one deprecation line): a 0.1 robot name (``phantomx-femur-peak``)
+    as its robot and modulation, an axis ``robot.<modulation field>`` as ``modulation.<field>``."""
+    data = dict(data)
+    pair = alias(data["robot"]) if isinstance(data.get("robot"), str) else None
+    if pair is not None and "modulation" not in data:
+        deprecated(f"{source}: robot '{data['robot']}' is robot '{pair[0]}' with modulation '{pair[1]}' since 0.2; "
+                   f"the old name goes in 0.3")
+        data["robot"], data["modulation"] = pair
+    axes, zips = data.get("axes"), data.get("zip")
+    if isinstance(axes, dict) and any(upgrade_path(str(a)) != a for a in axes):
+        moved = [a for a in axes if upgrade_path(str(a)) != a]
+        deprecated(f"{source}: axes {', '.join(moved)}: the modulation's fields are modulation.<field> since 0.2 "
+                   f"({upgrade_path(moved[0])}); the old path goes in 0.3")
+        data["axes"] = {upgrade_path(str(a)): v for a, v in axes.items()}
+        if isinstance(zips, list):
+            data["zip"] = [[upgrade_path(str(a)) for a in g] if isinstance(g, list) else g for g in zips]
+    return data
 
 
 def _check_path(path: str, base: dict, source: Path) -> None:
@@ -224,15 +272,35 @@ def run_folder_name(run: RunConfig) -> str:
     return f"{_token(run.gait.name)}-{_token(run.architecture.name)}-seed{run.training.seed}-{digest}"
 
 
+def _base_parts(spec: SweepFile, source: Path) -> dict[str, tuple[Any, str]]:
+    """Each part of the base run as (value, where it was given): the sweep file's own, else its run file's
+    (``run``), else the sweep file's default."""
+    run_path, run_parts = (None, {}) if spec.run is None else _run_file(spec.run, source)
+    parts = {}
+    for part in PARTS:
+        if part not in spec.model_fields_set and part in run_parts:
+            parts[part] = (run_parts[part], f"{run_path} [{part}]")
+        else:
+            parts[part] = (getattr(spec, part), f"{source} [{part}]")
+    return parts
+
+
+def _run_file(name: str, source: Path) -> tuple[Path, dict]:
+    try:
+        return read_run_file(name)
+    except ConfigError as err:
+        raise ConfigError(f"{source}: run: {err}") from None
+
+
 def load_sweep(path: str | Path) -> Sweep:
     """Read and validate a sweep file (a shipped name or a path) and every one of its points.
 
     ConfigError (one line: the file, the field, what is allowed) for an unknown key or axis path, a
     bad value, a zip of unequal lengths, or a scenario log name that would clash."""
     source = resolve_path("sweep", path)
-    data = read_yaml(source)
+    data = _upgraded(read_yaml(source), source)
     spec = _validate(SweepFile, data, source, {})
-    base = {part: _part(part, getattr(spec, part), f"{source} [{part}]") for part in PARTS}
+    base = {part: _part(part, value, where) for part, (value, where) in _base_parts(spec, source).items()}
     for axis in spec.axes:
         _check_path(axis, base, source)
     scenario_bases = []
@@ -247,6 +315,9 @@ def load_sweep(path: str | Path) -> Sweep:
         scenario_bases.append((name, sc))
     dims = _dimensions(spec, source)
     seeds = spec.seed_list()
+    count = math.prod(len(d) for d in dims) * len(seeds)
+    if count > MAX_POINTS:
+        raise ConfigError(f"{source}: axes and seeds make {count} points, more than {MAX_POINTS} (split the sweep)")
     points = []
     for combo in itertools.product(*dims, [[("seed", s)] for s in seeds]):
         values = dict(kv for group in combo for kv in group)
@@ -304,36 +375,6 @@ def _point(index: int, values: dict[str, Any], base: dict, scenario_bases: list,
 
 
 # --------------------------------------------------------------------------- tasks (run on the workers)
-class Stopped(KeyboardInterrupt):
-    """The sweep was stopped (Ctrl-C on the client); raised inside a run, which closes its log as
-    interrupted as on a Ctrl-C of its own (a KeyboardInterrupt, not an error: not 'failed')."""
-
-
-class StopCheck:
-    """A progress callback that raises :class:`Stopped` once the sweep's Dask event is set (looked at
-    once every :data:`STOP_POLL` s; ``name`` None: never)."""
-
-    def __init__(self, name: str | None):
-        self.name = name
-        self.next = 0.0
-        self.event = None
-
-    def __call__(self, *_args) -> None:
-        if self.name is None or time.monotonic() < self.next:
-            return
-        self.next = time.monotonic() + STOP_POLL
-        if self.event is None:
-            from distributed import Event
-
-            self.event = Event(self.name)
-        if self.event.is_set():
-            raise Stopped
-
-    def factory(self, *_args) -> "StopCheck":
-        """As evaluate's ``progress_factory``: every run of a point looks at the same event."""
-        return self
-
-
 def _attrs(path: Path) -> dict:
     from cpgctl.store.runfolder import read_attrs
 
@@ -370,38 +411,89 @@ def _train_reason(status: str, steps: int) -> str | None:
     return None if status == "complete" else f"training {status} after {steps} steps"
 
 
-def train_task(run_json: str, folder: str, stop: str | None, log: str = "full") -> dict:
-    """Train one run unless its log is complete (or diverged: deterministic); never raises.
+def train_task(run_json: str, folder: str, stop: str | None, log: str = "full", force: bool = False,
+               physics: str = "mujoco", root: str | None = None) -> dict:
+    """Train one run unless its log is kept (complete, or diverged: deterministic, with this config); never
+    raises. Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message for
+    an exception, 'interrupted' when the study was stopped."""
+    return train_batch_task([(run_json, folder)], stop, log, force, physics, root)[0]
 
-    Returns {status, reason, summary, wall_time, host}; status 'failed' with the error's message
-    for an exception, 'interrupted' when the sweep was stopped."""
+
+WARP_BATCH = 1024
+"""Trainings of one robot model that a worker runs as one Warp batch (``--physics warp``)."""
+
+
+def train_batch_task(runs: list[tuple[str, str]], stop: str | None, log: str = "full",
+                     force: bool = False, physics: str = "mujoco", root: str | None = None) -> list[dict]:
+    """Train the runs (run config JSON, folder; one robot) whose logs are not kept (all with ``force``) as one
+    batch; if the batch cannot be made or fails, one by one, so that each failure is its own. Never raises;
+    one ``train_task`` result per run, in order (the batch's wall time shared by its members). A log kept from
+    the other ``physics`` is made again; on a deleted or read-only study folder (``root``, default the sweep's:
+    ``_root``) nothing is made again."""
+    from cpgctl.engine.train import train_many
+    from cpgctl.robot.physics import kind_of
     from cpgctl.store.runfolder import TRAIN
-    from cpgctl.engine.train import train
 
-    check = StopCheck(stop)
-    start = time.perf_counter()
-    try:
-        path = _kept_log(Path(folder), TRAIN)
-        attrs = _attrs(path) if path is not None else {}
-        if attrs.get("config") == run_json:
+    root = Path(root) if root is not None else _root(runs[0][1])
+    check = Stop(stop, root=root)
+    if not writable(root):  # nothing made again under a deleted folder
+        return [dict(status="failed", reason=f"training: {gone(root)}", summary=None, wall_time=0.0,
+                     host=socket.gethostname(), kept=False) for _ in runs]
+    results: list[dict | None] = [None] * len(runs)
+    todo = []
+    for i, (run_json, folder) in enumerate(runs):
+        try:
+            path = None if force else kept_log(Path(folder), TRAIN)
+            attrs = _attrs(path) if path is not None else {}
+        except Exception:  # noqa: BLE001 - an unreadable log is trained again
+            path, attrs = None, {}
+        if path is not None and attrs.get("config") == run_json and kind_of(attrs.get("physics")) == physics:
             kept = _times(Path(folder)).get("train", {})
-            return dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
-                        summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"))
-        check()
-        result = train(RunConfig.from_json(run_json), Path(folder), force=True, progress=check, log=log)
+            results[i] = dict(status=attrs["status"], reason=_train_reason(attrs["status"], int(attrs.get("steps", 0))),
+                              summary=_summary(path), wall_time=kept.get("wall_time"), host=kept.get("host"), kept=True)
+        else:
+            todo.append(i)
+
+    def train(keys: list[int]) -> None:
+        start = time.perf_counter()
+        check.check()
+        made = train_many([(RunConfig.from_json(runs[k][0]), Path(runs[k][1])) for k in keys], force=True, log=log,
+                          batch=len(keys), nthread=1, stop=check, physics=physics)
         wall = time.perf_counter() - start
-        _record_time(Path(folder), "train", wall)
-        return dict(status=result.status, reason=_train_reason(result.status, result.steps),
-                    summary=_summary(result.path), wall_time=wall, host=socket.gethostname())
-    except Stopped:
-        return dict(status="interrupted", reason="sweep stopped", summary=None,
-                    wall_time=time.perf_counter() - start, host=socket.gethostname())
-    except Exception as err:  # a failing point is a row of the table, not the end of the sweep
-        return dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
-                    wall_time=time.perf_counter() - start, host=socket.gethostname())
+        for k, result in zip(keys, made):
+            _record_time(Path(runs[k][1]), "train", wall)
+            results[k] = dict(status=result.status, reason=_train_reason(result.status, result.steps),
+                              summary=_summary(result.path), wall_time=wall, host=socket.gethostname(), kept=False)
+
+    for keys in ([todo] if len(todo) > 1 else []) + [[k] for k in todo]:
+        if all(results[k] is not None for k in keys):
+            continue
+        start = time.perf_counter()
+        try:
+            train(keys)
+        except Stopped:
+            for k in keys:
+                results[k] = dict(status="interrupted", reason="study stopped", summary=None,
+                                  wall_time=time.perf_counter() - start, host=socket.gethostname(), kept=False)
+        except Exception as err:  # noqa: BLE001 - a failing run is a row of the table, not the end of the study
+            if len(keys) > 1:
+                continue  # each run is tried alone next, which names its own failure
+            results[keys[0]] = dict(status="failed", reason=f"training: {_reason(err)}", summary=None,
+                                    wall_time=time.perf_counter() - start, host=socket.gethostname(), kept=False)
+    return results
 
 
-def _kept_log(folder: Path, name: str) -> Path | None:
+def _pick(rows: list[dict], i: int) -> dict:
+    """Row ``i`` of a ``train_batch_task`` (a task of its own: what a folder's points wait on)."""
+    return rows[i]
+
+
+def _root(folder: str | Path) -> Path:
+    """The sweep folder DIR of a run folder DIR/runs/<name> (reproduce: OUT of OUT/<kind>/<name>)."""
+    return Path(folder).parent.parent
+
+
+def kept_log(folder: Path, name: str) -> Path | None:
     """The log ``name`` of a run folder (complete, or kept beside it as diverged) if it is complete or
     diverged (deterministic, so kept), else None (missing, interrupted, failed: to be made again)."""
     from cpgctl.store.log import read_status
@@ -411,34 +503,51 @@ def _kept_log(folder: Path, name: str) -> Path | None:
     return path if path is not None and read_status(path) in ("complete", "diverged") else None
 
 
-def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str) -> dict | None:
-    """The summary of a kept scenario log made from this training with this config, or None."""
-    path = _kept_log(folder, scenario.name)
+def _scenario_done(folder: Path, scenario: ScenarioConfig, train_created: str, fingerprint: Callable[[], str],
+                   physics: str = "mujoco") -> dict | None:
+    """The summary of a kept scenario log made from this training with this config on this physics, or None: a
+    complete one, or a diverged one (a robot that fell: deterministic, a result) while what made it is unchanged,
+    its reference ``fingerprint()`` (run, start, model, versions, code: cpgctl.engine.reference) the same now."""
+    from cpgctl.robot.physics import kind_of
+
+    path = kept_log(folder, scenario.name)
     attrs = _attrs(path) if path is not None else {}
     same = (attrs.get("scenario") == json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
-            and attrs.get("train_created") == train_created and attrs.get("summary"))
+            and attrs.get("train_created") == train_created and attrs.get("summary")
+            and kind_of(attrs.get("physics")) == physics)
+    if same and attrs.get("status") != "complete":
+        same = attrs.get("reference_fingerprint") == fingerprint()
     return json.loads(attrs["summary"]) if same else None
 
 
-def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full") -> dict:
+def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str = "full",
+               force: bool = False, physics: str = "mujoco", root: str | None = None) -> dict:
     """Evaluate one point's scenarios on its trained run folder; never raises.
 
     The scenarios whose logs are not kept run as one batch (``evaluate_many``: one loop, their
     physics stepped together, each log bit-identical to the scenario run alone); if the batch
     cannot be made or fails, they run one by one so that each failure is attributed to its
     scenario. Returns {"train": trained, "scenarios": [one result mapping per scenario]}."""
+    from cpgctl.engine.evaluate import reference_fingerprint
     from cpgctl.store.runfolder import TRAIN, log_path
 
-    check = StopCheck(stop)
+    root = Path(root) if root is not None else _root(folder)
+    check = Stop(stop, root=root)
+    fingerprint = _once(lambda: reference_fingerprint(Path(folder)))
     configs = [ScenarioConfig.model_validate(item) for item in scenarios]
     rows = [dict(status=trained["status"], reason=trained["reason"], summary=None, wall_time=0.0,
                  host=socket.gethostname()) for _ in configs]
     if trained["status"] != "complete":
         return {"train": trained, "scenarios": rows}
+    if not writable(root):
+        for row in rows:
+            row.update(status="failed", reason=gone(root))
+        return {"train": trained, "scenarios": rows}
     pending = []
     for sc, row in zip(configs, rows):
         try:
-            kept = _scenario_done(Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")))
+            kept = None if force else _scenario_done(
+                Path(folder), sc, str(_attrs(log_path(folder, TRAIN)).get("created", "")), fingerprint, physics)
         except Exception as err:
             row.update(status="failed", reason=f"{sc.name}: {_reason(err)}")
             continue
@@ -447,10 +556,10 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
         else:
             times = _times(Path(folder)).get(sc.name, {})
             row.update(status=kept["status"], summary=kept, wall_time=times.get("wall_time"), host=times.get("host"),
-                       reason=_scenario_reason(sc, kept))
+                       reason=_scenario_reason(sc, kept), kept=True)
     if len(pending) > 1:
         try:
-            _evaluate_rows(pending, folder, check, log)
+            _evaluate_rows(pending, folder, check, log, physics)
             pending = []
         except Stopped:
             for sc, row in pending:
@@ -460,7 +569,7 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
             pass
     for sc, row in pending:
         try:
-            _evaluate_rows([(sc, row)], folder, check, log)
+            _evaluate_rows([(sc, row)], folder, check, log, physics)
         except Stopped:
             row.update(status="interrupted", reason="sweep stopped")
         except Exception as err:  # noqa: BLE001 - recorded as the scenario's reason
@@ -468,11 +577,12 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     return {"train": trained, "scenarios": rows}
 
 
-def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full") -> list[dict]:
+def folder_task(points: list[list[dict]], folder: str, trained: dict, stop: str | None, log: str = "full",
+                force: bool = False, physics: str = "mujoco", root: str | None = None) -> list[dict]:
     """Every point of one run folder (one training) in one task: their scenarios, each once, as one
     batch (``point_task``); returns one ``point_task`` result per point, in order; never raises."""
     unique = {item["name"]: item for scenarios in points for item in scenarios}
-    done = point_task(list(unique.values()), folder, trained, stop, log)
+    done = point_task(list(unique.values()), folder, trained, stop, log, force, physics, root)
     row = dict(zip(unique, done["scenarios"]))
     return [{"train": trained, "scenarios": [dict(row[item["name"]]) for item in scenarios]} for scenarios in points]
 
@@ -482,13 +592,20 @@ def _scenario_reason(sc: ScenarioConfig, summary: dict) -> str | None:
     return None if status == "complete" else f"{sc.name} {status} after {summary.get('duration', float('nan')):.4g} s"
 
 
-def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: "StopCheck", log: str) -> None:
+def _once(make: Callable[[], Any]) -> Callable[[], Any]:
+    """``make``, called at most once (its value kept)."""
+    kept = []
+    return lambda: kept[0] if kept else kept.append(make()) or kept[0]
+
+
+def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check: Stop, log: str,
+                   physics: str = "mujoco") -> None:
     """Run the scenarios of ``items`` on ``folder`` as one batch and fill their rows (status, summary,
     wall time: the batch's, shared by its members)."""
     from cpgctl.engine.evaluate import evaluate_many
     from cpgctl.store.runfolder import write_text
 
-    check()
+    check.check()
     start = time.perf_counter()
     specs = []
     for sc, _ in items:
@@ -496,7 +613,7 @@ def _evaluate_rows(items: list[tuple[ScenarioConfig, dict]], folder: str, check:
         spec.parent.mkdir(exist_ok=True)
         write_text(spec, yaml.safe_dump(sc.model_dump(mode="json"), sort_keys=False))
         specs.append(sc)
-    results = evaluate_many(Path(folder), specs, force=True, progress_factory=check.factory, log=log, nthread=1)
+    results = evaluate_many(Path(folder), specs, force=True, log=log, nthread=1, stop=check, physics=physics)
     wall = time.perf_counter() - start
     for (sc, row), result in zip(items, results):
         summary = _summary(result.path)
@@ -558,16 +675,27 @@ def connect(scheduler: str | None, workers: int | None):
             return Client(scheduler, timeout="10s"), None
         except (OSError, TimeoutError, ValueError) as err:
             raise SweepError(f"--scheduler {scheduler}: cannot connect ({' '.join(str(err).split())})") from None
-    # the workers ignore the terminal's Ctrl-C (inherited SIG_IGN): the client stops them through the
-    # sweep's stop event, so that each closes its log as interrupted instead of dying mid-write
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
+    # the workers ignore the terminal's Ctrl-C: the client stops them through the study's stop
+    # (cpgctl.engine.stop), so that each closes its log as interrupted instead of dying mid-write
+    with ignoring_interrupt():
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR,
                                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})  # its HTTP routes: any free port
-    finally:
-        signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
+
+
+def new_stop() -> str:
+    """The name of a new study's stop (a Dask event that its tasks look at: cpgctl.engine.stop.Stop)."""
+    return f"cpgctl-stop-{uuid.uuid4().hex}"
+
+
+def stop_study(client, stop: str, pending: list) -> None:
+    """After Ctrl-C on the client: request the study's stop, so that every running task closes its logs as
+    interrupted (a queued one stops at once), and wait up to :data:`STOP_GRACE` s for ``pending``."""
+    from distributed import wait
+
+    Stop(stop).set(client)
+    wait(pending, timeout=STOP_GRACE)
 
 
 def point_counts(table: pd.DataFrame) -> dict[str, int]:
@@ -593,26 +721,41 @@ def check_folder(sweep: Sweep, out: Path, force: bool) -> None:
 
 def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers: int | None = None,
               force: bool = False, log: str = "summary", progress: bool = True,
-              say: Callable[[str], None] | None = None) -> pd.DataFrame:
+              say: Callable[[str], None] | None = None, physics: str = "mujoco") -> pd.DataFrame:
     """Run every point of ``sweep`` into ``out`` on Dask; write the tables as points finish; return the table.
     ``log``: the log level of the trainings and scenarios made (schema.LEVELS; logs kept are reused as they are).
+    ``physics`` (``physics.KINDS``): on ``warp`` the trainings that share a robot config (one model) run as one
+    Warp batch per task (at most WARP_BATCH), each folder's points waiting on its row; a log kept from the other
+    physics is made again.
 
     KeyboardInterrupt: the running tasks are told to stop (their logs close as interrupted), the
-    table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again."""
-    from distributed import Event, as_completed, wait
+    table is written with the points not done as 'interrupted', and KeyboardInterrupt is raised again.
+    SweepError (one line) for a folder deleted or made read-only under the sweep, or a scheduler lost: the
+    running tasks stop (within ``engine.stop.POLL`` s of their next look), the queued ones are dropped.
+    FolderBusy (one line) while another sweep runs into ``out``."""
+    from cpgctl.store.runfolder import FolderLock
+
+    out = Path(out).resolve()
+    check_folder(sweep, out, force)
+    with FolderLock(out):  # one sweep at a time in a folder: a second is refused (FolderBusy, one line)
+        return _run_sweep(sweep, out, scheduler=scheduler, workers=workers, log=log, progress=progress, say=say,
+                          physics=physics)
+
+
+def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int | None, log: str, progress: bool,
+               say: Callable[[str], None] | None, physics: str = "mujoco") -> pd.DataFrame:
+    from distributed import as_completed
     from tqdm import tqdm
 
     from cpgctl.store.runfolder import write_text
 
-    out = Path(out).resolve()
-    check_folder(sweep, out, force)
     say = say or (lambda line: tqdm.write(line, file=sys.stderr))
     client, cluster = connect(scheduler, workers)
     where = scheduler or f"a local cluster of {len(client.scheduler_info()['workers'])} worker processes"
     say(f"sweep {sweep.name}: {len(sweep.points)} points, {len({p.folder for p in sweep.points})} trainings, "
         f"into {out}, on {where}")
     logging.getLogger("distributed.client").setLevel(logging.CRITICAL)  # what goes wrong is in the table
-    stop = f"cpgctl-sweep-stop-{uuid.uuid4().hex}"
+    stop = new_stop()
     rows: dict[int, list[dict]] = {}
     futures: dict = {}
     bar = tqdm(total=len(sweep.points), desc=f"sweep {sweep.name}", unit="point", file=sys.stderr, mininterval=1.0,
@@ -625,17 +768,29 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
             say(f"sweep: no workers on {scheduler} yet; the points wait for one (dask worker {scheduler})")
         trains, groups = {}, {}
         for p in sweep.points:
-            if p.folder not in trains:
+            if p.folder not in trains and physics != "warp":
                 trains[p.folder] = client.submit(train_task, p.run.to_json(), str(runs / p.folder), stop, log,
-                                                 key=f"train-{p.folder}-{stop[-8:]}", pure=False)
+                                                 physics=physics, key=f"train-{p.folder}-{stop[-8:]}", pure=False)
             groups.setdefault(p.folder, []).append(p)
+        if physics == "warp":  # one Warp batch per robot model: a task per batch, a row of it per folder
+            models: dict[str, list] = {}
+            for name, group in groups.items():
+                models.setdefault(group[0].run.robot.model_dump_json(), []).append((name, group[0].run))
+            for k, (model, items) in enumerate(models.items()):
+                for j in range(0, len(items), WARP_BATCH):
+                    chunk = items[j:j + WARP_BATCH]
+                    fut = client.submit(train_batch_task, [(r.to_json(), str(runs / name)) for name, r in chunk],
+                                        stop, log, physics=physics, key=f"train-warp-{k}-{j}-{stop[-8:]}", pure=False)
+                    for i, (name, _) in enumerate(chunk):
+                        trains[name] = client.submit(_pick, fut, i, key=f"train-{name}-{stop[-8:]}", pure=False)
         for name, group in groups.items():  # the points of one training: one task, their scenarios one batch
             payload = [[sc.model_dump(mode="json") for _, sc in p.scenarios] for p in group]
-            fut = client.submit(folder_task, payload, str(runs / name), trains[name], stop, log,
+            fut = client.submit(folder_task, payload, str(runs / name), trains[name], stop, log, physics=physics,
                                 key=f"points-{name}-{stop[-8:]}", pure=False)
             futures[fut] = group
         written, trained = 0.0, 0
         for fut in as_completed([*trains.values(), *futures]):
+            _check_run(out, fut, scheduler)
             if fut not in futures:  # a training: shown beside the points, which wait for their scenarios
                 trained += 1
                 bar.set_postfix_str(f"{trained}/{len(trains)} trainings done")
@@ -647,14 +802,22 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
                     say(f"point {p.index} ({p.describe()}): {bad[0]['status']}: {bad[0]['reason']}")
                 bar.update(1)
             if time.monotonic() - written > 2.0:
-                write_table([r for rs in rows.values() for r in rs], out)
+                _write(rows, out)
                 written = time.monotonic()
-        return write_table([r for rs in rows.values() for r in rs], out)
+        return _write(rows, out)
+    except SweepError:  # the folder gone, the scheduler lost: the running tasks stop, the queued ones are dropped
+        if client.status == "running":  # else no scheduler to tell: its workers stop on their own (engine.stop)
+            Stop(stop).set(client)
+            client.cancel([*trains.values(), *futures])
+        if writable(out):
+            for p in sweep.points:
+                rows.setdefault(p.index, point_rows(p, None, "sweep stopped before this point ran", "interrupted"))
+            _write(rows, out)
+        raise
     except KeyboardInterrupt:
         say("sweep: stopping; running points close their logs as interrupted")
-        Event(stop, client=client).set()
         pending = [f for f, group in futures.items() if any(p.index not in rows for p in group)]
-        wait(pending, timeout=STOP_GRACE)
+        stop_study(client, stop, pending)
         for fut in pending:
             group = futures[fut]
             done = _collect(group, fut) if fut.status == "finished" else \
@@ -670,6 +833,25 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _write(rows: dict[int, list[dict]], out: Path) -> pd.DataFrame:
+    """The table of the points done; SweepError (one line) when the folder went away under the sweep."""
+    try:
+        return write_table([r for rs in rows.values() for r in rs], out)
+    except OSError:
+        raise SweepError(f"{gone(out)}; stopped (the table was not written)") from None
+
+
+def _check_run(out: Path, fut, scheduler: str | None) -> None:
+    """SweepError (one line) once the sweep folder is gone or read-only, or the scheduler is lost (Dask then
+    cancels every future: only this sweep's stop cancels them otherwise, after this loop)."""
+    if not writable(out):
+        raise SweepError(f"{gone(out)}; stopped (the table was not written)")
+    if fut.cancelled():
+        where = f"--scheduler {scheduler}" if scheduler else "the local cluster"
+        raise SweepError(f"{where}: the scheduler was lost mid-sweep; the table holds the points done "
+                         f"(run the same command again to resume)")
 
 
 def _collect(points: list[Point], fut) -> list[list[dict]]:

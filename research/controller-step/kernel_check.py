@@ -66,7 +66,8 @@ def lockstep(run) -> tuple[Lockstep, object]:
     drive = Drive([gait_events(run.gait)], dt=[run.network.dt], offset=[0], eta0=[eta.eta0],
                   tau=[math.inf if eta.kind == "constant" else eta.tau], n_steps=n)
     both = Lockstep(run)
-    (out,) = run_loop(physics=HexapodBatch(run.robot, 1), controller=both, drive=drive, members=[Member(None, {}, n)])
+    (out,) = run_loop(physics=HexapodBatch(run.robot, 1, p_rest=run.modulation.p_rest), controller=both, drive=drive,
+                      members=[Member(None, {}, n)])
     return both, out
 
 

@@ -4,12 +4,12 @@
     python research/gait-study/gait_study.py table [VARIANT...] --out runs/gait-study [--markdown TABLE.md]
     python research/gait-study/gait_study.py phases FOLDER... --out runs/gait-study   (speed, coxa, pitch per 1/12 cycle)
 
-A variant is a gait with overrides of its gait, network and robot configs (``TOKENS`` below); the gait may
-name a robot config too, GAIT+ROBOT (caterpillar-middle-brake+phantomx-coxa-stance-ends_ms0.5), each a
-shipped name, a study config of this folder (``configs/<gait|robot>/<name>.yaml``: the study's leftovers,
-not shipped) or a YAML file of the folder ``--cfg``; its
-trainings are run folders ``OUT/<variant>-seed<k>`` (log level ``summary``), the variants of one robot
-config batched together. ``table`` reads every run folder's training summary (the stepping metrics of
+A variant is a gait with overrides of its gait, network, robot and modulation configs (``TOKENS`` below); the
+gait may name a modulation config too, GAIT+MODULATION (caterpillar-middle-brake+coxa-stance-ends_ms0.5; a 0.1
+robot name, phantomx-coxa-stance-ends, names the modulation without its 'phantomx-'), each a shipped name, a
+study config of this folder (``configs/<gait|modulation>/<name>.yaml``: the study's leftovers, not shipped) or
+a YAML file of the folder ``--cfg``; its trainings are run folders ``OUT/<variant>-seed<k>`` (log level
+``summary``), the variants of one robot config and standing pose batched together. ``table`` reads every run folder's training summary (the stepping metrics of
 issue 15) and the torso's roll and pitch over the last 50 s, and prints one row per variant and seed.
 """
 
@@ -31,31 +31,32 @@ from cpgctl.engine.train import train_many
 # with eps_motor 40 and femur gain 3. Each token is a key of TOKENS and a number.
 TOKENS = {
     "e": ("network", "eps_motor"),
-    "gc": ("robot", "gain", "coxa"), "gf": ("robot", "gain", "femur"),
-    "kc": ("robot", "kappa", "coxa"), "kf": ("robot", "kappa", "femur"),
-    "t2": ("robot", "theta2"), "tc": ("robot", "theta2_coxa"),
-    "rf": ("robot", "p_rest", "femur"), "rc": ("robot", "p_rest", "coxa"),
-    "tb": ("robot", "tibia_stance"), "sr": ("robot", "search"),
-    "st": ("robot", "stance_retract"), "pc": ("robot", "protract_cut"),
+    "gc": ("modulation", "gain", "coxa"), "gf": ("modulation", "gain", "femur"),
+    "kc": ("modulation", "kappa", "coxa"), "kf": ("modulation", "kappa", "femur"),
+    "t2": ("modulation", "theta2"), "tc": ("modulation", "theta2_coxa"),
+    "rf": ("modulation", "p_rest", "femur"), "rc": ("modulation", "p_rest", "coxa"),
+    "tb": ("robot", "tibia_stance"), "sr": ("modulation", "search"),
+    "st": ("modulation", "stance_retract"), "pc": ("modulation", "protract_cut"),
     "w": ("gait", "swing_duration"),
     "lf": ("gait", "lift_fraction"),
     "rs": ("gait", "retract_shift"), "rl": ("gait", "retract_fraction"),
     "es": ("network", "eps_sensory"),
-    "ms": ("robot", "coxa_sweep", (5, 6)),  # the middle legs' coxa sweep scale
-    "mr": ("robot", "coxa_rest", (5, 6)),  # the middle legs' coxa rest
+    "ms": ("modulation", "coxa_sweep", (5, 6)),  # the middle legs' coxa sweep scale
+    "mr": ("modulation", "coxa_rest", (5, 6)),  # the middle legs' coxa rest
     "mes": ("gait", "middle_retraction", "start"), "mee": ("gait", "middle_retraction", "end"),  # the middle
     # legs' coxa d^e on [mes, mee) (gait events of coxa(5), coxa(6)), as configs/gait/caterpillar-middle-early-retraction
 }
 STUDY_CONFIGS = Path(__file__).resolve().parent / "configs"
-"""The study's own gait and robot configs (``configs/gait/``, ``configs/robot/``), not shipped in the wheel."""
+"""The study's own gait and modulation configs (``configs/gait/``, ``configs/modulation/``), not shipped in the wheel."""
 CFG: Path | None = None
-"""Folder of further unshipped gait and robot YAML files that variant names may name (``--cfg``)."""
+"""Folder of further unshipped gait and modulation YAML files that variant names may name (``--cfg``)."""
 
 
 def parse_variant(name: str) -> dict:
     """{'gait': name, 'over': {part: {field: value}}} of a variant name (see TOKENS)."""
     base, *tokens = name.split("_")
-    gait, _, robot = base.partition("+")
+    gait, _, modulation = base.partition("+")
+    modulation = modulation.removeprefix("phantomx-")  # a 0.1 robot name (phantomx-coxa-stance-ends): its modulation
     over: dict = {}
     for tok in tokens:
         key = next((k for k in sorted(TOKENS, key=len, reverse=True) if tok.startswith(k)), None)
@@ -70,7 +71,8 @@ def parse_variant(name: str) -> dict:
             node = node.setdefault(p, {})
         value = float(tok[len(key):])
         node[last] = value if legs is None else {leg: value for leg in legs}
-    return {"gait": _config("gait", gait), "over": over} | ({"robot_file": _config("robot", robot)} if robot else {})
+    return {"gait": _config("gait", gait), "over": over} | (
+        {"modulation_file": _config("modulation", modulation)} if modulation else {})
 
 
 def _config(part: str, name: str) -> str:
@@ -90,7 +92,7 @@ def _merge(base: dict, over: dict) -> dict:
 
 def variant_run(name: str, seed: int, duration: float) -> RunConfig:
     v = parse_variant(name)
-    run = load_run(gait=v["gait"], network=v.get("network_file"), robot=v.get("robot_file"),
+    run = load_run(gait=v["gait"], network=v.get("network_file"), modulation=v.get("modulation_file"),
                    seed=seed, duration=duration, log_every=10)
     data = run.model_dump(mode="json")
     over = v.get("over", {})
@@ -99,7 +101,7 @@ def variant_run(name: str, seed: int, duration: float) -> RunConfig:
         data["gait"]["events"] = [e for e in data["gait"]["events"] if not (e["direction"] == "e" and e["joint"] in
                                   ("coxa(5)", "coxa(6)"))] + [{"joint": j, "direction": "e", **window}
                                                               for j in ("coxa(5)", "coxa(6)")]
-    for part in ("gait", "network", "robot"):
+    for part in ("gait", "network", "robot", "modulation"):
         if part in over:
             data[part] = _merge(data[part], over[part])
     return RunConfig.model_validate(data)
@@ -111,7 +113,7 @@ def train(names: list[str], seeds: list[int], duration: float, out: Path) -> Non
     for run, folder in items:
         if (folder / "train.h5").exists():
             continue
-        groups.setdefault(run.robot.model_dump_json(), []).append((run, folder))
+        groups.setdefault((run.robot.model_dump_json(), run.modulation.p_rest.model_dump_json()), []).append((run, folder))
     for group in groups.values():
         train_many(group, log="summary", nthread=1)
 
