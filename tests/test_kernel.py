@@ -19,6 +19,7 @@ from cpgctl.neuro.controller import PhaseController, compiled_kernel, kernel_agr
 from cpgctl.neuro.modulation import Modulation
 from cpgctl.neuro.routing import routing_matrix
 from cpgctl.engine.train import train, train_many
+from helpers import CONTROLLER_PATH, assert_logs_equal
 
 TOLERANCE = 1e-9
 """Compiled (or numpy) step against the plain equations: |difference| <= TOLERANCE (1 + |value|) for every
@@ -196,13 +197,6 @@ def test_the_oracle_catches_a_mutant():
 # --------------------------------------------------------------------------- bit identity, where the platform gives it
 
 
-def log_bytes(path):
-    out = {}
-    with h5py.File(path) as f:
-        f.visititems(lambda n, o: out.__setitem__(n, o[()].tobytes()) if isinstance(o, h5py.Dataset) else None)
-    return out
-
-
 def test_the_default_controller_is_compiled():
     bit_identity_or_skip()
     assert PhaseController.from_run(load_run()).compiled
@@ -233,10 +227,7 @@ def test_training_logs_of_both_paths_are_identical(tmp_path, monkeypatch):
     assert not PhaseController.from_run(runs[0]).compiled
     numpy = train_all("n")
     for a, b in zip(kernel, numpy):
-        la, lb = log_bytes(a), log_bytes(b)
-        assert la.keys() == lb.keys() and len(la) > 20
-        for name in la:
-            assert la[name] == lb[name], name
+        assert len(assert_logs_equal(a, b, skip_attrs=("created", *CONTROLLER_PATH))) > 20
 
 
 def test_a_changed_step_is_caught():
@@ -379,16 +370,11 @@ def test_the_warning_is_one_line_on_stderr():
                                        f"self-check on this CPU differs from numpy at {ELSEWHERE}"]
 
 
-def test_every_log_records_its_controller_path(tmp_path):
-    """A training and a scenario: controller_path and its reason, as this process decided them."""
-    from cpgctl.config import ScenarioConfig
-    from cpgctl.engine.evaluate import evaluate_many
-
-    result = train(load_run(duration=3.0), tmp_path, log="summary")
-    sc = ScenarioConfig(name="phase-shift", kind="phase-shift", duration=3.0, t_shift=1.0)
-    (evaluated,) = evaluate_many(tmp_path, [sc], log="summary")
+def test_every_log_records_its_controller_path(shifted_run):
+    """A training and a scenario (the shared ones, tests/conftest.py): controller_path and its reason, as this
+    process decided them."""
     kernel, why = kernel_status()
-    for path in (result.path, evaluated.path, tmp_path / "reference.h5"):
+    for path in (shifted_run.folder / "train.h5", shifted_run.path, shifted_run.folder / "reference.h5"):
         with h5py.File(path) as f:
             assert f.attrs["controller_path"] == ("numpy" if kernel is None else "compiled"), path
             assert f.attrs["controller_path_reason"] == why

@@ -281,7 +281,7 @@ def test_sweep_files_and_options_run_or_are_one_line(folder, scenario_files, dat
 
 # --------------------------------------------------------------------------- evaluate options on a trained folder
 @pytest.fixture(scope="module")
-def trained(folder) -> Path:
+def trained(folder) -> Path:  # its own, not the shared one: the cases name it relative to ``folder`` (--run trained)
     from cpgctl.config import load_run
     from cpgctl.engine.train import train
 
