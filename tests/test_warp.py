@@ -68,7 +68,7 @@ def test_a_short_training_agrees_with_mujoco_c(tmp_path):
     sweep does: the kept logs are reused, not made again."""
     runs = [load_run(seed=s, duration=2.5) for s in (1, 2)]
     folders = [str(tmp_path / f"warp{s}") for s in (1, 2)]
-    rows = train_batch_task([r.to_json() for r in runs], folders, None, "full", "warp")
+    rows = train_batch_task(list(zip([r.to_json() for r in runs], folders)), None, "full", physics="warp")
     assert [r["status"] for r in rows] == ["complete", "complete"]
     (c,) = train_many([(runs[0], tmp_path / "mujoco")])
     with h5py.File(c.path) as fc, h5py.File(tmp_path / "warp1" / "train.h5") as fw:
@@ -80,7 +80,7 @@ def test_a_short_training_agrees_with_mujoco_c(tmp_path):
         assert np.ptp(fw["robot/base_pos"][:, 0]) > 0.01  # it walked: the comparison is of motion, not of rest
         created = fw.attrs["created"]
     assert (tmp_path / "warp1" / "config.yaml").read_text().startswith(f"# physics: {label('warp')}\n")
-    again = train_batch_task([r.to_json() for r in runs], folders, None, "full", "warp")
+    again = train_batch_task(list(zip([r.to_json() for r in runs], folders)), None, "full", physics="warp")
     assert [r["status"] for r in again] == ["complete", "complete"]
     with h5py.File(tmp_path / "warp1" / "train.h5") as fw:
         assert fw.attrs["created"] == created  # kept, not trained again
