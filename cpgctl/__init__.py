@@ -12,7 +12,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from cpgctl.version import __version__  # noqa: E402  (after MUJOCO_GL)
 
 _API = ("CpgctlError", "SCENARIO_KINDS", "EXPORT_FORMATS", "load_config", "train", "evaluate", "sweep", "open_run",
-        "open_sweep", "export", "Run", "SweepFolder", "TrainResult", "ScenarioResult")
+        "open_sweep", "export", "Run", "SweepFolder", "TrainResult", "ScenarioResult",
+        # for the research drivers: batches, the paper's bounds and claims, metrics, Fig. 11's table
+        "RunConfig", "train_many", "PAPER_OVERLAP", "FINAL_WINDOW", "roll_pitch_deg", "cpg_periods", "pose_error",
+        "mean_last", "recovery_time", "synchronisation_claims", "lowest_error", "training_ok", "robustness_table",
+        "robustness_stats", "robustness_controllers", "figure_11")
 __all__ = ["__version__", *_API]
 
 

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Union
 
+from cpgctl.analysis.metrics import FINAL_WINDOW
+from cpgctl.analysis.summary import PAPER_OVERLAP
 from cpgctl.config import ALL_SCENARIO_KINDS, ConfigError, CpgctlError, RunConfig, load_run
 from cpgctl.store import runfolder
 from cpgctl.store.labelled import export_paths, open_dataset, write_netcdf, write_tables
@@ -30,7 +32,15 @@ from cpgctl.store.schema import LEVELS
 from cpgctl.store.table import read_table
 
 __all__ = ["CpgctlError", "SCENARIO_KINDS", "EXPORT_FORMATS", "load_config", "train", "evaluate", "sweep",
-           "open_run", "open_sweep", "export", "Run", "SweepFolder", "TrainResult", "ScenarioResult"]
+           "open_run", "open_sweep", "export", "Run", "SweepFolder", "TrainResult", "ScenarioResult", "RunConfig",
+           "PAPER_OVERLAP", "train_many", "roll_pitch_deg", "cpg_periods", "robustness_table", "robustness_stats",
+           "robustness_controllers", "figure_11", "FINAL_WINDOW", "pose_error", "mean_last", "recovery_time",
+           "synchronisation_claims", "lowest_error", "training_ok"]
+
+# FINAL_WINDOW (public, from cpgctl.analysis.metrics): the seconds at a scenario's end over which its final pose
+# error is averaged (protocol §7, 20 s).
+# PAPER_OVERLAP (public, from cpgctl.analysis.summary): the paper's final overlap bounds (Sec. V-B), {kind: (low, high)}
+# of the sensory, extensor and flexor RBF overlaps; a training is within them when each overlap's minimum is >= low.
 
 SCENARIO_KINDS = ALL_SCENARIO_KINDS
 """The kinds ``evaluate`` runs: phase-shift, sensory-cut (the paper's, Sec. V-C), period-change and the
@@ -192,6 +202,37 @@ def train(gait: str | PathLike | None = None, architecture: str | PathLike | Non
             bar.close()
     return TrainResult(folder, Path(result.path), result.status, result.steps, result.steps * run.network.dt,
                        result.summary, run)
+
+
+def train_many(runs: list[tuple[RunConfig, PathLike]], *, force: bool = False, log: str = "full",
+               progress: Progress = True, nthread: int | None = None, physics: str = "mujoco") -> list[TrainResult]:
+    """Train several controllers at once, like :func:`train` for each: ``runs`` is a list of (RunConfig from
+    :func:`load_config`, run folder); they run as physics batches (one robot config each) of ``nthread`` threads
+    (default one per core). Every folder is checked before any training starts: one holding ``train.h5`` is
+    refused unless ``force``. Returns one :class:`TrainResult` per run, in order; a run that stops keeps its log."""
+    from cpgctl.engine.train import train_many as run_many
+
+    _check_log(log)
+    _check_physics(physics)
+    factory = _factory(progress)
+    items = []
+    for k, item in enumerate(runs):
+        if not (isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], RunConfig)):
+            raise ConfigError(f"runs[{k}]: must be a (RunConfig, run folder) pair, got {type(item).__name__}")
+        items.append((item[0], Path(item[1])))
+    if not force:
+        for _, folder in items:
+            if (folder / f"{runfolder.TRAIN}{runfolder.SUFFIX}").exists():
+                raise RunExists(f"{folder / 'train.h5'} exists; use --force to replace it")
+    steps = max((int(round(run.training.duration / run.network.dt)) for run, _ in items), default=0)
+    bar = factory(steps, f"train {len(items)} runs") if factory and items else None
+    try:
+        results = run_many(items, force=force, progress=bar, log=log, nthread=nthread, physics=physics)
+    finally:
+        if bar is not None and hasattr(bar, "close"):
+            bar.close()
+    return [TrainResult(folder, Path(r.path), r.status, r.steps, r.steps * run.network.dt, r.summary, run)
+            for (run, folder), r in zip(items, results)]
 
 
 def _folder_of(run) -> Path:
@@ -399,3 +440,111 @@ def export(run: Run | TrainResult | PathLike, out: PathLike | None = None, *, fm
         else:
             written += write_tables(datasets[name], stem, fmt)
     return written
+
+
+# --------------------------------------------------------------------------- analysis helpers
+def roll_pitch_deg(quat):
+    """Torso roll and pitch in degrees (two arrays) from quaternions (..., 4) in (w, x, y, z) order, as a log's
+    ``robot/quat``: 0 for a level torso whatever its heading."""
+    from cpgctl.analysis.summary import roll_pitch_deg as angles
+
+    return angles(quat)
+
+
+def cpg_periods(y, dt: float):
+    """Mean period (s) of each Matsuoka CPG in ``y`` (time, n, 4; a log's ``motor_cpg/y``) sampled every ``dt`` s,
+    from the upward crossings of its output u2 - u1."""
+    from cpgctl.neuro.matsuoka import cpg_periods as periods
+
+    return periods(y, dt)
+
+
+def robustness_table(table):
+    """A robustness sweep's table (``open_sweep(dir).table``, or its CSV read back) reduced to the rows and columns
+    Fig. 11 draws: one row per point, seed and scenario, with its ``controller`` and ``speed`` retained."""
+    from cpgctl.figures.fig11_robustness import reduce_table
+
+    return reduce_table(table)
+
+
+def robustness_stats(table):
+    """Per scenario x controller of a :func:`robustness_table`: n and the mean with its 95 % CI (``_lo``,
+    ``_hi``) of speed retained, the falls (Wilson interval), the gait phase error and the coherence."""
+    from cpgctl.figures.fig11_robustness import stats
+
+    return stats(table)
+
+
+def robustness_controllers(names) -> list[str]:
+    """The controllers of a :func:`robustness_stats` in Fig. 11's order (the paper's architectures, then variants)."""
+    from cpgctl.figures.fig11_robustness import controllers_of
+
+    return controllers_of(set(names))
+
+
+def figure_11(table, folder: PathLike, fmt: str = "png") -> Path:
+    """Draw Fig. 11 (robustness) from a :func:`robustness_table` into ``folder/fig11.<fmt>`` (and its caption,
+    ``fig11.txt``); returns the file."""
+    from cpgctl.figures.common import save
+    from cpgctl.figures.fig11_robustness import figure_11 as draw
+
+    return save(draw(table), Path(folder), "fig11", fmt)
+
+
+def pose_error(p, p_target, legs=(3, 4, 5, 6)):
+    """e(t) in degrees, (time,): the RMS over the coxa and femur of ``legs`` (1-6) of p(t) - p_target(t), as a
+    scenario log's ``evaluation/error`` over fewer legs (``p``: ``control/p``, ``p_target``:
+    ``evaluation/p_ref_shifted``; protocol §7)."""
+    from cpgctl.analysis.metrics import pose_error as rms
+    from cpgctl.engine.disturbance import leg_joints
+
+    bad = [leg for leg in legs if leg not in range(1, 7)]
+    if bad or not legs:
+        raise ConfigError(f"legs: must be legs 1-6, got {list(legs)}")
+    return rms(p, p_target, leg_joints(list(legs)))
+
+
+def mean_last(values, time, last: float = FINAL_WINDOW) -> float:
+    """The mean of ``values`` over the last ``last`` seconds of ``time`` (s); NaN for an empty record: a scenario's
+    final error when ``values`` is its pose error."""
+    from cpgctl.analysis.metrics import mean_last as mean
+
+    return mean(values, time, last)
+
+
+def recovery_time(error, time, t_shift: float, threshold: float, period: float | None = None) -> float:
+    """Seconds after ``t_shift`` from which the pose ``error`` stays below ``threshold`` (degrees) to the end; NaN
+    if it never does. With ``period`` (s) judged on the cycle: the error's RMS over one gait period (issue 12)."""
+    from cpgctl.analysis import metrics
+
+    if period is None:
+        return metrics.recovery_time(error, time, t_shift, threshold)
+    return metrics.cycle_recovery_time(error, time, t_shift, threshold, period)
+
+
+def synchronisation_claims(final: dict, threshold: dict) -> dict[str, bool]:
+    """Fig. 8's claims from the final errors ``final`` {(architecture, scenario kind): degrees} of the three
+    architectures in the phase shift and the sensory cut, against ``threshold`` {kind: degrees}: self_fails_ps,
+    circ_recovers_ps, circ_fails_sc, proposed_lowest_ps, proposed_lowest_sc (a tie is not lowest; a NaN error, a
+    run that diverged, ranks highest). KeyError when a run is missing."""
+    from cpgctl.analysis.claims import holds
+
+    return holds(final, threshold)
+
+
+def lowest_error(final: dict, kind: str) -> str | None:
+    """The architecture with the strictly lowest final error in scenario ``kind`` of ``final`` (as
+    :func:`synchronisation_claims`'); None for a tie."""
+    from cpgctl.analysis.claims import lowest
+
+    return lowest(final, kind)
+
+
+def training_ok(sensory_min: float, extensor_min: float, flexor_min: float, net_speed: float, straightness: float,
+                tripod_spread: float, tripod_antiphase: float) -> bool:
+    """A tripod training good for the synchronisation study: its overlap minima within :data:`PAPER_OVERLAP` and
+    walking (net speed >= 5 cm/s, in m/s; straightness >= 0.8; each tripod group's touch-downs within 30 deg and
+    the groups >= 150 deg apart): the fields of a TrainSummary (``summary.overlap[kind].min``, ``net_speed`` ...)."""
+    from cpgctl.analysis.claims import training_ok as ok
+
+    return ok(sensory_min, extensor_min, flexor_min, net_speed, straightness, tripod_spread, tripod_antiphase)

@@ -1,5 +1,6 @@
 """The public API (cpgctl.api, exported from cpgctl): light import, labelled arrays, the CLI's messages and guarantees."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -272,3 +273,76 @@ def test_interrupted_training_keeps_its_log_and_the_earlier_result(trained, tmp_
     partial = run["train.interrupted"]
     assert partial.attrs["status"] == "interrupted" and 0 < partial.sizes["time"] < 400
     assert np.isfinite(partial.control_p.values).all()
+
+
+def test_train_many_trains_each_folder_and_refuses_an_existing_result(tmp_path):
+    runs = [(cpgctl.load_config(seed=s, duration=2.5), tmp_path / f"s{s}") for s in (0, 1)]
+    results = cpgctl.train_many(runs, log="summary", progress=False, nthread=1)
+    assert [r.folder for r in results] == [tmp_path / "s0", tmp_path / "s1"]
+    for (run, folder), r in zip(runs, results):
+        assert r.status == "complete" and r.steps == 250 and r.path == folder / "train.h5" and r.config == run
+        assert cpgctl.open_run(folder).summary().to_json() == r.summary.to_json()
+    assert results[0].summary.to_json() != results[1].summary.to_json()  # each run its own seed
+    before = _same_file(tmp_path / "s1" / "train.h5")
+    again = [(runs[0][0], tmp_path / "s2"), runs[1]]
+    with pytest.raises(cpgctl.CpgctlError, match=r"s1/train.h5 exists; use --force to replace it"):
+        cpgctl.train_many(again, progress=False)
+    assert not (tmp_path / "s2").exists() and _same_file(tmp_path / "s1" / "train.h5") == before
+    with pytest.raises(cpgctl.CpgctlError, match=r"runs\[0\]: must be a \(RunConfig, run folder\) pair"):
+        cpgctl.train_many([("tripod", tmp_path / "s3")], progress=False)
+    with pytest.raises(cpgctl.CpgctlError, match="--log: must be one of"):
+        cpgctl.train_many(again, log="most", progress=False)
+
+
+def test_metrics_give_the_scenario_summary(shifted):
+    s = shifted.summary
+    with h5py.File(shifted.path) as f:
+        p, target = f["control/p"][()].astype(float), f["evaluation/p_ref_shifted"][()]
+        time, err = f["time"][()], f["evaluation/error"][()]
+        period = json.loads(f.attrs["config"])["gait"]["period"]
+    e = cpgctl.pose_error(p, target, [3, 4, 5, 6])  # the shipped phase shift's error legs
+    np.testing.assert_allclose(e, err, rtol=1e-5, atol=1e-5)
+    after = time >= T_SHIFT - 1e-9
+    assert cpgctl.mean_last(e[after], time[after], cpgctl.FINAL_WINDOW) == pytest.approx(s.final_error, rel=1e-4)
+    assert cpgctl.recovery_time(err, time, T_SHIFT, 5.0, period=period) == pytest.approx(s.recovery_time, nan_ok=True)
+    assert cpgctl.pose_error(p, target, [6]).shape == time.shape
+    with pytest.raises(cpgctl.CpgctlError, match=r"legs: must be legs 1-6, got \[7\]"):
+        cpgctl.pose_error(p, target, [7])
+    step = np.r_[np.full(10, 9.0), np.zeros(10)]
+    assert cpgctl.recovery_time(step, np.arange(20.0), 2.0, 5.0) == pytest.approx(8.0)  # below from t = 10 s
+
+
+def test_claims_bounds_and_helpers():
+    assert set(cpgctl.PAPER_OVERLAP) == {"sensory", "extensor", "flexor"} and cpgctl.PAPER_OVERLAP["sensory"][0] == 0.917
+    final = {("self-sense", "phase-shift"): 12.0, ("circ-sense", "phase-shift"): 3.0, ("proposed", "phase-shift"): 1.0,
+             ("self-sense", "sensory-cut"): 9.0, ("circ-sense", "sensory-cut"): 8.0, ("proposed", "sensory-cut"): 2.0}
+    th = {"phase-shift": 5.0, "sensory-cut": 5.0}
+    assert all(cpgctl.synchronisation_claims(final, th).values())
+    tie = final | {("circ-sense", "sensory-cut"): 2.0}
+    assert cpgctl.lowest_error(tie, "sensory-cut") is None and cpgctl.lowest_error(tie, "phase-shift") == "proposed"
+    assert not cpgctl.synchronisation_claims(tie, th)["proposed_lowest_sc"]
+    assert cpgctl.training_ok(0.92, 0.996, 0.996, 0.08, 0.9, 10.0, 170.0)
+    assert not cpgctl.training_ok(0.90, 0.996, 0.996, 0.08, 0.9, 10.0, 170.0)  # sensory overlap below the paper's
+    roll, pitch = cpgctl.roll_pitch_deg(np.array([[1.0, 0, 0, 0], [np.cos(0.1), 0, np.sin(0.1), 0]]))
+    np.testing.assert_allclose(roll, [0, 0], atol=1e-9)
+    np.testing.assert_allclose(pitch, [0, np.degrees(0.2)])
+    dt, t = 0.01, np.arange(0, 20, 0.01)
+    y = np.zeros((len(t), 2, 4))
+    y[:, 0, 1], y[:, 1, 1] = np.sin(2 * np.pi * t / 2.0), np.sin(2 * np.pi * t / 2.5)  # u2; u1 = 0
+    np.testing.assert_allclose(cpgctl.cpg_periods(y, dt), [2.0, 2.5], rtol=1e-3)
+
+
+def test_robustness_table_helpers(tmp_path):
+    rows = [{"point": 0, "seed": seed, "architecture": arch, "network": "paper", "scenario": "slope",
+             "scenario_kind": "slope", "status": "complete", "robustness_speed_retained": 0.5 + 0.1 * seed,
+             "robustness_fell": seed == 2, "robustness_gait_phase_error_all_legs": 10.0,
+             "robustness_coherence": 0.9} for seed in range(3) for arch in ("proposed", "self-sense")]
+    table = cpgctl.robustness_table(pd.DataFrame(rows))
+    assert set(table["controller"]) == {"proposed", "self-sense"} and len(table) == 6
+    stats = cpgctl.robustness_stats(table)
+    assert set(stats["n"]) == {3}
+    assert cpgctl.robustness_controllers(stats["controller"]) == ["self-sense", "proposed"]  # the paper's order
+    assert cpgctl.robustness_controllers(["proposed + issue-12 network", "proposed"]) == [
+        "proposed", "proposed + issue-12 network"]
+    path = cpgctl.figure_11(table, tmp_path / "figures")
+    assert path == tmp_path / "figures" / "fig11.png" and path.stat().st_size > 0
