@@ -23,9 +23,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl.config import RunConfig, load_run
-from cpgctl.analysis.summary import TrainSummary, roll_pitch_deg
-from cpgctl.engine.train import train_many
+import cpgctl
+from cpgctl import RunConfig
 
 # A variant's name is its gait and the values it changes, '_'-separated: ripple_e40_gf3 is the ripple
 # with eps_motor 40 and femur gain 3. Each token is a key of TOKENS and a number.
@@ -92,8 +91,8 @@ def _merge(base: dict, over: dict) -> dict:
 
 def variant_run(name: str, seed: int, duration: float) -> RunConfig:
     v = parse_variant(name)
-    run = load_run(gait=v["gait"], network=v.get("network_file"), modulation=v.get("modulation_file"),
-                   seed=seed, duration=duration, log_every=10)
+    run = cpgctl.load_config(gait=v["gait"], network=v.get("network_file"), modulation=v.get("modulation_file"),
+                             seed=seed, duration=duration)
     data = run.model_dump(mode="json")
     over = v.get("over", {})
     window = over.get("gait", {}).pop("middle_retraction", None)
@@ -115,7 +114,7 @@ def train(names: list[str], seeds: list[int], duration: float, out: Path) -> Non
             continue
         groups.setdefault((run.robot.model_dump_json(), run.modulation.p_rest.model_dump_json()), []).append((run, folder))
     for group in groups.values():
-        train_many(group, log="summary", nthread=1)
+        cpgctl.train_many(group, log="summary", nthread=1, progress=False)
 
 
 def row(folder: Path, last: float = 50.0) -> dict | None:
@@ -125,10 +124,10 @@ def row(folder: Path, last: float = 50.0) -> dict | None:
             return None
         name, seed = folder.name.rsplit("-seed", 1)
         return {c: "" for c in COLUMNS} | {"variant": name, "seed": int(seed), "steps": "diverged (flipped)"}
+    s = cpgctl.open_run(folder).summary()
     with h5py.File(path) as f:
-        s = TrainSummary.from_json(f.attrs["summary"])
         time, quat = f["time"][:], f["robot/quat"][:]
-    roll, pitch = roll_pitch_deg(quat[time >= time[-1] - last])
+    roll, pitch = cpgctl.roll_pitch_deg(quat[time >= time[-1] - last])
     name, seed = folder.name.rsplit("-seed", 1)
     return {
         "variant": name, "seed": int(seed),
@@ -180,7 +179,7 @@ def phases(folders: list[Path], last: float = 50.0, bins: int = 12) -> None:
         w, x, y, z = quat[sel].T
         yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         speed = (np.gradient(base[sel, :2], time[sel], axis=0) * np.c_[np.cos(yaw), np.sin(yaw)]).sum(1)
-        _, pitch = roll_pitch_deg(quat[sel])
+        _, pitch = cpgctl.roll_pitch_deg(quat[sel])
         phase = (time[sel] / period) % 1
         print(f"{folder.name}: {100 * speed.mean():.2f} cm/s along the heading\n"
               "  phase  cm/s  coxa1  coxa3  coxa5  pitch  contact 1-6")
