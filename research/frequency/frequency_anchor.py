@@ -19,10 +19,8 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from cpgctl.analysis.summary import PAPER_OVERLAP
-from cpgctl.config import AdaptationConfig, RunConfig, load_run
-from cpgctl.engine.train import train_many
-from cpgctl.neuro.matsuoka import cpg_periods
+import cpgctl
+from cpgctl import PAPER_OVERLAP, RunConfig
 
 GAITS = ("tripod-1p6", "tripod-2p0", "tripod", "tripod-2p8", "tripod-3p2")
 SEEDS = (0, 1, 2, 7)
@@ -35,10 +33,11 @@ def runs(out: Path, gaits=GAITS, seeds=SEEDS, duration: float | None = None) -> 
     for gait in gaits:
         for seed in seeds:
             for on in ((True, False) if gait in WITHOUT else (True,)):
-                run = load_run(gait, "proposed", seed=seed, duration=duration)
-                if on:
-                    net = run.network.model_copy(update={"adaptation": AdaptationConfig(enabled=True)})
-                    run = RunConfig.model_validate(json.loads(run.model_copy(update={"network": net}).to_json()))
+                run = cpgctl.load_config(gait, "proposed", seed=seed, duration=duration)
+                if on:  # frequency adaptation with its defaults
+                    data = json.loads(run.to_json())
+                    data["network"]["adaptation"] = {"enabled": True}
+                    run = RunConfig.model_validate(data)
                 items.append((run, out / f"{gait}-{'on' if on else 'off'}-seed{seed}"))
     return items
 
@@ -49,7 +48,7 @@ def row(run: RunConfig, result, last: int = 5000) -> dict:
     with h5py.File(result.path) as f:
         ad = json.loads(f.attrs["adaptation"]) if "adaptation" in f.attrs else None
         y = f["motor_cpg/y"][-last:].astype(float)
-    per = float(np.mean(cpg_periods(y, run.network.dt)))
+    per = float(np.mean(cpgctl.cpg_periods(y, run.network.dt)))
     return {"gait": run.gait.name, "period": run.gait.period, "adaptation": run.network.adaptation.enabled,
             "seed": run.training.seed, "status": result.status,
             "learned_period": per, "period_error_pct": 100 * (per - run.gait.period) / run.gait.period,
@@ -70,7 +69,7 @@ def main(argv: list[str] | None = None) -> pd.DataFrame:
     ap.add_argument("--duration", type=float, help="training seconds (default the training config's, 400)")
     a = ap.parse_args(argv)
     items = runs(a.out, a.gaits, a.seeds, a.duration)
-    results = train_many(items, log="summary", force=True)
+    results = cpgctl.train_many(items, log="summary", force=True, progress=False)
     table = pd.DataFrame([row(run, r) for (run, _), r in zip(items, results)])
     table.to_csv(a.csv or a.out / "anchor.csv", index=False)
     print(table.round(4).to_string(index=False))
