@@ -18,7 +18,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from cpgctl.analysis.summary import PAPER_OVERLAP
+from cpgctl import PAPER_OVERLAP
 
 SHIFTS = {"phase-shift": "lag T/4", "phase-shift-lag8": "lag T/8", "phase-shift-lead4": "lead T/4"}
 THRESHOLD = 5.0
