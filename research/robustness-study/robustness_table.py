@@ -16,8 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from cpgctl.figures.common import save
-from cpgctl.figures.fig11_robustness import controllers_of, figure_11, reduce_table, stats
+import cpgctl
 
 PANELS = (("speed", "speed retained"), ("fell", "fell"), ("robustness_gait_phase_error_all_legs", "gait phase error"),
           ("robustness_coherence", "coherence"))
@@ -25,8 +24,8 @@ PANELS = (("speed", "speed retained"), ("fell", "fell"), ("robustness_gait_phase
 
 def markdown(table: pd.DataFrame) -> str:
     """One Markdown table per panel: scenario x controller, mean [95 % CI] (n)."""
-    s = stats(table)
-    ctrls = controllers_of(set(s["controller"]))
+    s = cpgctl.robustness_stats(table)
+    ctrls = cpgctl.robustness_controllers(s["controller"])
     lines = []
     for key, label in PANELS:
         lines += [f"\n{label}: mean [95 % CI] (n)", "| scenario | " + " | ".join(ctrls) + " |",
@@ -50,11 +49,11 @@ def main(argv: list[str] | None = None) -> pd.DataFrame:
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent, help="folder of the outputs")
     a = ap.parse_args(argv)
     raw = pd.read_parquet(a.table) if a.table.suffix == ".parquet" else pd.read_csv(a.table)
-    table = reduce_table(raw)
+    table = cpgctl.robustness_table(raw)
     out = a.out / "robustness-study.csv"
     table.to_csv(out, index=False)
     print(f"wrote {out} ({len(table)} rows)")
-    print(f"wrote {save(figure_11(table), a.out / 'figures', 'fig11', 'png')}")
+    print(f"wrote {cpgctl.figure_11(table, a.out / 'figures')}")
     print(markdown(table))
     return table
 
