@@ -31,7 +31,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cpgctl.analysis import claims as claims_of
+import cpgctl
 
 SHIFTS = {"lag4": 0.5575, "lag8": 0.27875, "lead4": 1.6725}
 KINDS = ("phase-shift", "sensory-cut")
@@ -44,17 +44,17 @@ TRAIN_KEYS = ("overlap_sensory_min", "overlap_extensor_min", "overlap_flexor_min
 
 
 def train_numbers(s) -> dict:
-    """The TRAIN_KEYS of a training summary (``cpgctl.analysis.summary.TrainSummary``) as one flat mapping."""
+    """The TRAIN_KEYS of a training summary (``cpgctl.open_run(dir).summary()``) as one flat mapping."""
     return {"overlap_sensory_min": s.overlap["sensory"].min, "overlap_extensor_min": s.overlap["extensor"].min,
             "overlap_flexor_min": s.overlap["flexor"].min, "net_speed": s.net_speed, "straightness": s.straightness,
             "tripod_spread": s.tripod_spread, "tripod_antiphase": s.tripod_antiphase, "torso_height": s.torso_height}
 
 
 def training_ok(t: dict) -> bool:
-    """``cpgctl.analysis.claims.training_ok``: the paper's final overlap bounds (Sec. V-B) and the tripod walking test of
+    """``cpgctl.training_ok``: the paper's final overlap bounds (Sec. V-B) and the tripod walking test of
     ``reproduce`` as it was before issue 15 (speed, straightness, groups; not its stepping criterion, which the
     recorded results predate)."""
-    return claims_of.training_ok(t["overlap_sensory_min"], t["overlap_extensor_min"], t["overlap_flexor_min"],
+    return cpgctl.training_ok(t["overlap_sensory_min"], t["overlap_extensor_min"], t["overlap_flexor_min"],
                                  t["net_speed"], t["straightness"], t["tripod_spread"], t["tripod_antiphase"])
 
 
@@ -76,17 +76,10 @@ def scenario_file(out: Path, kind: str, shift: str, duration: float = 150.0, t_s
 def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duration: float = 150.0,
         training_duration: float | None = None, t_shift: float = T_SHIFT) -> list[dict]:
     """Train one controller and run its six scenarios; append one row per scenario to rows.jsonl."""
-    import cpgctl
-    from cpgctl.analysis import metrics
-    from cpgctl.analysis.summary import TrainSummary
-    from cpgctl.engine.evaluate import leg_joints
-    from cpgctl.store.log import read_status
-
     label = network.stem
     folder = out / label / f"tripod-{arch}-seed{seed}"
-    if read_status(folder / "train.h5") == "complete":
-        with h5py.File(folder / "train.h5") as f:
-            tsum = train_numbers(TrainSummary.from_json(f.attrs["summary"]))
+    if (folder / "train.h5").exists() and cpgctl.open_run(folder).status() == "complete":
+        tsum = train_numbers(cpgctl.open_run(folder).summary())
     else:
         result = cpgctl.train("tripod", arch, network=network, seed=seed, duration=training_duration, out=folder,
                               force=True, progress=False)
@@ -107,16 +100,16 @@ def job(out: Path, network: Path, seed: int, arch: str, keep_logs: bool, duratio
                 time = f["time"][()]
                 err = f["evaluation/error"][()]
             after = time >= t_shift - 1e-9
-            e345 = metrics.pose_error(p, pref, leg_joints([3, 4, 5]))
-            e6 = metrics.pose_error(p, pref, leg_joints([6]))
+            e345 = cpgctl.pose_error(p, pref, [3, 4, 5])
+            e6 = cpgctl.pose_error(p, pref, [6])
             row = dict(network=label, seed=seed, arch=arch, shift=shift, delta=SHIFTS[shift], scenario=kind,
                        duration=duration,
                        status=s.status, final_error=s.final_error,
-                       final_error_legs345=metrics.mean_last(e345[after], time[after], metrics.FINAL_WINDOW),
-                       final_error_leg6=metrics.mean_last(e6[after], time[after], metrics.FINAL_WINDOW),
+                       final_error_legs345=cpgctl.mean_last(e345[after], time[after], cpgctl.FINAL_WINDOW),
+                       final_error_leg6=cpgctl.mean_last(e6[after], time[after], cpgctl.FINAL_WINDOW),
                        recovery_cycle=s.recovery_time,
-                       recovery_cycle_legs345=metrics.cycle_recovery_time(e345, time, t_shift, THRESHOLD, 2.23),
-                       recovery_per_step=metrics.recovery_time(err, time, t_shift, THRESHOLD),
+                       recovery_cycle_legs345=cpgctl.recovery_time(e345, time, t_shift, THRESHOLD, period=2.23),
+                       recovery_per_step=cpgctl.recovery_time(err, time, t_shift, THRESHOLD),
                        peak_error=s.peak_error, pre_shift_error=s.pre_shift_error,
                        **{f"train_{k}": tsum[k] for k in TRAIN_KEYS}, train_ok=training_ok(tsum))
             _append(out, row)
@@ -201,7 +194,7 @@ def claims(df):
             continue
         ok_train = bool(g[g.arch == "proposed"].train_ok.iloc[0])
         th = {k: THRESHOLD for k in KINDS}
-        held = claims_of.holds(fe, th)  # the one definition of the claims (cpgctl.analysis.claims): a tie is not lowest
+        held = cpgctl.synchronisation_claims(fe, th)  # the one definition of the claims: a tie is not lowest
         row = dict(network=net, duration=duration, seed=seed, shift=shift,
                    self_ps=fe["self-sense", "phase-shift"], circ_ps=fe["circ-sense", "phase-shift"],
                    prop_ps=fe["proposed", "phase-shift"], self_sc=fe["self-sense", "sensory-cut"],
@@ -209,7 +202,7 @@ def claims(df):
                    prop_sc_345=f345["proposed", "sensory-cut"],
                    a=held["self_fails_ps"], b=held["circ_recovers_ps"],
                    c=held["proposed_lowest_ps"] and held["proposed_lowest_sc"],
-                   c_345=all(claims_of.lowest(f345, k) == "proposed" for k in KINDS),
+                   c_345=all(cpgctl.lowest_error(f345, k) == "proposed" for k in KINDS),
                    circ_fails_sc=held["circ_fails_sc"], train_ok=ok_train)
         row["all"] = bool(row["a"] and row["b"] and row["c"] and ok_train)
         out.append(row)
