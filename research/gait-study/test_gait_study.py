@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import cpgctl
 from cpgctl.config import load
 
 CONFIGS = Path(__file__).resolve().parent / "configs"
@@ -82,15 +83,13 @@ def test_coxa_stance_reflex_moves_the_ripples_protraction_into_the_air(tmp_path)
     is contact chatter at touch-down). research/gait-study/README.md §5."""
     import h5py
 
-    from cpgctl.config import load_run
-    from cpgctl.engine.train import train_many
 
     share = {}
     for gait, modulation in (("ripple", CONFIGS / "modulation" / "femur-peak-search.yaml"),
                              ("ripple-short-retraction", "coxa-stance")):
         folder = tmp_path / Path(modulation).stem
-        train_many([(load_run(gait=gait, modulation=modulation, seed=0, duration=30.0), folder)], log="summary",
-                   nthread=1)
+        cpgctl.train_many([(cpgctl.load_config(gait=gait, modulation=modulation, seed=0, duration=30.0), folder)],
+                          log="summary", nthread=1, progress=False)
         with h5py.File(folder / "train.h5") as f:
             time, p, contact = f["time"][:], f["control/p"][:, :6], f["robot/contact"][:]
         keep = time >= 10.0
@@ -108,10 +107,8 @@ def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_
     touch-down, on the ground (0.94), and walks forward (3.8 cm/s). research/gait-study/README.md §7."""
     import h5py
 
-    from cpgctl.config import load_run
     from cpgctl.analysis.metrics import forward_speed
     from cpgctl.studies.reproduce import GAIT_DESIGNS
-    from cpgctl.engine.train import train_many
 
     design = ("caterpillar-middle-early-retraction", "coxa-stance-ends-middle-sweep")
     assert design + ("paper",) in GAIT_DESIGNS
@@ -120,8 +117,8 @@ def test_caterpillar_design_pushes_with_its_middle_legs_on_the_ground_and_walks_
              str(CONFIGS / "modulation" / "coxa-stance-ends.yaml"))
     for gait, modulation in (brake, design):
         folder = tmp_path / Path(modulation).stem
-        train_many([(load_run(gait=gait, modulation=modulation, seed=0, duration=30.0), folder)], log="summary",
-                   nthread=1)
+        cpgctl.train_many([(cpgctl.load_config(gait=gait, modulation=modulation, seed=0, duration=30.0), folder)],
+                          log="summary", nthread=1, progress=False)
         with h5py.File(folder / "train.h5") as f:
             time, p, contact = f["time"][:], f["control/p"][:, 4:6], f["robot/contact"][:, 4:6]
             base, quat = f["robot/base_pos"][:], f["robot/quat"][:]
