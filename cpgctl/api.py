@@ -224,15 +224,32 @@ def train_many(runs: list[tuple[RunConfig, PathLike]], *, force: bool = False, l
         for _, folder in items:
             if (folder / f"{runfolder.TRAIN}{runfolder.SUFFIX}").exists():
                 raise RunExists(f"{folder / 'train.h5'} exists; use --force to replace it")
-    steps = max((int(round(run.training.duration / run.network.dt)) for run, _ in items), default=0)
-    bar = factory(steps, f"train {len(items)} runs") if factory and items else None
+    from cpgctl.engine.batch import BATCH
+
+    steps = [int(round(run.training.duration / run.network.dt)) for run, _ in items]
+    total = sum(max(steps[k:k + BATCH]) for k in range(0, len(steps), BATCH))  # one batch after the other
+    bar = factory(total, f"train {len(items)} runs") if factory and items else None
     try:
-        results = run_many(items, force=force, progress=bar, log=log, nthread=nthread, physics=physics)
+        results = run_many(items, force=force, progress=_Running(bar) if bar else None, log=log, nthread=nthread,
+                           physics=physics)
     finally:
         if bar is not None and hasattr(bar, "close"):
             bar.close()
     return [TrainResult(folder, Path(r.path), r.status, r.steps, r.steps * run.network.dt, r.summary, run)
             for (run, folder), r in zip(items, results)]
+
+
+class _Running:
+    """Steps of batch after batch as one count: each batch's steps start again at 0."""
+
+    def __init__(self, update):
+        self.update, self.base, self.last = update, 0, -1
+
+    def __call__(self, t: int) -> None:
+        if t < self.last:
+            self.base += self.last + 1
+        self.last = t
+        self.update(self.base + t)
 
 
 def _folder_of(run) -> Path:

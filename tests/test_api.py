@@ -277,7 +277,20 @@ def test_interrupted_training_keeps_its_log_and_the_earlier_result(trained, tmp_
 
 def test_train_many_trains_each_folder_and_refuses_an_existing_result(tmp_path):
     runs = [(cpgctl.load_config(seed=s, duration=2.5), tmp_path / f"s{s}") for s in (0, 1)]
-    results = cpgctl.train_many(runs, log="summary", progress=False, nthread=1)
+    seen = []
+
+    def factory(total, desc):
+        seen.append((total, desc))
+        return lambda t: seen.append(t)
+
+    results = cpgctl.train_many(runs, log="summary", progress=factory, nthread=1)
+    assert seen[0] == (250, "train 2 runs") and seen[1] == 0 and seen[-1] == 249  # one batch of two
+    assert seen[1:] == sorted(seen[1:])
+    counted = []
+    running = api._Running(counted.append)  # batch after batch (16 runs each): one count, never back
+    for t in [0, 1, 2, 0, 1]:
+        running(t)
+    assert counted == [0, 1, 2, 3, 4]
     assert [r.folder for r in results] == [tmp_path / "s0", tmp_path / "s1"]
     for (run, folder), r in zip(runs, results):
         assert r.status == "complete" and r.steps == 250 and r.path == folder / "train.h5" and r.config == run
