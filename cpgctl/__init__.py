@@ -9,7 +9,7 @@ import os
 # MuJoCo picks its OpenGL backend at import time; headless rendering needs one before that.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from cpgctl.version import __version__  # noqa: E402  (after MUJOCO_GL)
+from cpgctl.store.version import __version__  # noqa: E402  (after MUJOCO_GL)
 
 _API = ("CpgctlError", "SCENARIO_KINDS", "EXPORT_FORMATS", "load_config", "train", "evaluate", "sweep", "open_run",
         "open_sweep", "export", "Run", "SweepFolder", "TrainResult", "ScenarioResult",

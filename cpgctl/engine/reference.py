@@ -22,7 +22,7 @@ from cpgctl.config import RunConfig
 from cpgctl.neuro.controller import ControllerState
 from cpgctl.robot.physics import label as physics_label
 from cpgctl.store.log import LogError, load_arrays, open_log, read_status
-from cpgctl.version import PACKAGE_DIR, __version__
+from cpgctl.store.version import PACKAGE_DIR, __version__
 
 REFERENCE_LOG = "reference.h5"
 

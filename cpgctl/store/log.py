@@ -40,7 +40,7 @@ import numpy as np
 
 from cpgctl.config import ConfigError, CpgctlError, RunConfig
 from cpgctl.config.upgrade import SCHEMA_VERSION, check_version, upgrade_run, version_of
-from cpgctl.version import __version__
+from cpgctl.store.version import __version__
 
 STATUSES = ("running", "complete", "interrupted", "diverged", "failed")
 # Deflate level 1, the fastest: its flushes take ~0.25 s more than LZF's per 100 s trained (~4 % of

@@ -5,5 +5,5 @@ from pathlib import Path
 
 __version__ = "0.2.0"
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parent.parent
 """The folder of the cpgctl package (the sources a reference's fingerprint hashes)."""
