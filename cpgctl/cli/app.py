@@ -285,8 +285,11 @@ def reproduce(
     run = load_run(duration=duration)  # every option is checked before any work starts
     for kind in PAPER_SCENARIOS:
         check_scenario(resolve_scenario(kind, duration=eval_duration, t_shift=short_t_shift(eval_duration)), run)
-    report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs, force=force,
-                           log=log, extra=extra_seeds, physics=physics, scheduler=scheduler)
+    try:
+        report = run_reproduce(out, seeds=seeds, duration=duration, eval_duration=eval_duration, jobs=jobs,
+                               force=force, log=log, extra=extra_seeds, physics=physics, scheduler=scheduler)
+    except OSError as err:  # the output folder deleted or made read-only under the run: one line, no traceback
+        fail(f"{err.filename or out}: {err.strerror or err} (was {out} deleted or made read-only?); stopped")
     typer.echo(f"wrote {report}")
 
 
