@@ -131,10 +131,14 @@ def test_a_worker_killed_mid_run_leaves_every_row_once(cluster, tmp_path, during
     """SIGKILL of the worker process running a training (or a scenario): Dask runs its task again elsewhere,
     the sweep finishes, every point once, every log complete, the killed one kept as interrupted."""
     out = tmp_path / "out"
-    proc = start(sweep_file(tmp_path), out, "--scheduler", cluster.address)
+    # the run killed lasts seconds (a 30 s training or a 20 s scenario took 0.25-0.5 s and a fast machine ended
+    # it before the kill): 300 s of training, or 200 s of scenario
+    path = sweep_file(tmp_path, train=300) if during == "train" else sweep_file(tmp_path, scenario=200)
+    proc = start(path, out, "--scheduler", cluster.address)
     log = wait_for(f"runs/*/{during}*.running.h5", out)
-    time.sleep(0.2)
-    os.kill(holder(log), signal.SIGKILL)
+    pid = holder(log)
+    assert log.exists(), f"{log} ended before the kill: the test needs a longer run"
+    os.kill(pid, signal.SIGKILL)
     code, err = finish(proc)
     assert code == 0, err
     table = assert_every_row_once(out)
@@ -151,10 +155,11 @@ def test_the_scheduler_killed_stops_the_client_and_a_rerun_resumes(cluster, tmp_
     running) and stop; the same command on another scheduler resumes and completes."""
     doomed = Cluster(tmp_path, workers=1, death_timeout=5)
     try:
-        path, out = sweep_file(tmp_path, train=30), tmp_path / "out"
+        path, out = sweep_file(tmp_path, train=200), tmp_path / "out"  # a training of seconds, still running
         proc = start(path, out, "--scheduler", doomed.address)
-        wait_for("runs/*/train.running.h5", out)
+        log = wait_for("runs/*/train.running.h5", out)
         time.sleep(0.2)
+        assert log.exists(), f"{log} ended before the kill: the test needs a longer run"
         doomed.scheduler.kill()
         killed = time.time()
         code, err = finish(proc, timeout=90)

@@ -139,6 +139,33 @@ print(w.close("interrupted"), read_status({str(tmp_path / 'x.h5')!r}))
         assert f["v"].shape == (100, 3) and (f["v"][()] == 1).all()
 
 
+def test_a_writer_killed_while_creating_its_log_leaves_no_truncated_log(tmp_path):
+    """SIGKILL while the header is written (seen in CI: a worker killed just as its log appeared left an HDF5
+    file of 96 bytes that no reader could open, kept as `.interrupted.h5`): no `.running.h5` exists until its
+    header is flushed, and the next writer of the run overwrites the leftover."""
+    import subprocess
+    import sys
+
+    from cpgctl.store.runfolder import new_log
+
+    script = f"""
+import os
+import numpy as np
+import cpgctl.store.log as log
+log.os.replace = lambda *a: os._exit(9)  # killed at the last moment of the creation, the header flushed
+log.LogWriter({str(tmp_path / 'train.running.h5')!r}, "test", {{}}, {{"v": ((3,), np.float32)}}, chunk=10)
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 9, out.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["train.running.h5.new"]  # no log for any reader
+    w = new_log(tmp_path, "train", "test", {}, {"v": ((3,), np.float32)}, chunk=10)
+    w.extend({"v": np.ones((20, 3), np.float32)})
+    w.close("complete")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["train.running.h5"]  # the leftover overwritten
+    with h5py.File(tmp_path / "train.running.h5") as f:
+        assert f.attrs["status"] == "complete" and f["v"].shape == (20, 3)
+
+
 def test_every_log_says_its_layout_and_a_newer_one_is_refused_in_one_line(tmp_path):
     """schema_version (cpgctl.config.upgrade) in every log; a log of a layout this cpgctl does not know is
     refused by every reader with one line naming its version."""

@@ -6,7 +6,9 @@ writer buffers rows and appends whole chunks, so memory does not grow with the r
 every series and the file every chunk so that an interrupted run leaves the rows (weights included)
 written so far. ``status`` is ``running`` while the writer works and becomes ``complete``,
 ``interrupted``, ``diverged`` or ``failed`` when it closes; a file still ``running`` after its
-writer died is read as interrupted. Where the file lives and what it is renamed to is the run
+writer died is read as interrupted; the file appears only once its header is written and flushed
+(it is made under ``<path>.new`` and renamed), so a writer killed at its start leaves no truncated log.
+Where the file lives and what it is renamed to is the run
 folder's business (``cpgctl.store.runfolder``).
 
 Datasets use only the filters every HDF5 library ships (deflate and shuffle) and carry Fletcher-32
@@ -215,8 +217,11 @@ class LogWriter:
         self.path = Path(path)
         self._job: Future | None = None  # the chunk write in flight
         _ignore_sigxfsz()
+        # the header is written under a name no reader looks at and renamed once flushed: a writer killed
+        # while creating the file leaves no truncated log behind (the next writer overwrites the leftover)
+        new = self.path.with_name(self.path.name + ".new")
         try:
-            self._file = h5py.File(self.path, "w")
+            self._file = h5py.File(new, "w")
         except OSError as err:
             raise LogError(f"{self.path}: cannot be created ({_reason(err)})") from None
         try:
@@ -240,12 +245,13 @@ class LogWriter:
                     self.series[name].dataset.attrs["units"] = unit
             self._check_room(0)
             self._file.flush()
+            os.replace(new, self.path)
         except (OSError, RuntimeError) as err:
             if isinstance(err, LogError):  # nothing of the run in it yet
                 self._file.close()
-                self.path.unlink(missing_ok=True)
+                new.unlink(missing_ok=True)
                 raise
-            _abandon(self.path, err)
+            _abandon(new, err)
 
     def append(self, row: dict[str, np.ndarray]) -> None:
         full = False
