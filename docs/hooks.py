@@ -409,7 +409,6 @@ _SOURCES: dict[str, Path] = {}
 def on_files(files, config):
     from mkdocs.structure.files import File, InclusionLevel
 
-    docs = Path(config["docs_dir"])
     repo = Path(config["config_file_path"]).parent
     files.append(File.generated(config, "reference/config.md", content=config_reference()))
     files.append(File.generated(config, "reference/cli.md", content=cli_reference()))

@@ -230,3 +230,58 @@ def test_the_folder_deleted_or_read_only_stops_every_worker(cluster, tmp_path, f
     finally:
         for p in [out, *out.rglob("*")] if out.exists() else []:
             p.chmod(p.stat().st_mode | stat.S_IWUSR)
+
+
+# --------------------------------------------------------------------------- the folder gone under reproduce
+@pytest.mark.parametrize("fault", ["deleted", "read-only"])
+def test_the_folder_deleted_or_read_only_under_reproduce_stops_it(tmp_path, fault):
+    """`cpgctl reproduce` on its own local cluster: the output folder deleted (or made read-only) while its
+    trainings run stops it within a minute with one line and exit 2, no traceback, and none of its worker
+    processes is left running (nothing made again under the deleted folder)."""
+    import shutil
+
+    import psutil
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "cpgctl", "reproduce", "--out", str(out), "--duration", "200",
+                             "--eval-duration", "100", "--jobs", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    log = wait_for("*/train.running.h5", out, timeout=120)
+    workers = psutil.Process(proc.pid).children(recursive=True)
+    assert workers and log.exists(), "the training ended before the fault: the test needs a longer run"
+    if fault == "deleted":
+        shutil.rmtree(out)
+    else:
+        for p in [out, *out.rglob("*")]:
+            p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+    hit = time.time()
+    try:
+        code, err = finish(proc, timeout=90)
+        assert time.time() - hit < 60 and code == 2, err
+        (line,) = [line for line in err.splitlines() if line.startswith("error")]
+        assert line == f"error: {out}: deleted or made read-only under the running study; stopped (the report " \
+                       f"was not written)", err
+        _, alive = psutil.wait_procs(workers, timeout=max(1.0, 60 - (time.time() - hit)))
+        assert not alive, [p.cmdline() for p in alive]
+        assert fault == "read-only" or not out.exists()  # nothing made again under the deleted folder
+    finally:
+        for p in [out, *out.rglob("*")] if out.exists() else []:
+            p.chmod(p.stat().st_mode | stat.S_IWUSR)
+
+
+def test_a_study_task_never_makes_its_deleted_study_folder_again(tmp_path):
+    """Within a study's task (runfolder.study_root) a run folder is made only below the existing study folder: a
+    training that starts just after the folder was deleted fails in one line instead of making it again."""
+    from cpgctl.store.log import LogError
+    from cpgctl.store.runfolder import ensure_folder, study_root
+
+    root = tmp_path / "study"
+    with study_root(root):
+        root.mkdir()
+        assert ensure_folder(root / "runs" / "a").is_dir()  # below it: made
+        root.joinpath("runs", "a").rmdir(), root.joinpath("runs").rmdir(), root.rmdir()
+        with pytest.raises(LogError, match="deleted under the running study"):
+            ensure_folder(root / "runs" / "b")
+        assert not root.exists()
+        assert ensure_folder(tmp_path / "elsewhere" / "c").is_dir()  # outside the study: as ever
+    assert ensure_folder(root / "runs" / "b").is_dir()  # outside a task: parents made as ever

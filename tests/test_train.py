@@ -1,7 +1,6 @@
 """Closed-loop training on the MuJoCo hexapod (protocol §4, 6): the log, determinism, interruption."""
 
 import json
-import os
 import re
 import signal
 import subprocess

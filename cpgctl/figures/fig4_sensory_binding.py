@@ -177,8 +177,8 @@ def figure_4(dirs):
                      f"segment(s), the gait has {data['strokes']} distinct coxa power strokes)")
     fig.legend(handles, texts, loc="outside lower center", ncol=5, frameon=False)
     return set_caption(fig, (
-        f"Fig. 4. Sensory RBF neurons binding to the sensory CPG that models the phase of x_back(1), for each "
-        f"trained gait: " + "; ".join(parts) + ". Left: the weights m^sens_{back(1), coxa(k)}, k = 1..6 "
+        "Fig. 4. Sensory RBF neurons binding to the sensory CPG that models the phase of x_back(1), for each "
+        "trained gait: " + "; ".join(parts) + ". Left: the weights m^sens_{back(1), coxa(k)}, k = 1..6 "
         f"(coloured, a dot at the random start), logged every few steps during training and projected into UV "
         f"space, U = u2 - u1, V = v2 - v1; grey: the back(1) sensory CPG limit cycle over the last "
         f"{LAST_CYCLES} cycles of the log; black points: its segments where the neurons' targets d^e_coxa(k) "

@@ -245,13 +245,18 @@ class LogWriter:
                     self.series[name].dataset.attrs["units"] = unit
             self._check_room(0)
             self._file.flush()
-            os.replace(new, self.path)
         except (OSError, RuntimeError) as err:
             if isinstance(err, LogError):  # nothing of the run in it yet
                 self._file.close()
                 new.unlink(missing_ok=True)
                 raise
             _abandon(new, err)
+        try:
+            os.replace(new, self.path)
+        except OSError as err:  # the folder deleted or made read-only meanwhile: HDF5 itself is fine
+            self._file.close()
+            new.unlink(missing_ok=True)
+            raise LogError(f"{self.path}: cannot be created ({_reason(err)})") from None
 
     def append(self, row: dict[str, np.ndarray]) -> None:
         full = False

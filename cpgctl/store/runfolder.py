@@ -19,7 +19,10 @@ that does not complete never touches a complete result.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import fcntl
+import itertools
 import json
 import os
 import re
@@ -87,13 +90,35 @@ def find_log(folder: Path, name: str) -> Path | None:
     return max(found, key=lambda p: p.stat().st_mtime_ns) if found else None
 
 
+_study_root: contextvars.ContextVar[Path | None] = contextvars.ContextVar("cpgctl_study_root", default=None)
+
+
+@contextlib.contextmanager
+def study_root(root: Path | str | None):
+    """Within the context (a study's task: this thread), a run folder under ``root`` is made only below an
+    existing ``root``: a study folder deleted under its workers is never made again by them."""
+    token = _study_root.set(None if root is None else Path(root).resolve())
+    try:
+        yield
+    finally:
+        _study_root.reset(token)
+
+
 def ensure_folder(folder: Path) -> Path:
-    """Create the run folder; LogError (one line) when it cannot be a folder or be written."""
+    """Create the run folder; LogError (one line) when it cannot be a folder or be written, or when it lies
+    under the study root of :func:`study_root` and that root is gone."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
         raise LogError(f"{folder}: is a file, not a run folder")
+    root, where = _study_root.get(), folder.resolve()
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        if root is not None and where.is_relative_to(root):
+            for part in itertools.accumulate(where.relative_to(root).parts, lambda a, b: Path(a) / b):
+                (root / part).mkdir(exist_ok=True)  # fails, atomically, once root itself is gone
+        else:
+            folder.mkdir(parents=True, exist_ok=True)
+    except FileNotFoundError:
+        raise LogError(f"{root}: deleted under the running study; {folder} is not made again") from None
     except OSError as err:
         raise LogError(f"{folder}: cannot create the run folder ({err.strerror or err})") from None
     return folder

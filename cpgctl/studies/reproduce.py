@@ -37,7 +37,8 @@ from cpgctl.neuro import matsuoka
 from cpgctl.neuro.matsuoka import period, simulate, uv
 from cpgctl.neuro.routing import BACK1
 from cpgctl.store.runfolder import RunExists
-from cpgctl.studies.sweep import (SweepError, connect, folder_task, kept_log, new_stop, stop_study,
+from cpgctl.engine.stop import FolderGone, Stop, gone, writable
+from cpgctl.studies.sweep import (SweepError, folder_task, kept_log, new_stop, stop_study, study_client,
                                   train_batch_task)
 from cpgctl.analysis.summary import PAPER_OVERLAP, TRIPOD_GROUPS, TrainSummary, stepping_lines
 
@@ -49,7 +50,7 @@ SCENARIOS = list(PAPER_SCENARIOS)  # the paper's protocol (protocol §7), 150 s
 EXTENDED = {"long": ["phase-shift-long", "sensory-cut-long"], "lead": ["phase-shift-lead", "sensory-cut-lead"]}
 ALL_SCENARIOS = [*EXTENDED["long"], *EXTENDED["lead"], *SCENARIOS]  # long first: their reference serves all
 #: Beyond the paper (issue 13): the robustness scenarios of the report's short table, run on each tripod folder
-#: (60 s each, cut to --eval-duration where that is shorter; README, Robustness scenarios).
+#: (60 s each, cut to --eval-duration where that is shorter; docs/guide/robustness.md).
 ROBUSTNESS = ["rough-terrain", "slope", "leg-damage", "sensor-noise", "payload-heavy"]
 #: Fig. 4 / Sec. VI: the coxa weights of back(1) bind to this many limit-cycle segments.
 PAPER_SEGMENTS = {"tripod": 2, "caterpillar": 3, "ripple": 6}
@@ -179,14 +180,19 @@ def run_studies(batches: list[list[Training]], *, scheduler: str | None, jobs: i
     or the cluster at ``scheduler`` (its workers see OUT, ``root``: its deletion stops them), on ``physics``.
     Progress and one line per task; a log that is kept
     is not made again (a run that fell included: it is a result). SweepError (one line) if a run failed;
-    Ctrl-C (KeyboardInterrupt): the running tasks close their logs as interrupted, queued ones do not start."""
+    Ctrl-C (KeyboardInterrupt): the running tasks close their logs as interrupted, queued ones do not start;
+    OUT (``root``) deleted or made read-only: the same, and SweepError (one line)."""
+    with study_client(scheduler, None if scheduler else jobs) as client:
+        _run_on(client, batches, force=force, root=root, physics=physics)
+
+
+def _run_on(client, batches: list[list[Training]], *, force: bool, root: Path | None, physics: str) -> None:
     from distributed import as_completed
     from tqdm import tqdm
 
     def say(line: str) -> None:
         bar.write(line, file=sys.stderr)
 
-    client, cluster = connect(scheduler, None if scheduler else jobs)
     where = None if root is None else str(Path(root).resolve())
     stop, futures, members, failed = new_stop(), {}, [], []
     made = kept = fell = 0
@@ -207,6 +213,8 @@ def run_studies(batches: list[list[Training]], *, scheduler: str | None, jobs: i
                                           pure=False,
                                           priority=1)] = t
         for fut in as_completed(list(futures)):
+            if root is not None and not writable(root):  # the workers see it too (engine.stop) and stop
+                raise FolderGone(gone(root))
             what = futures[fut]
             try:
                 result = fut.result()
@@ -237,6 +245,10 @@ def run_studies(batches: list[list[Training]], *, scheduler: str | None, jobs: i
                     if r["status"] not in ("complete", "diverged"):
                         failed.append(f"{what.folder.name}: {r['reason']}")
             bar.update(1)
+    except FolderGone as err:  # the running tasks stop, the queued ones are dropped
+        Stop(stop).set(client)
+        client.cancel([*futures, *members])
+        raise SweepError(f"{err}; stopped (the report was not written)") from None
     except KeyboardInterrupt:
         say("reproduce: stopping; running jobs close their logs as interrupted")
         stop_study(client, stop, [f for f in futures if not f.done()])
@@ -244,9 +256,6 @@ def run_studies(batches: list[list[Training]], *, scheduler: str | None, jobs: i
         raise
     finally:
         bar.close()
-        client.close()
-        if cluster is not None:
-            cluster.close()
     fallen = f"; {fell} of them fell or diverged: a result, kept as such" if fell else ""
     print(f"reproduce: nothing to simulate: {kept} logs complete{fallen}" if not made else
           f"reproduce: {made} runs simulated, {kept} logs kept{fallen}", file=sys.stderr)
@@ -506,7 +515,7 @@ def write_report(out: Path, seeds: int, figures: list[Path], wall: float, extra:
 
 # --------------------------------------------------------------------------- beyond the paper: gaits that walk
 #: Issue 15: (gait, modulation, network) of each gait design trained beside the paper's configs on the phantomx
-#: (README, "Gaits that walk (beyond the paper)"; research/gait-study/README.md); a design's gait file is named
+#: (docs/guide/gaits.md; research/gait-study/README.md); a design's gait file is named
 #: after the paper's gait it changes (ripple-short-retraction: the ripple), which ``paper_gait`` reads.
 #: Issue 23: the designs are the recommended run files (configs/run/): the tripod's with the recommended network
 #: and modulation, the ripple's and the caterpillar's the walking designs of issue 15.
@@ -537,7 +546,7 @@ def add_gait_designs(report: Path, out: Path, seeds: int) -> None:
     architecture, seeds 0..seeds-1, trained by the reproduction into
     ``OUT/designs/<gait>-phantomx-<modulation>-<network>-seed<N>/``) beside the paper's configs, from their logs."""
     lines = ["", "## Beyond the paper: gaits that walk (issue 15)", "",
-             "Each gait design (README, \"Gaits that walk\"; research/gait-study/README.md) beside the paper's configs, over "
+             "Each gait design (docs/guide/gaits.md; research/gait-study/README.md) beside the paper's configs, over "
              "the last 50 s of training: a leg is clean at 0.9-1.1 touch-downs per cycle with R >= 0.9.", ""]
     for gait, modulation, network in GAIT_DESIGNS:
         for seed, folder in enumerate(design_folder(out, gait, modulation, network, s) for s in range(seeds)):
@@ -639,7 +648,7 @@ def design_figures(out: Path) -> list[str]:
 EXTRA_SEEDS = 5
 """Seeds of the sections beyond the paper by default (at most --seeds): the 600 s synchronisation and the
 robustness scenarios, the gait designs and the recommended controller cost about four times the paper's own
-runs per seed, so that 20 seeds of the paper fit in 20 minutes on 2 cores (README, Performance)."""
+runs per seed, so that 20 seeds of the paper fit in 20 minutes on 2 cores (docs/performance.md)."""
 
 
 def extra_seeds(seeds: int, extra: int | None) -> int:
@@ -652,7 +661,7 @@ def reproduce(out: Path, seeds: int = 1, duration: float | None = None, eval_dur
               scheduler: str | None = None, physics: str = "mujoco") -> Path:
     """The reproduction's studies (``studies``) on Dask (``run_studies``: a local cluster of ``jobs`` worker
     processes, or the cluster at ``scheduler``), then its figures and report from the logs. Seed 0's logs at
-    ``full``, the other seeds' at ``log`` (README, Logs: 20 seeds in a few GB). The paper's claims over seeds
+    ``full``, the other seeds' at ``log`` (docs/guide/logs.md: 20 seeds in a few GB). The paper's claims over seeds
     0..seeds-1, the sections beyond the paper over 0..extra-1 (``extra_seeds``)."""
     import time
 

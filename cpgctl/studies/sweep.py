@@ -15,7 +15,7 @@ Layout of the sweep folder ``DIR``::
         train.h5, reference.h5, <scenario>.h5  shared by every point that differs only in scenario.*
         scenarios/<scenario>.yaml   the resolved config of each scenario run there
         sweep-times.json            wall time and host of each log made by the sweep
-    DIR/results.parquet, DIR/results.csv   one row per point and scenario (columns: README, "The table")
+    DIR/results.parquet, DIR/results.csv   one row per point and scenario (columns: docs/guide/sweeps.md, "The table")
 
 The work runs as Dask tasks: one per training and one per point, the points of one training chained
 so that they never write into one folder at once. Each task skips a log that is already complete
@@ -25,6 +25,7 @@ so the table is complete even when the workers do not share ``DIR`` with the cli
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
@@ -50,6 +51,7 @@ from cpgctl.config import (
 from cpgctl.config.base import MAX_SEED, Name
 from cpgctl.config.upgrade import alias, deprecated, upgrade_path
 from cpgctl.engine.stop import FolderGone, Stop, Stopped, ignoring_interrupt, writable  # noqa: F401
+from cpgctl.store.runfolder import study_root
 from cpgctl.store.table import write_table
 
 PARTS = ("gait", "architecture", "robot", "modulation", "network", "training")
@@ -430,11 +432,17 @@ def train_batch_task(runs: list[tuple[str, str]], stop: str | None, log: str = "
     one ``train_task`` result per run, in order (the batch's wall time shared by its members). A log kept from
     the other ``physics`` is made again; on a deleted or read-only study folder (``root``, default the sweep's:
     ``_root``) nothing is made again."""
+    root = Path(root) if root is not None else _root(runs[0][1])
+    with study_root(root):  # no run folder made again under a deleted study folder
+        return _train_batch(runs, stop, log, force, physics, root)
+
+
+def _train_batch(runs: list[tuple[str, str]], stop: str | None, log: str, force: bool, physics: str,
+                 root: Path) -> list[dict]:
     from cpgctl.engine.train import train_many
     from cpgctl.robot.physics import kind_of
     from cpgctl.store.runfolder import TRAIN
 
-    root = Path(root) if root is not None else _root(runs[0][1])
     check = Stop(stop, root=root)
     if not writable(root):  # nothing made again under a deleted folder
         return [dict(status="failed", reason=f"training: {gone(root)}", summary=None, wall_time=0.0,
@@ -532,10 +540,16 @@ def point_task(scenarios: list[dict], folder: str, trained: dict, stop: str | No
     physics stepped together, each log bit-identical to the scenario run alone); if the batch
     cannot be made or fails, they run one by one so that each failure is attributed to its
     scenario. Returns {"train": trained, "scenarios": [one result mapping per scenario]}."""
+    root = Path(root) if root is not None else _root(folder)
+    with study_root(root):  # no run folder made again under a deleted study folder
+        return _evaluate_point(scenarios, folder, trained, stop, log, force, physics, root)
+
+
+def _evaluate_point(scenarios: list[dict], folder: str, trained: dict, stop: str | None, log: str, force: bool,
+                    physics: str, root: Path) -> dict:
     from cpgctl.engine.evaluate import reference_fingerprint
     from cpgctl.store.runfolder import TRAIN, log_path
 
-    root = Path(root) if root is not None else _root(folder)
     check = Stop(stop, root=root)
     fingerprint = _once(lambda: reference_fingerprint(Path(folder)))
     configs = [ScenarioConfig.model_validate(item) for item in scenarios]
@@ -688,6 +702,18 @@ def connect(scheduler: str | None, workers: int | None):
     return Client(cluster), cluster
 
 
+@contextlib.contextmanager
+def study_client(scheduler: str | None, workers: int | None):
+    """:func:`connect` as a context: the client, closed at the end with the local cluster it started."""
+    client, cluster = connect(scheduler, workers)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def new_stop() -> str:
     """The name of a new study's stop (a Dask event that its tasks look at: cpgctl.engine.stop.Stop)."""
     return f"cpgctl-stop-{uuid.uuid4().hex}"
@@ -748,13 +774,21 @@ def run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None = None, workers:
 
 def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int | None, log: str, progress: bool,
                say: Callable[[str], None] | None, physics: str = "mujoco") -> pd.DataFrame:
+    from tqdm import tqdm
+
+    say = say or (lambda line: tqdm.write(line, file=sys.stderr))
+    with study_client(scheduler, workers) as client:
+        return _sweep_on(client, sweep, out, scheduler=scheduler, log=log, progress=progress, say=say,
+                         physics=physics)
+
+
+def _sweep_on(client, sweep: Sweep, out: Path, *, scheduler: str | None, log: str, progress: bool,
+              say: Callable[[str], None], physics: str) -> pd.DataFrame:
     from distributed import as_completed
     from tqdm import tqdm
 
     from cpgctl.store.runfolder import write_text
 
-    say = say or (lambda line: tqdm.write(line, file=sys.stderr))
-    client, cluster = connect(scheduler, workers)
     where = scheduler or f"a local cluster of {len(client.scheduler_info()['workers'])} worker processes"
     say(f"sweep {sweep.name}: {len(sweep.points)} points, {len({p.folder for p in sweep.points})} trainings, "
         f"into {out}, on {where}")
@@ -829,14 +863,11 @@ def _run_sweep(sweep: Sweep, out: Path, *, scheduler: str | None, workers: int |
             for p, point_rows_ in zip(group, done):
                 rows[p.index] = point_rows_
         client.cancel(pending)
-        if out.is_dir():
+        if writable(out):
             write_table([r for rs in rows.values() for r in rs], out)
         raise
     finally:
         bar.close()
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _write(rows: dict[int, list[dict]], out: Path) -> pd.DataFrame:
