@@ -296,3 +296,33 @@ def test_reproduce_on_a_scheduler_that_is_not_there_is_one_line(tmp_path):
     assert res.exit_code == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
     assert f"--scheduler tcp://127.0.0.1:{port}: cannot connect" in res.stderr
     assert not list((tmp_path / "o").glob("*/*.h5"))
+
+
+def test_a_fallen_scenario_is_a_result_in_the_recommended_section(finished, tmp_path):
+    """A robot that fell in a scenario (its log `<name>.diverged.h5`, final error NaN) is a result: the recommended
+    section counts it as the highest error and says how many fell, instead of stopping the report at the missing
+    `<name>.h5` (seen in `reproduce --seeds 20`: self-sense's sensory cut falls on seeds 1 and 3)."""
+    import json
+    import shutil
+
+    import h5py
+
+    from cpgctl.studies.reproduce import add_recommended_section
+
+    out, _ = finished
+    copy = tmp_path / "out"
+    shutil.copytree(out / "recommended", copy / "recommended")
+    log = copy / "recommended" / "tripod-self-sense-seed0" / "sensory-cut.h5"
+    with h5py.File(log, "r+") as f:
+        summary = json.loads(f.attrs["summary"])
+        summary.update(final_error=float("nan"), status="diverged")
+        f.attrs["summary"], f.attrs["status"] = json.dumps(summary), "diverged"
+    log.rename(log.with_name("sensory-cut.diverged.h5"))
+    report = tmp_path / "report.md"
+    report.write_text("")
+    (claims,) = add_recommended_section(copy, report, 1)
+    text = report.read_text()
+    (row,) = [line for line in text.splitlines() if line.startswith("sensory-cut ")]
+    assert "(1 fell)" in row and "nan" not in row, row
+    (lowest,) = [c for c in claims if c.claim.startswith("sensory-cut: proposed ends with the lowest")]
+    assert "self-sense" not in lowest.unit  # the fallen run is not the lowest
