@@ -2,6 +2,9 @@
 
     python research/recommended/check.py SWEEP_DIR [--legs345 CSV] [--gaits GAITS_CSV]
 
+A period-change sweep's folder (sweeps/check-period.yaml) prints the period ratios; a robustness sweep's
+(sweeps/check-robustness.yaml) the speed retained against the paper's proposed controller, with 95 % CIs.
+
 SWEEP_DIR: a folder made by ``cpgctl sweep run research/recommended/sweeps/check-sync.yaml``. Prints, per promise,
 on how many seeds (or seed x shift pairs) it holds. With ``--legs345`` it also writes the sensory cut's final error
 over legs 3-5 of every architecture and seed (read from the logs: the RMS over their coxa and femur of
@@ -145,6 +148,31 @@ def period_ratios(folder: Path, table: pd.DataFrame) -> list[str]:
     return lines
 
 
+def robustness(table: pd.DataFrame) -> list[str]:
+    """The robustness promise (sweeps/check-robustness.yaml): per scenario, the speed retained (a fallen run counts
+    0) of recommended-tripod against the paper's proposed controller on the same seeds, mean and 95 % bootstrap CI,
+    and the falls."""
+    from cpgctl.analysis.statistics import bootstrap_ci
+
+    t = table[table["robustness_fell"].notna()].copy()
+    fell = t["robustness_fell"].astype(bool)
+    t["kept"] = np.where(fell, 0.0, t["robustness_speed_retained"].astype(float))
+    t["who"] = np.where(t["network"] == "recommended", "recommended-tripod", "paper's proposed")
+    lines = []
+    for kind, g in t.groupby("scenario_kind", sort=False):
+        cells, ci = [], {}
+        for who in ("recommended-tripod", "paper's proposed"):
+            gw = g[g["who"] == who]
+            lo, hi = bootstrap_ci(gw["kept"].to_numpy())
+            ci[who] = (gw["kept"].mean(), lo, hi)
+            cells.append(f"{who} {gw['kept'].mean():.2f} [{lo:.2f}, {hi:.2f}] ({int(gw['robustness_fell'].astype(bool).sum())}"
+                         f"/{len(gw)} fell)")
+        rec, pap = ci["recommended-tripod"], ci["paper's proposed"]
+        verdict = "no worse" if rec[2] >= pap[1] else "worse"  # the CIs overlap, or recommended's lies above
+        lines.append(f"robustness {kind}: speed retained " + ", ".join(cells) + f": {verdict}")
+    return lines
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("sweep")
@@ -154,6 +182,10 @@ def main() -> int:
     folder = Path(args.sweep)
     table = pd.read_csv(folder / "results.csv")
     table = table[table["status"] == "complete"]
+    if table["scenario_kind"].isin(["rough-terrain", "slope", "leg-damage", "sensor-noise", "payload"]).all():
+        for line in robustness(pd.read_csv(folder / "results.csv")):  # a fallen run (diverged) counts
+            print(line)
+        return 0
     if (table["scenario_kind"] == "period-change").all():
         for line in period_ratios(folder, table):
             print(line)

@@ -84,3 +84,36 @@ def test_reproduce_trains_the_run_files():
     recommended = [t for b in batches for t in b if t.folder.parent.name == "recommended"]
     assert len(recommended) == 3 and reproduce.RECOMMENDED_RUN in NAMES
     assert all(t.run.modulation == load_run(config=reproduce.RECOMMENDED_RUN).modulation for t in recommended)
+
+
+def test_robustness_verdicts_from_the_committed_table(tmp_path, capsys):
+    """check.py on the committed check-robustness table gives README section 6's verdicts: recommended-tripod no
+    worse than the paper's proposed controller on the slope and under sensor noise, worse on rough terrain, under
+    the payload and on a limp leg (where 4 of its 5 held-out seeds fall)."""
+    sys.path.insert(0, str(HERE))
+    try:
+        import check
+    finally:
+        sys.path.remove(str(HERE))
+    lines = {line.split(":")[0].split()[1]: line for line in
+             check.robustness(__import__("pandas").read_csv(HERE / "results" / "check-robustness.csv"))}
+    assert set(lines) == {"rough-terrain", "slope", "leg-damage", "sensor-noise", "payload"}
+    for kind in ("slope", "sensor-noise"):
+        assert lines[kind].endswith(": no worse"), lines[kind]
+    for kind in ("rough-terrain", "payload", "leg-damage"):
+        assert lines[kind].endswith(": worse"), lines[kind]
+    assert "recommended-tripod 0.04 [0.00, 0.11] (4/5 fell)" in lines["leg-damage"]
+
+
+def test_roll_and_pitch_of_known_orientations():
+    import numpy as np
+
+    sys.path.insert(0, str(HERE))
+    try:
+        from limp import roll_pitch
+    finally:
+        sys.path.remove(str(HERE))
+    a = np.radians(30.0)
+    about_x = np.array([[np.cos(a / 2), np.sin(a / 2), 0, 0]])  # 30 deg about the forward axis
+    about_y = np.array([[np.cos(a / 2), 0, np.sin(a / 2), 0]])
+    assert np.allclose(roll_pitch(about_x), [[30.0], [0.0]]) and np.allclose(roll_pitch(about_y), [[0.0], [30.0]])

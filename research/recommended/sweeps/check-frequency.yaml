@@ -8,4 +8,4 @@ run: recommended-tripod
 scenarios: [sensor-noise]
 axes:
   gait: [tripod-1p6, tripod-2p0, tripod-2p8, tripod-3p2]
-seeds: [13]             # 13-17 planned; one seed run for the time (README.md)
+seeds: {start: 13, stop: 18}
