@@ -5,6 +5,7 @@ once, the output folder deleted or made read-only under a running sweep."""
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import socket
 import stat
@@ -125,6 +126,21 @@ def finish(proc: subprocess.Popen, timeout: float = 120) -> tuple[int, str]:
     return proc.returncode, err
 
 
+def break_folder(out: Path, fault: str) -> None:
+    """The fault under a running study: OUT deleted, or OUT and everything in it made read-only."""
+    if fault == "deleted":
+        shutil.rmtree(out)
+    else:
+        for p in [out, *out.rglob("*")]:
+            p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+
+
+def mend_folder(out: Path) -> None:
+    """Writable again, so that pytest can remove it."""
+    for p in [out, *out.rglob("*")] if out.exists() else []:
+        p.chmod(p.stat().st_mode | stat.S_IWUSR)
+
+
 # --------------------------------------------------------------------------- a worker SIGKILLed
 @pytest.mark.parametrize("during", ["train", "phase-shift"])
 def test_a_worker_killed_mid_run_leaves_every_row_once(cluster, tmp_path, during):
@@ -201,17 +217,11 @@ def test_a_second_sweep_on_the_same_folder_is_refused(cluster, tmp_path):
 @pytest.mark.parametrize("fault", ["deleted", "read-only"])
 def test_the_folder_deleted_or_read_only_stops_every_worker(cluster, tmp_path, fault):
     """Every worker stops within a minute (the cluster is free again), the client says so in one line."""
-    import shutil
-
     path, out = sweep_file(tmp_path, train=200), tmp_path / "out"
     proc = start(path, out, "--scheduler", cluster.address)
     wait_for("runs/*/train.running.h5", out)
     time.sleep(0.5)
-    if fault == "deleted":
-        shutil.rmtree(out)
-    else:
-        for p in [out, *out.rglob("*")]:
-            p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+    break_folder(out, fault)
     hit = time.time()
     try:
         code, err = finish(proc, timeout=90)
@@ -228,8 +238,7 @@ def test_the_folder_deleted_or_read_only_stops_every_worker(cluster, tmp_path, f
             assert not any(client.processing().values()), client.processing()
         assert fault == "read-only" or not out.exists()  # nothing made again under the deleted folder
     finally:
-        for p in [out, *out.rglob("*")] if out.exists() else []:
-            p.chmod(p.stat().st_mode | stat.S_IWUSR)
+        mend_folder(out)
 
 
 # --------------------------------------------------------------------------- the folder gone under reproduce
@@ -238,8 +247,6 @@ def test_the_folder_deleted_or_read_only_under_reproduce_stops_it(tmp_path, faul
     """`cpgctl reproduce` on its own local cluster: the output folder deleted (or made read-only) while its
     trainings run stops it within a minute with one line and exit 2, no traceback, and none of its worker
     processes is left running (nothing made again under the deleted folder)."""
-    import shutil
-
     import psutil
 
     out = tmp_path / "out"
@@ -249,11 +256,7 @@ def test_the_folder_deleted_or_read_only_under_reproduce_stops_it(tmp_path, faul
     log = wait_for("*/train.running.h5", out, timeout=120)
     workers = psutil.Process(proc.pid).children(recursive=True)
     assert workers and log.exists(), "the training ended before the fault: the test needs a longer run"
-    if fault == "deleted":
-        shutil.rmtree(out)
-    else:
-        for p in [out, *out.rglob("*")]:
-            p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+    break_folder(out, fault)
     hit = time.time()
     try:
         code, err = finish(proc, timeout=90)
@@ -265,8 +268,7 @@ def test_the_folder_deleted_or_read_only_under_reproduce_stops_it(tmp_path, faul
         assert not alive, [p.cmdline() for p in alive]
         assert fault == "read-only" or not out.exists()  # nothing made again under the deleted folder
     finally:
-        for p in [out, *out.rglob("*")] if out.exists() else []:
-            p.chmod(p.stat().st_mode | stat.S_IWUSR)
+        mend_folder(out)
 
 
 def test_a_study_task_never_makes_its_deleted_study_folder_again(tmp_path):

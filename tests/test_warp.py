@@ -43,16 +43,21 @@ def test_buffer_sizes_count_the_model_pairs(robot):
     assert warp.buffer_sizes(model) == (46, 46 * 4 + 18)
 
 
-def test_read_gives_the_sensors_and_pose_of_mujoco_c(robot):
-    """At the standing pose and after steps of the same commands, x and pose agree with ``HexapodBatch``."""
-    ours, theirs = make_physics("warp", robot, 3), HexapodBatch(robot, 3)
-    p = np.degrees(ours.template.rest) + np.array([[0.0], [3.0], [-3.0]]) * np.ones(12)
-    for _ in range(5):
+def step_both(ours, theirs, p: np.ndarray, n: int) -> None:
+    """n network steps of both physics with the same commands p, then a last read of each."""
+    for _ in range(n):
         for ph in (ours, theirs):
             ph.read()
             ph.command(p)
             ph.step()
     ours.read(), theirs.read()
+
+
+def test_read_gives_the_sensors_and_pose_of_mujoco_c(robot):
+    """At the standing pose and after steps of the same commands, x and pose agree with ``HexapodBatch``."""
+    ours, theirs = make_physics("warp", robot, 3), HexapodBatch(robot, 3)
+    p = np.degrees(ours.template.rest) + np.array([[0.0], [3.0], [-3.0]]) * np.ones(12)
+    step_both(ours, theirs, p, 5)
     assert ours.x.shape == (3, 18) and ours.pose.shape == (3, 25)
     np.testing.assert_allclose(ours.pose, theirs.pose, atol=1e-5)
     np.testing.assert_array_equal(ours.x[:, :12], theirs.x[:, :12])  # touch, desc (back: coxa at its threshold)
@@ -106,12 +111,7 @@ def test_the_robustness_worlds_run_or_are_refused(robot):
         world = World(robot, sc, damage_step=1)
         ours, theirs = world.physics(robot, 1, None, "warp"), world.physics(robot, 1, None, "mujoco")
         p = np.degrees(Hexapod(robot).rest)[None]
-        for _ in range(3):
-            for ph in (ours, theirs):
-                ph.read()
-                ph.command(p)
-                ph.step()
-        ours.read(), theirs.read()
+        step_both(ours, theirs, p, 3)
         np.testing.assert_allclose(ours.pose, theirs.pose, atol=1e-5, err_msg=name)
     with pytest.raises(PhysicsError, match="height field is refused"):
         check_physics("warp", load("scenario", "rough-terrain"))
