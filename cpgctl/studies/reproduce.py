@@ -309,11 +309,11 @@ def _summary(path: Path) -> dict:
     return json.loads(_summary_text(path))
 
 
-def _scenario_summary(path: Path) -> dict:
-    """The summary of the scenario log ``DIR/<name>.h5``, or of ``DIR/<name>.diverged.h5`` where the robot fell
-    (a result: its final error is NaN, which the claims count as the highest error, ``analysis.claims``)."""
-    fell = path.with_name(f"{path.stem}.diverged.h5")
-    return _summary(fell if not path.is_file() and fell.is_file() else path)
+def _scenario_summary(folder: Path, name: str) -> dict:
+    """The summary of the scenario log ``name`` that the run keeps (``kept_log``): complete, or diverged where the
+    robot fell (a result: its final error is NaN, which the claims count as the highest error, ``analysis.claims``);
+    LogError naming ``<name>.h5`` when there is none."""
+    return _summary(kept_log(folder, name) or folder / f"{name}.h5")
 
 
 def _train_summary(path: Path) -> TrainSummary:
@@ -381,7 +381,7 @@ def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: b
     label = dict(zip(SCENARIOS, names))
     for arch in ARCHITECTURES:
         for kind, name in label.items():
-            s = _scenario_summary(folder_of(out, "tripod", arch, seed) / f"{name}.h5")
+            s = _scenario_summary(folder_of(out, "tripod", arch, seed), name)
             final[arch, kind] = s["final_error"]
             threshold[kind] = load("scenario", name).recovery_threshold
     holds = claims.holds(final, threshold)  # one definition with cpgctl sweep report (cpgctl.analysis.claims)
@@ -400,7 +400,7 @@ def sync_claims(out: Path, seed: int, names: list[str] = SCENARIOS, pre_shift: b
                      measured=final["circ-sense", "sensory-cut"], unit="deg", holds=holds["circ_fails_sc"]))
     for arch in ARCHITECTURES:
         for kind in SCENARIOS if pre_shift else []:
-            s = _scenario_summary(folder_of(out, "tripod", arch, seed) / f"{kind}.h5")
+            s = _scenario_summary(folder_of(out, "tripod", arch, seed), kind)
             rows.append(Claim(claim=f"{kind}: error just before t_shift ~ 0 ({arch})", paper="0",
                              measured=s["pre_shift_error"], unit="deg", holds=s["pre_shift_error"] < 1e-6))
     if names != SCENARIOS:
@@ -750,7 +750,7 @@ def add_recommended_section(out: Path, report: Path, seeds: int) -> list[list[Cl
     done = [s for s in range(seeds) if all((folders[a, s] / "train.h5").is_file() for a in ARCHITECTURES)]
     figures = [Path(p) for p in draw([folders[a, 0] for a in ARCHITECTURES], figures=["8"])] if 0 in done else []
     per_seed = [training_claims(folders["proposed", s], "tripod") + sync_claims(base, s) for s in done]
-    finals = {(a, kind): np.array([_scenario_summary(folders[a, s] / f"{kind}.h5")["final_error"] for s in done],
+    finals = {(a, kind): np.array([_scenario_summary(folders[a, s], kind)["final_error"] for s in done],
                                   dtype=float) for a in ARCHITECTURES for kind in SCENARIOS}
     lines = ["", f"## Beyond the paper: the recommended controller (`configs/run/{RECOMMENDED_RUN}.yaml`)", "",
              f"Issue 23 / research/recommended/README.md: its modulation `configs/modulation/{RECOMMENDED}.yaml` and its "
