@@ -151,25 +151,20 @@ def period_ratios(folder: Path, table: pd.DataFrame) -> list[str]:
 def robustness(table: pd.DataFrame) -> list[str]:
     """The robustness promise (sweeps/check-robustness.yaml): per scenario, the speed retained (a fallen run counts
     0) of recommended-tripod against the paper's proposed controller on the same seeds, mean and 95 % bootstrap CI,
-    and the falls."""
-    from cpgctl.analysis.statistics import bootstrap_ci
+    and the falls (``cpgctl.robustness_stats``, as Fig. 11)."""
+    import cpgctl
 
-    t = table[table["robustness_fell"].notna()].copy()
-    fell = t["robustness_fell"].astype(bool)
-    t["kept"] = np.where(fell, 0.0, t["robustness_speed_retained"].astype(float))
-    t["who"] = np.where(t["network"] == "recommended", "recommended-tripod", "paper's proposed")
+    stats = cpgctl.robustness_stats(table)
+    kinds = dict(zip(table["scenario"], table["scenario_kind"]))
+    who = {"proposed + issue-12 network": "recommended-tripod", "proposed": "paper's proposed"}
     lines = []
-    for kind, g in t.groupby("scenario_kind", sort=False):
-        cells, ci = [], {}
-        for who in ("recommended-tripod", "paper's proposed"):
-            gw = g[g["who"] == who]
-            lo, hi = bootstrap_ci(gw["kept"].to_numpy())
-            ci[who] = (gw["kept"].mean(), lo, hi)
-            cells.append(f"{who} {gw['kept'].mean():.2f} [{lo:.2f}, {hi:.2f}] ({int(gw['robustness_fell'].astype(bool).sum())}"
-                         f"/{len(gw)} fell)")
-        rec, pap = ci["recommended-tripod"], ci["paper's proposed"]
-        verdict = "no worse" if rec[2] >= pap[1] else "worse"  # the CIs overlap, or recommended's lies above
-        lines.append(f"robustness {kind}: speed retained " + ", ".join(cells) + f": {verdict}")
+    for scenario, g in stats.groupby("scenario", sort=False):
+        rows = {who[c]: r for c, r in zip(g["controller"], g.itertuples())}
+        cells = [f"{name} {r.speed:.2f} [{r.speed_lo:.2f}, {r.speed_hi:.2f}] ({round(r.fell * r.n)}/{r.n} fell)"
+                 for name, r in rows.items()]
+        rec, pap = rows["recommended-tripod"], rows["paper's proposed"]
+        verdict = "no worse" if rec.speed_hi >= pap.speed_lo else "worse"  # the CIs overlap, or recommended's lies above
+        lines.append(f"robustness {kinds[scenario]}: speed retained " + ", ".join(cells) + f": {verdict}")
     return lines
 
 

@@ -22,6 +22,8 @@ import h5py
 import numpy as np
 import pandas as pd
 
+from cpgctl import roll_pitch_deg as roll_pitch  # the torso's roll and pitch, degrees, from robot/quat
+
 VARIANTS = {  # (coxa gain, coxa sigma_e, femur kappa, network) -> name in README section 6
     (1.0, 2.0, 0.6, "recommended"): "A shipped",
     (0.8, 1.5, 0.6, "recommended"): "B paper stroke",
@@ -29,14 +31,6 @@ VARIANTS = {  # (coxa gain, coxa sigma_e, femur kappa, network) -> name in READM
     (1.0, 2.0, 0.6, "paper"): "D paper network",
     (0.8, 1.5, 0.0, "paper"): "E paper's proposed",
 }
-
-
-def roll_pitch(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Roll (about the torso's forward x axis, positive: left side up) and pitch, degrees, from (w, x, y, z)."""
-    w, x, y, z = quat.T
-    roll = np.degrees(np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)))
-    pitch = np.degrees(np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)))
-    return roll, pitch
 
 
 def measures(path: Path) -> dict:
